@@ -1,0 +1,39 @@
+#include "core/csv_writer.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+namespace ddmr::core {
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
+    : path_(path), columns_(columns.size()) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (file_ == nullptr) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    std::fputs(columns[i].c_str(), file_);
+    std::fputc(i + 1 < columns.size() ? ',' : '\n', file_);
+  }
+}
+
+CsvWriter::~CsvWriter() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+void CsvWriter::row(const double* values, std::size_t n) {
+  if (n != columns_) throw std::invalid_argument("CsvWriter::row: wrong number of values for " + path_);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::fprintf(file_, "%.17g", values[i]);
+    std::fputc(i + 1 < n ? ',' : '\n', file_);
+  }
+}
+
+void CsvWriter::close() {
+  if (file_ == nullptr) return;
+  const bool failed = std::ferror(file_) != 0;
+  const bool close_failed = std::fclose(file_) != 0;
+  file_ = nullptr;
+  if (failed || close_failed) throw std::runtime_error("writing " + path_ + " failed");
+}
+
+}  // namespace ddmr::core

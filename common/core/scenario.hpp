@@ -1,0 +1,119 @@
+#pragma once
+// One YAML file describes a run (architecture.md, "Configuration"). Loading checks
+// every key: unknown keys (with the nearest valid name), missing required keys, wrong
+// types and violated rules are ConfigErrors naming the key, e.g. "links.tau_up".
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/delay_history.hpp"
+#include "core/design.hpp"
+#include "core/onboard_controller.hpp"
+#include "core/reference_model.hpp"
+#include "core/robot_params.hpp"
+#include "core/time.hpp"
+
+namespace ddmr::core {
+
+struct LinkDelays {
+  double tau_up = 0.3;    // [s] heading samples robot -> operator (required key)
+  double tau_down = 0.0;  // [s] commands operator -> robot (required key)
+  double total() const { return tau_up + tau_down; }  // tau, the loop-back hold [s]
+  void validate() const;  // finite, >= 0
+};
+
+struct Rates {
+  double inner = 10000.0;    // [Hz] robot layers 1+2, zero-order-hold voltages
+  double sensor = 1000.0;    // [Hz] remote orientation sensor (heading samples)
+  double outer = 1000.0;     // [Hz] operator outer layer (commands); YAML key "operator"
+  double record = 1000.0;    // [Hz] rows of the recorded CSV
+  int plant_substeps = 4;    // RK4 substeps of the plant per inner period (>= 1)
+  // Whole-ns periods; sensor, operator and record periods are multiples of the inner one.
+  void validate() const;
+};
+
+struct Schemes {
+  InnerLoopScheme inner_loop = InnerLoopScheme::kMidpointPrediction;  // sample_instant | midpoint_prediction
+  HoldOrder command_hold = HoldOrder::kSecond;  // zero_order | first_order | second_order
+  HoldOrder heading_hold = HoldOrder::kSecond;  // zero_order | first_order | second_order
+};
+
+struct OperatingPoint {
+  double linear_velocity = 0.5;  // y1_bar [m/s]: the robot rests here before t = 0
+  double heading = 1.0;          // y2_bar [rad]
+  void validate() const;         // finite
+};
+
+// A piecewise-constant command: `value` holds from `at` on; before the first step the
+// command is the operating point's.
+struct StepSchedule {
+  struct Step {
+    double at;     // [s] >= 0, strictly increasing
+    double value;  // finite
+  };
+  std::vector<Step> steps;
+  void validate() const;
+  double value_at(double t_seconds, double before_first) const;
+};
+
+struct Commands {
+  StepSchedule linear_velocity;  // w1 [m/s]
+  StepSchedule heading;          // r [rad]
+};
+
+// Wheel-torque disturbance d_l, d_r [N m] applied over [start, start + duration).
+struct TorquePulse {
+  double start = 0.0;     // [s] >= 0
+  double duration = 0.0;  // [s] > 0
+  double left = 0.0;      // [N m]
+  double right = 0.0;     // [N m]
+};
+
+struct Disturbances {
+  // [rad] added to every delayed-heading history before its first sample: an initial
+  // mismatch phi(theta) != phi(0) on [-tau, 0] that excites the loop's modes.
+  double heading_history_offset = 0.0;
+  std::vector<TorquePulse> torque_pulses;
+  void validate() const;
+};
+
+struct Noise {
+  double heading_std = 0.0;       // psi_n5 [rad], Gaussian, one draw per heading sample
+  double heading_rate_std = 0.0;  // psi_n6 [rad/s]
+  std::uint64_t seed = 1;         // the run is reproducible for a given seed
+  void validate() const;          // finite, >= 0
+};
+
+struct Scenario {
+  std::string name = "scenario";         // optional; default: the file's stem
+  RobotParams robot;                     // optional section (defaults: spec §8)
+  InnerTuning inner;                     // optional section "inner_loop"
+  DesignParams design;                   // required section
+  ReferenceModelParams reference_model;  // required section
+  LinkDelays links;                      // required section
+  Rates rates;                           // optional section
+  Schemes schemes;                       // optional section
+  OperatingPoint operating_point;        // optional section
+  Commands commands;                     // required section (both schedules required)
+  Disturbances disturbance;              // optional section
+  Noise noise;                           // optional section
+  double duration = 4.0;                 // [s] required, > 0, at least one inner period
+  std::string output = "out/scenario";   // optional; default "out/<name>"
+
+  // Every section's rules (field names prefixed with their section) and the cross rules.
+  void validate() const;
+};
+
+// Parse and validate; `source` names the text in messages (usually the file path).
+Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
+Scenario load_scenario(const std::string& path);  // unreadable file: ConfigError("scenario", ...)
+
+// Overrides one value by its dotted key, e.g. "links.tau_up" = "0.45" or
+// "design.k2" = "0.2", with the same type checks as the file; re-validates.
+void apply_override(Scenario& scenario, const std::string& key, const std::string& value);
+
+// The resolved scenario (every value, defaults included) as YAML that parse_scenario
+// accepts and that round-trips to an equal scenario.
+std::string to_yaml(const Scenario& scenario);
+
+}  // namespace ddmr::core

@@ -1,0 +1,80 @@
+#pragma once
+// The two ends of the remote loop as pure objects. The robot and operator processes
+// wrap exactly these; the in-process simulator composes them with ideal links.
+//
+//   robot:    heading samples -> [loop-back hold tau] -> layer 2 -+
+//             commands        -> [downlink hold tau_down] --------+-> layer 1 -> voltages
+//   operator: heading samples -> [uplink hold tau_up] -> outer layer + precompensator -> commands
+#include "core/onboard_controller.hpp"
+#include "core/outer_layer.hpp"
+#include "core/plant.hpp"
+#include "core/scenario.hpp"
+
+namespace ddmr::core {
+
+class RobotStation {
+ public:
+  explicit RobotStation(const Scenario& scenario);
+  RobotStation(const RobotStation&) = delete;
+  RobotStation& operator=(const RobotStation&) = delete;
+
+  // Samples arrive as the network delivers them; each is used from stamp + hold on.
+  void receive_heading(TimeNs stamp, const HeadingSample& sample);
+  void receive_command(TimeNs stamp, const CommandSample& command);
+
+  struct Control {
+    Voltages voltages;    // to hold over [t, t + inner period)
+    double w1;            // [m/s] as received
+    double w2_tilde;      // [rad] as received and held
+    double w2;            // [rad] layer-2 output
+    DelayedHeading psi;   // loop-back heading at the evaluation instant
+  };
+  // One inner step at t from the state measured on board. Never throws.
+  Control control(TimeNs t, const PlantState& measured);
+
+  TimeNs inner_period() const { return inner_.period(); }
+  const Plant& model() const { return model_; }
+  const HeadingLayerGains& layer2_gains() const { return gains_.layer2; }
+
+ private:
+  Schemes schemes_;
+  DesignGains gains_;
+  Plant model_;
+  OnboardController controller_;
+  InnerLoop inner_;
+  HeadingHistory loopback_;
+  CommandHistory downlink_;
+};
+
+class OperatorStation {
+ public:
+  explicit OperatorStation(const Scenario& scenario);
+  OperatorStation(const OperatorStation&) = delete;
+  OperatorStation& operator=(const OperatorStation&) = delete;
+
+  void receive_heading(TimeNs stamp, const HeadingSample& sample);
+
+  // One outer-layer tick at t: commands from the schedule, heading from the uplink.
+  OuterLayerOutput tick(TimeNs t);
+
+  TimeNs period() const { return period_; }
+  double model_output_at(TimeNs t) const { return outer_.model_output_at(t); }
+  const DesignGains& gains() const { return outer_.gains(); }
+  // r before the first step of the schedule: the input that holds the model at the
+  // operating heading.
+  double resting_command() const { return resting_r_; }
+
+ private:
+  Scenario scenario_;
+  ReferenceModel model_;
+  double resting_r_;
+  OuterLayer outer_;
+  HeadingHistory uplink_;
+  TimeNs period_;
+};
+
+// The states, samples and commands of a system resting at the operating point.
+HeadingSample resting_heading(const Scenario& scenario);
+CommandSample resting_command(const Scenario& scenario, const DesignGains& gains);
+
+}  // namespace ddmr::core

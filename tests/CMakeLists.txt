@@ -1,0 +1,32 @@
+# Test tiers (ctest labels): unit (pure core), sim (in-process closed loop),
+# tool (the ddmr-sim binary end to end). Every test has a timeout.
+include(GoogleTest)
+
+function(ddmr_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE ddmr_core GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+endfunction()
+
+function(ddmr_sim_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE ddmr_core GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS sim TIMEOUT 300 DISCOVERY_TIMEOUT 30)
+endfunction()
+
+ddmr_unit_test(test_robot_model unit/test_robot_model.cpp)
+ddmr_unit_test(test_quasi_polynomial unit/test_quasi_polynomial.cpp)
+ddmr_unit_test(test_design unit/test_design.cpp)
+ddmr_unit_test(test_reference_model unit/test_reference_model.cpp)
+ddmr_unit_test(test_delay_history unit/test_delay_history.cpp)
+ddmr_unit_test(test_scenario unit/test_scenario.cpp)
+target_compile_definitions(test_scenario PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ddmr_unit_test(test_growth_fit unit/test_growth_fit.cpp)
+ddmr_sim_test(test_closed_loop unit/test_closed_loop.cpp)
+target_compile_definitions(test_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The core must stay free of middleware: no Fast DDS / Fast CDR header in common/core.
+add_test(NAME core_has_no_middleware
+         COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${PROJECT_SOURCE_DIR}/common/core
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/core_purity_check.cmake)
+set_tests_properties(core_has_no_middleware PROPERTIES LABELS unit TIMEOUT 30)

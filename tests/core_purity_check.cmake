@@ -1,0 +1,10 @@
+# Fails if any file of the core includes a middleware header.
+file(GLOB_RECURSE core_files "${CORE_DIR}/*.hpp" "${CORE_DIR}/*.cpp")
+foreach(f IN LISTS core_files)
+  file(STRINGS "${f}" hits REGEX "#[ \t]*include[ \t]*[<\"](fastdds|fastrtps|fastcdr|rclcpp|dds)/")
+  if(hits)
+    message(FATAL_ERROR "middleware header in the pure core: ${f}: ${hits}")
+  endif()
+endforeach()
+list(LENGTH core_files n)
+message(STATUS "core purity: ${n} files checked, no middleware header")

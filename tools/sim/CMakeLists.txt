@@ -1,0 +1,2 @@
+add_executable(ddmr-sim main.cpp sweep.cpp)
+target_link_libraries(ddmr-sim PRIVATE ddmr_core CLI11::CLI11)

@@ -1,0 +1,150 @@
+// ddmr-sim: the whole remote loop in one process, no middleware.
+//
+//   scenario.yaml -> [plant + robot station] <-ideal links (tau_up, tau, tau_down)-> [operator station]
+//                 -> run.csv, summary.json, scenario.yaml (resolved)      or, with --sweep-tau,
+//                 -> sweep.csv (fitted rate vs rightmost root per tau), roots.csv, errors_tau_*.csv
+//
+// It is the reference the three-process run is compared with.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/config_error.hpp"
+#include "core/csv_writer.hpp"
+#include "core/scenario.hpp"
+#include "core/simulation.hpp"
+#include "sweep.hpp"
+
+namespace {
+
+using namespace ddmr;
+
+void write_summary_json(const std::string& path, const core::Scenario& s, const core::SimulationSummary& r,
+                        double wall_seconds) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  out.precision(17);
+  const core::StabilityReport& st = r.stability;
+  out << "{\n"
+      << "  \"scenario\": \"" << s.name << "\",\n"
+      << "  \"duration\": " << r.duration << ",\n"
+      << "  \"inner_steps\": " << r.inner_steps << ",\n"
+      << "  \"tau\": " << st.tau << ",\n"
+      << "  \"tau_up\": " << s.links.tau_up << ",\n"
+      << "  \"tau_down\": " << s.links.tau_down << ",\n"
+      << "  \"tau_max\": " << st.tau_max << ",\n"
+      << "  \"delay_margin\": " << st.margin.tau << ",\n"
+      << "  \"crossing_frequency\": " << st.margin.frequency << ",\n"
+      << "  \"rightmost_root_real\": " << st.rightmost_root.real() << ",\n"
+      << "  \"rightmost_root_imag\": " << st.rightmost_root.imag() << ",\n"
+      << "  \"max_abs_err_y1\": " << r.max_abs_err_y1 << ",\n"
+      << "  \"max_abs_err_y2\": " << r.max_abs_err_y2 << ",\n"
+      << "  \"peak_voltage\": " << r.peak_voltage << ",\n"
+      << "  \"peak_current\": " << r.peak_current << ",\n"
+      << "  \"peak_wheel_speed\": " << r.peak_wheel_speed << ",\n"
+      << "  \"all_finite\": " << (r.all_finite ? "true" : "false") << ",\n"
+      << "  \"wall_seconds\": " << wall_seconds << "\n"
+      << "}\n";
+  if (!out) throw std::runtime_error("writing " + path + " failed");
+}
+
+void print_summary(const core::Scenario& s, const core::SimulationSummary& r, double wall_seconds) {
+  const core::StabilityReport& st = r.stability;
+  std::printf("ddmr-sim: %s, %.3f s simulated in %.3f s wall (%.0fx real time), %lld inner steps\n",
+              s.name.c_str(), r.duration, wall_seconds, r.duration / std::max(wall_seconds, 1e-9),
+              static_cast<long long>(r.inner_steps));
+  std::printf("  tau = %.4f s (up %.4f, down %.4f)   tau_max = %.6f s   delay margin %.6f s at %.4f rad/s\n",
+              st.tau, s.links.tau_up, s.links.tau_down, st.tau_max, st.margin.tau, st.margin.frequency);
+  std::printf("  rightmost root of p_a at tau: %.5f %+.5fi 1/s%s\n", st.rightmost_root.real(),
+              st.rightmost_root.imag(),
+              st.tau >= st.tau_max ? "   (tau >= tau_max: unstable, the mode is hidden from r)" : "");
+  std::printf("  max |y2 - y_m|      = %.3e rad\n", r.max_abs_err_y2);
+  std::printf("  max |y1 - y1_model| = %.3e m/s\n", r.max_abs_err_y1);
+  std::printf("  peak |V| = %.3f V   peak |i| = %.3f A   peak |omega| = %.3f rad/s%s\n", r.peak_voltage,
+              r.peak_current, r.peak_wheel_speed, r.all_finite ? "" : "   DIVERGED (non-finite state)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ddmr-sim: the remote differential-drive loop in one process (no DDS)"};
+  std::string scenario_path;
+  std::vector<std::string> overrides;
+  std::string output;
+  double duration = 0.0;
+  std::string sweep;
+  bool print_scenario = false;
+  bool quiet = false;
+  ddmr::sim::SweepOptions sweep_options;
+  app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
+  app.add_option("--set", overrides, "override one value, KEY=VALUE (dotted key, e.g. links.tau_up=0.45)");
+  app.add_option("--duration", duration, "simulated duration [s] (overrides the scenario)");
+  app.add_option("--output", output, "output folder (overrides the scenario)");
+  app.add_option("--sweep-tau", sweep, "sweep the loop delay FIRST:LAST:STEP [s] (e.g. 0:0.8:0.01)");
+  app.add_option("--fit-start", sweep_options.fit_start, "sweep: fit the rate from this time on [s]");
+  app.add_option("--fit-floor", sweep_options.fit_floor, "sweep: ignore |y2 - y_m| below this [rad]");
+  app.add_flag("--print-scenario", print_scenario, "print the resolved scenario and exit");
+  app.add_flag("--quiet", quiet, "no progress output");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    // Configuration phase: every error here names what is wrong and exits 2.
+    core::Scenario scenario = core::load_scenario(scenario_path);
+    for (const std::string& kv : overrides) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) throw core::ConfigError("--set", "expected KEY=VALUE (got '" + kv + "')");
+      core::apply_override(scenario, kv.substr(0, eq), kv.substr(eq + 1));
+    }
+    if (app.count("--duration") > 0) core::apply_override(scenario, "duration", std::to_string(duration));
+    if (!output.empty()) scenario.output = output;
+    scenario.validate();
+    if (print_scenario) {
+      std::fputs(core::to_yaml(scenario).c_str(), stdout);
+      return 0;
+    }
+    std::filesystem::create_directories(scenario.output);
+    {
+      std::ofstream resolved(scenario.output + "/scenario.yaml");
+      resolved << core::to_yaml(scenario);
+    }
+
+    if (!sweep.empty()) {
+      const sim::SweepRange range = sim::parse_sweep_range(sweep);
+      sweep_options.progress = !quiet;
+      const std::string dir = scenario.output + "/sweep";
+      std::filesystem::create_directories(dir);
+      sim::run_sweep(scenario, range, sweep_options, dir);
+      return 0;
+    }
+
+    std::vector<std::string> columns(core::record_columns().begin(), core::record_columns().end());
+    core::CsvWriter csv(scenario.output + "/run.csv", columns);
+    core::SimulationHooks hooks;
+    hooks.on_record = [&csv](const core::RecordRow& row) { csv.row(core::record_values(row)); };
+    // Progress on stderr for long runs, only where someone watches it.
+    if (!quiet && scenario.duration > 20.0 && isatty(STDERR_FILENO)) {
+      hooks.on_progress = [](double f) { std::fprintf(stderr, "\r  simulating %3.0f %%", 100.0 * f); };
+    }
+    const auto start = std::chrono::steady_clock::now();
+    const core::SimulationSummary summary = core::simulate(scenario, hooks);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (hooks.on_progress) std::fputc('\n', stderr);
+    csv.close();
+    write_summary_json(scenario.output + "/summary.json", scenario, summary, wall);
+    print_summary(scenario, summary, wall);
+    std::printf("  wrote %s/run.csv, summary.json, scenario.yaml\n", scenario.output.c_str());
+    return summary.all_finite ? 0 : 3;
+  } catch (const core::ConfigError& e) {
+    std::fprintf(stderr, "ddmr-sim: configuration error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ddmr-sim: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,80 @@
+#include "sweep.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/csv_writer.hpp"
+#include "core/design.hpp"
+#include "core/simulation.hpp"
+
+namespace ddmr::sim {
+
+std::vector<double> SweepRange::values() const {
+  std::vector<double> v;
+  const auto n = static_cast<long>(std::floor((last - first) / step + 1e-9));
+  for (long i = 0; i <= n; ++i) v.push_back(first + static_cast<double>(i) * step);
+  return v;
+}
+
+SweepRange parse_sweep_range(const std::string& text) {
+  std::istringstream in(text);
+  SweepRange r{};
+  char c1 = 0, c2 = 0;
+  if (!(in >> r.first >> c1 >> r.last >> c2 >> r.step) || c1 != ':' || c2 != ':' || !in.eof()) {
+    throw std::invalid_argument("--sweep-tau: expected FIRST:LAST:STEP in seconds, e.g. 0:0.8:0.01 (got '" +
+                                text + "')");
+  }
+  if (!(r.first >= 0.0) || !(r.last >= r.first) || !(r.step > 0.0) || !std::isfinite(r.last)) {
+    throw std::invalid_argument("--sweep-tau: need 0 <= FIRST <= LAST and STEP > 0 (got '" + text + "')");
+  }
+  if ((r.last - r.first) / r.step > 10000) throw std::invalid_argument("--sweep-tau: more than 10000 delays");
+  return r;
+}
+
+void run_sweep(const core::Scenario& scenario, const SweepRange& range, const SweepOptions& options,
+               const std::string& dir) {
+  const std::vector<double> taus = range.values();
+  core::CsvWriter table(dir + "/sweep.csv",
+                        {"tau", "fitted_rate", "rightmost_root_real", "rightmost_root_imag", "tau_max"});
+  std::printf("%8s %12s %12s %10s %8s\n", "tau [s]", "fitted [1/s]", "root [1/s]", "rel. diff", "points");
+  for (std::size_t i = 0; i < taus.size(); ++i) {
+    const double tau = taus[i];
+    if (tau < scenario.links.tau_down) continue;  // tau_up would be negative
+    const core::GrowthMeasurement m = core::measure_growth(scenario, tau, options.fit_start, options.fit_floor);
+    const double fitted = m.fit.ok ? m.fit.rate : std::nan("");
+    table.row(std::vector<double>{tau, fitted, m.rightmost_root.real(), m.rightmost_root.imag(), m.tau_max});
+
+    char name[64];
+    std::snprintf(name, sizeof name, "/errors_tau_%.4f.csv", tau);
+    core::CsvWriter errors(dir + name, {"time", "err_y2"});
+    for (std::size_t j = 0; j < m.time.size(); ++j) errors.row(std::vector<double>{m.time[j], m.err_y2[j]});
+    errors.close();
+
+    const double rel = std::abs(m.rightmost_root.real()) > 1e-6
+                           ? (fitted - m.rightmost_root.real()) / std::abs(m.rightmost_root.real())
+                           : std::nan("");
+    std::printf("%8.4f %12.5f %12.5f %10.2e %8d\n", tau, fitted, m.rightmost_root.real(), rel, m.fit.points);
+    if (options.progress) {
+      std::fprintf(stderr, "sweep: %zu/%zu delays done\n", i + 1, taus.size());
+    }
+  }
+  table.close();
+
+  // The theoretical curve on a grid ten times finer than the sweep.
+  core::CsvWriter roots(dir + "/roots.csv", {"tau", "root_real", "root_imag"});
+  const double fine_step = range.step / 10.0;
+  const auto n = static_cast<long>(std::floor((range.last - range.first) / fine_step + 1e-9));
+  for (long i = 0; i <= n; ++i) {
+    const double tau = range.first + static_cast<double>(i) * fine_step;
+    const core::Complex root =
+        core::QuasiPolynomial(core::characteristic_p0(scenario.design), core::characteristic_p1(scenario.design), tau)
+            .rightmost_root();
+    roots.row(std::vector<double>{tau, root.real(), root.imag()});
+  }
+  roots.close();
+  std::printf("wrote %s/sweep.csv, roots.csv, errors_tau_*.csv\n", dir.c_str());
+}
+
+}  // namespace ddmr::sim
