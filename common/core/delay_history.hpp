@@ -40,19 +40,18 @@ class DelayHistory {
     return true;
   }
 
-  // The latest sample with stamp + delay <= now, or nullptr before the first one.
-  const Entry* latest_usable(TimeNs now) const { return usable(now, 0); }
-  // The one before it (for finite differences), or nullptr.
-  const Entry* previous_usable(TimeNs now) const { return usable(now, 1); }
+  // The latest sample with stamp + delay <= now, or nullptr before the first one; with
+  // `previous`, also the one before it (for finite differences), or nullptr.
+  const Entry* latest_usable(TimeNs now, const Entry** previous = nullptr) const {
+    const std::size_t n = count_usable(now);
+    if (previous != nullptr) *previous = n > 1 ? &entries_[n - 2] : nullptr;
+    return n > 0 ? &entries_[n - 1] : nullptr;
+  }
 
-  // Drops samples older than the latest usable one at `now` minus `keep` more:
-  // a consumer whose queries never go back in time needs nothing older.
+  // Drops samples older than the latest usable one at `now` and `keep` before it:
+  // a consumer whose queries never go back in time needs nothing older. O(1) amortised.
   void forget_before(TimeNs now, std::size_t keep = 1) {
-    std::size_t n_usable = count_usable(now);
-    while (n_usable > keep + 1) {
-      entries_.pop_front();
-      --n_usable;
-    }
+    while (entries_.size() > keep + 1 && entries_[keep + 1].stamp <= now - delay_) entries_.pop_front();
   }
 
  private:
@@ -63,11 +62,6 @@ class DelayHistory {
                                       [](TimeNs s, const Entry& e) { return s < e.stamp; });
     return static_cast<std::size_t>(end - entries_.begin());
   }
-  const Entry* usable(TimeNs now, std::size_t back) const {
-    const std::size_t n = count_usable(now);
-    return n > back ? &entries_[n - 1 - back] : nullptr;
-  }
-
   TimeNs delay_;
   Payload before_first_;
   std::deque<Entry> entries_;

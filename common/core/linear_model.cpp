@@ -61,9 +61,16 @@ void SampledTrajectory::advance(TimeNs t, double input) {
     entries_.back().input = input;
     return;
   }
-  const ZohDiscretization& d = discretization(t - last.t);
+  const ZohDiscretization& d = discretization(t - last.t).zoh;
   Eigen::VectorXd x = d.Phi * last.x + d.Gamma * last.input;
   entries_.push_back(Entry{t, std::move(x), input});
+}
+
+const SampledTrajectory::Entry& SampledTrajectory::entry_at_or_before(TimeNs t) const {
+  if (entries_.back().t <= t) return entries_.back();  // the common case: after the latest sample
+  const auto after = std::upper_bound(entries_.begin(), entries_.end(), t,
+                                      [](TimeNs q, const Entry& e) { return q < e.t; });
+  return *std::prev(after);
 }
 
 SampledTrajectory::Point SampledTrajectory::at(TimeNs t) const {
@@ -71,18 +78,21 @@ SampledTrajectory::Point SampledTrajectory::at(TimeNs t) const {
     if (forgotten_) throw std::logic_error("SampledTrajectory::at: queried before the entries it kept");
     return Point{rest_, initial_input_};
   }
-  // Latest entry at or before t.
-  const auto after = std::upper_bound(entries_.begin(), entries_.end(), t,
-                                      [](TimeNs q, const Entry& e) { return q < e.t; });
-  const Entry& e = *std::prev(after);
+  const Entry& e = entry_at_or_before(t);
   if (e.t == t) return Point{e.x, e.input};
-  const ZohDiscretization& d = discretization(t - e.t);
+  const ZohDiscretization& d = discretization(t - e.t).zoh;
   return Point{d.Phi * e.x + d.Gamma * e.input, e.input};
 }
 
 double SampledTrajectory::output_at(TimeNs t) const {
-  const Point p = at(t);
-  return model_.C.dot(p.x) + model_.D * p.input;
+  if (!started_ || t < entries_.front().t) {
+    if (forgotten_) throw std::logic_error("SampledTrajectory::output_at: queried before the entries it kept");
+    return model_.C.dot(rest_) + model_.D * initial_input_;
+  }
+  const Entry& e = entry_at_or_before(t);
+  if (e.t == t) return model_.C.dot(e.x) + model_.D * e.input;
+  const Step& d = discretization(t - e.t);
+  return d.C_Phi.dot(e.x) + (d.C_Gamma + model_.D) * e.input;
 }
 
 void SampledTrajectory::forget_before(TimeNs t) {
@@ -92,11 +102,14 @@ void SampledTrajectory::forget_before(TimeNs t) {
   }
 }
 
-const ZohDiscretization& SampledTrajectory::discretization(TimeNs dt) const {
+const SampledTrajectory::Step& SampledTrajectory::discretization(TimeNs dt) const {
   auto it = cache_.find(dt);
   if (it == cache_.end()) {
     if (cache_.size() > 64) cache_.clear();  // bounded: irregular gaps must not grow memory
-    it = cache_.emplace(dt, discretize_zoh(model_, to_seconds(dt))).first;
+    ZohDiscretization zoh = discretize_zoh(model_, to_seconds(dt));
+    Eigen::RowVectorXd c_phi = model_.C * zoh.Phi;
+    const double c_gamma = model_.C.dot(zoh.Gamma);
+    it = cache_.emplace(dt, Step{std::move(zoh), std::move(c_phi), c_gamma}).first;
   }
   return it->second;
 }

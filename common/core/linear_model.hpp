@@ -61,7 +61,14 @@ class SampledTrajectory {
     Eigen::VectorXd x;
     double input;
   };
-  const ZohDiscretization& discretization(TimeNs dt) const;
+  // A discretisation with its output rows, so that output_at needs no temporaries.
+  struct Step {
+    ZohDiscretization zoh;
+    Eigen::RowVectorXd C_Phi;
+    double C_Gamma;
+  };
+  const Step& discretization(TimeNs dt) const;
+  const Entry& entry_at_or_before(TimeNs t) const;  // requires t >= the first entry
 
   StateSpace model_;
   Eigen::VectorXd rest_;        // the state at rest under initial_input_, before any sample
@@ -69,7 +76,7 @@ class SampledTrajectory {
   std::deque<Entry> entries_;  // never empty; sorted by t
   bool started_ = false;
   bool forgotten_ = false;
-  mutable std::map<TimeNs, ZohDiscretization> cache_;  // dt -> discretisation (few distinct dt)
+  mutable std::map<TimeNs, Step> cache_;  // dt -> discretisation (few distinct dt)
 };
 
 }  // namespace ddmr::core

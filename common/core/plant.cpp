@@ -89,25 +89,23 @@ PlantState Plant::integrate(const PlantState& x, const Voltages& u, const WheelT
     const PlantState k2 = derivative_impl<false>(s + 0.5 * h * k1, u, d);
     const PlantState k3 = derivative_impl<false>(s + 0.5 * h * k2, u, d);
     const PlantState k4 = derivative_impl<false>(s + h * k3, u, d);
-    PlantState next = s + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    // The position feeds nothing back: the midpoint rule on (v, phi) is accurate to
-    // O(h^2) and spares the trigonometry in every RK4 stage.
-    const double v_mid = 0.5 * (linear_velocity(s) + linear_velocity(next));
-    const double phi_mid = 0.5 * (s[kPhi] + next[kPhi]);
-    next[kPosX] = s[kPosX] + h * v_mid * std::cos(phi_mid);
-    next[kPosY] = s[kPosY] + h * v_mid * std::sin(phi_mid);
-    s = next;
+    s += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   }
+  // The position feeds nothing back: the midpoint rule on (v, phi) over the step is
+  // accurate to O(dt^2) and spares the trigonometry in every RK4 stage.
+  const double v_mid = 0.5 * (linear_velocity(x) + linear_velocity(s));
+  const double phi_mid = 0.5 * (x[kPhi] + s[kPhi]);
+  s[kPosX] = x[kPosX] + dt * v_mid * std::cos(phi_mid);
+  s[kPosY] = x[kPosY] + dt * v_mid * std::sin(phi_mid);
   return s;
 }
 
 PlantState Plant::predict_dynamics(const PlantState& x, const Voltages& u, double dt) const {
+  // Second-order Runge-Kutta (midpoint): its O(dt^3) error over half an inner period is
+  // far below what the prediction must resolve, at half the cost of RK4.
   const WheelTorques none{};
   const PlantState k1 = derivative_impl<false>(x, u, none);
-  const PlantState k2 = derivative_impl<false>(x + 0.5 * dt * k1, u, none);
-  const PlantState k3 = derivative_impl<false>(x + 0.5 * dt * k2, u, none);
-  const PlantState k4 = derivative_impl<false>(x + dt * k3, u, none);
-  return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  return x + dt * derivative_impl<false>(x + 0.5 * dt * k1, u, none);
 }
 
 }  // namespace ddmr::core

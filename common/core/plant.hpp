@@ -60,11 +60,11 @@ class Plant {
   Voltages operating_voltages(double v) const;
 
   // Classical RK4 of the 5-state dynamics over dt [s] in `substeps` equal substeps,
-  // u and d constant; the position by the midpoint rule per substep.
+  // u and d constant; the position by the midpoint rule over dt.
   PlantState integrate(const PlantState& x, const Voltages& u, const WheelTorques& d, double dt,
                        int substeps) const;
 
-  // One RK4 step of the 5-state dynamics only (the position is left as it is): the
+  // One RK2 step of the 5-state dynamics only (the position is left as it is): the
   // on-board controller's short-horizon prediction, without the trigonometry.
   PlantState predict_dynamics(const PlantState& x, const Voltages& u, double dt) const;
 

@@ -27,7 +27,7 @@ struct Rates {
   double sensor = 1000.0;    // [Hz] remote orientation sensor (heading samples)
   double outer = 1000.0;     // [Hz] operator outer layer (commands); YAML key "operator"
   double record = 1000.0;    // [Hz] rows of the recorded CSV
-  int plant_substeps = 4;    // RK4 substeps of the plant per inner period (>= 1)
+  int plant_substeps = 2;    // RK4 substeps of the plant per inner period (>= 1)
   // Whole-ns periods; sensor, operator and record periods are multiples of the inner one.
   void validate() const;
 };

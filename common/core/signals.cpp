@@ -3,13 +3,14 @@
 namespace ddmr::core {
 
 DelayedHeading delayed_heading(const HeadingHistory& history, TimeNs now, HoldOrder order) {
-  const HeadingHistory::Entry* latest = history.latest_usable(now);
+  const HeadingHistory::Entry* previous = nullptr;
+  const HeadingHistory::Entry* latest = history.latest_usable(now, &previous);
   if (latest == nullptr) {
     const HeadingSample& rest = history.before_first();
     return DelayedHeading{rest.phi, rest.phi_rate, 0.0};
   }
   double phi_ddot = 0.0;
-  if (const HeadingHistory::Entry* previous = history.previous_usable(now)) {
+  if (previous != nullptr) {
     phi_ddot = (latest->payload.phi_rate - previous->payload.phi_rate) / to_seconds(latest->stamp - previous->stamp);
   }
   const double age = to_seconds(now - history.delay() - latest->stamp);

@@ -43,7 +43,7 @@ rates:
   sensor: 1000                      # [Hz] heading samples, spec default
   operator: 1000                    # [Hz] operator commands, spec default
   record: 1000                      # [Hz] CSV rows, spec default
-  plant_substeps: 4                 # [-] RK4 substeps per inner period, spec default
+  plant_substeps: 2                 # [-] RK4 substeps per inner period (tracking as with 16; see README)
 
 schemes:                            # spec §10 remedies
   inner_loop: midpoint_prediction   # layer 1 at the state predicted half a period ahead

@@ -50,6 +50,16 @@ TEST(ClosedLoop, naive_schemes_are_measurably_worse_than_the_default) {
   EXPECT_GT(naive_hold.max_abs_err_y2, 20.0 * best.max_abs_err_y2);
 }
 
+TEST(ClosedLoop, the_plant_integrator_is_not_what_limits_the_accuracy) {
+  SimulationSummary by_default, fine;
+  run(paper(), &by_default);
+  Scenario s = paper();
+  s.rates.plant_substeps = 16;
+  run(s, &fine);
+  EXPECT_NEAR(by_default.max_abs_err_y2, fine.max_abs_err_y2, 0.01 * fine.max_abs_err_y2);
+  EXPECT_NEAR(by_default.max_abs_err_y1, fine.max_abs_err_y1, 0.01 * fine.max_abs_err_y1);
+}
+
 TEST(ClosedLoop, the_response_is_the_same_for_every_delay_below_tau_max) {
   std::vector<std::vector<RecordRow>> runs;
   for (double tau : {0.1, 0.3, 0.45}) {

@@ -38,8 +38,9 @@ TEST(DelayHistory, reordered_samples_are_sorted_and_duplicates_ignored) {
   EXPECT_TRUE(h.insert(2, 20));
   EXPECT_FALSE(h.insert(2, 99));  // duplicate stamp: the first copy stays
   EXPECT_EQ(h.size(), 3u);
-  EXPECT_EQ(h.latest_usable(2)->payload, 20);
-  EXPECT_EQ(h.previous_usable(2)->payload, 10);
+  const DelayHistory<int>::Entry* previous = nullptr;
+  EXPECT_EQ(h.latest_usable(2, &previous)->payload, 20);
+  EXPECT_EQ(previous->payload, 10);
   EXPECT_EQ(h.latest_usable(10)->payload, 30);
 }
 
@@ -47,8 +48,9 @@ TEST(DelayHistory, forgetting_keeps_what_later_queries_need) {
   DelayHistory<int> h(10, -1);
   for (int i = 0; i < 100; ++i) h.insert(i, i);
   h.forget_before(60);  // usable at 60: stamps <= 50
-  EXPECT_EQ(h.latest_usable(60)->payload, 50);
-  EXPECT_EQ(h.previous_usable(60)->payload, 49);
+  const DelayHistory<int>::Entry* previous = nullptr;
+  EXPECT_EQ(h.latest_usable(60, &previous)->payload, 50);
+  EXPECT_EQ(previous->payload, 49);
   EXPECT_EQ(h.size(), 51u);  // 49..99
   EXPECT_EQ(h.latest_usable(200)->payload, 99);
 }

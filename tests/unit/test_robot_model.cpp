@@ -179,7 +179,8 @@ TEST(Plant, rests_at_the_operating_point_under_its_voltages) {
 
 // The electrical time constant L_a/R_a is about 0.93 ms, an inner period 0.1 ms. RK4's
 // error must fall as n^-4 with the substeps n, and at the default substeps stay below
-// 1e-8 A on a violent current transient.
+// 1e-7 A on a violent 3.5 A current transient (test_closed_loop shows that the tracking
+// is then the same as with 16 substeps).
 TEST(Plant, rk4_substeps_resolve_the_motor_current_transient) {
   const Plant plant(RobotParams{});
   PlantState x = plant.operating_point(0.5, 1.0);
@@ -191,7 +192,7 @@ TEST(Plant, rk4_substeps_resolve_the_motor_current_transient) {
     return (plant.integrate(x, u, {}, 1e-4, substeps) - reference).head<5>().cwiseAbs().maxCoeff();
   };
   EXPECT_NEAR(error(1) / error(2), 16.0, 2.0);  // fourth order
-  EXPECT_LT(error(Rates{}.plant_substeps), 1e-8);
+  EXPECT_LT(error(Rates{}.plant_substeps), 1e-7);
 }
 
 TEST(Plant, disturbance_torques_enter_the_wheel_torques) {

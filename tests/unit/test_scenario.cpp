@@ -182,7 +182,7 @@ TEST(Scenario, paper_yaml_loads_with_the_values_of_spec_section_8) {
   EXPECT_EQ(s.rates.sensor, 1000.0);
   EXPECT_EQ(s.rates.outer, 1000.0);
   EXPECT_EQ(s.rates.record, 1000.0);
-  EXPECT_EQ(s.rates.plant_substeps, 4);
+  EXPECT_EQ(s.rates.plant_substeps, 2);
   EXPECT_EQ(s.schemes.inner_loop, InnerLoopScheme::kMidpointPrediction);
   EXPECT_EQ(s.schemes.command_hold, HoldOrder::kSecond);
   EXPECT_EQ(s.schemes.heading_hold, HoldOrder::kSecond);
@@ -281,7 +281,7 @@ TEST(Scenario, every_value_round_trips_exactly_through_to_yaml) {
 
 TEST(Scenario, to_yaml_writes_defaults_and_only_the_reference_model_form_in_use) {
   const std::string yaml = to_yaml(parse_scenario(kMinimal, "minimal"));
-  for (const char* key : {"robot:", "wheel_radius:", "inner_loop:", "lambda01:", "rates:", "plant_substeps: 4",
+  for (const char* key : {"robot:", "wheel_radius:", "inner_loop:", "lambda01:", "rates:", "plant_substeps: 2",
                           "operator: 1000", "schemes:", "midpoint_prediction", "operating_point:",
                           "disturbance:", "torque_pulses: []", "noise:", "seed: 1", "output: out/scenario",
                           "gain: 1"}) {
