@@ -30,3 +30,8 @@ add_test(NAME core_has_no_middleware
          COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${PROJECT_SOURCE_DIR}/common/core
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/core_purity_check.cmake)
 set_tests_properties(core_has_no_middleware PROPERTIES LABELS unit TIMEOUT 30)
+
+# The tools end to end: the simulator binary and the plot scripts.
+add_test(NAME ddmr_sim_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_sim.sh $<TARGET_FILE:ddmr-sim>)
+add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.sh)
+set_tests_properties(ddmr_sim_end_to_end plot_scripts PROPERTIES LABELS tool TIMEOUT 300)

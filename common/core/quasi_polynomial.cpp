@@ -42,6 +42,13 @@ double abs_eval(const std::vector<double>& c, double r) {
   return v;
 }
 
+// sum i |c_i| r^(i-1): bounds |p'(s)| on |s| <= r.
+double abs_derivative(const std::vector<double>& c, double r) {
+  double v = 0.0;
+  for (std::size_t i = c.size(); i-- > 1;) v = v * r + static_cast<double>(i) * std::abs(c[i]);
+  return v;
+}
+
 // Horner for p(s) and p'(s) together.
 void horner2(const std::vector<double>& c, Complex s, Complex& p, Complex& dp) {
   p = 0.0;
@@ -79,6 +86,18 @@ class Evaluator {
       out.scale += std::abs(z) * abs_eval(b_, r);
     }
     return out;
+  }
+
+  // Bound on |q'| over the segment [a, b]: there |s| <= max(|a|, |b|) and
+  // |exp(-s tau)| <= exp(-min(Re a, Re b) tau); q' = p0' + exp(-s tau) (p1' - tau p1).
+  double slope_bound(Complex a, Complex b) const {
+    const double r = std::max(std::abs(a), std::abs(b));
+    double m = abs_derivative(a_, r);
+    if (!b_.empty()) {
+      const double e = std::exp(-std::min(a.real(), b.real()) * tau_);
+      m += e * (abs_derivative(b_, r) + tau_ * abs_eval(b_, r));
+    }
+    return m;
   }
 
   // q and its scale only (dq left zero): the contour needs no derivative.
@@ -137,9 +156,11 @@ double root_radius(const QuasiPolynomial& f, double sigma) {
   return 1.05 * hi + 1.0;
 }
 
-// Phase change of q along the segment a -> b (q(a) = qa, q(b) = qb), refined by bisection
-// until every piece and both its halves turn by less than pi/4, so no full turn can hide
-// between samples. Returns false if q is (numerically) zero on the segment.
+// Phase change of q along the segment a -> b (q(a) = qa, q(b) = qb), by bisection until
+// each piece is certified: if length * max|q'| <= |q(end)| / 2 on a piece, q stays in a
+// disk around q(end) that excludes 0, so q has no zero there and its phase change is the
+// principal arg(q(b) / q(a)) (at most pi/3). max|q'| is bounded by majorants, so no turn
+// can hide between samples. Returns false if q is (numerically) zero on the segment.
 bool segment_phase(const Evaluator& ev, Complex a, Complex b, Complex qa, Complex qb,
                    double& phase) {
   struct Piece {
@@ -150,28 +171,24 @@ bool segment_phase(const Evaluator& ev, Complex a, Complex b, Complex qa, Comple
   while (!stack.empty()) {
     const Piece p = stack.back();
     stack.pop_back();
+    const double len = std::abs(p.b - p.a);
+    if (len * ev.slope_bound(p.a, p.b) <= 0.5 * std::max(std::abs(p.qa), std::abs(p.qb))) {
+      phase += std::arg(p.qb / p.qa);
+      continue;
+    }
+    if (len < min_len) return false;
     const Complex m = 0.5 * (p.a + p.b);
     const Sample sm = ev.value(m);
     if (!finite(sm.q) || std::abs(sm.q) <= kHitResidual * sm.scale) return false;
-    const double whole = std::arg(p.qb / p.qa);
-    const double first = std::arg(sm.q / p.qa);
-    const double second = std::arg(p.qb / sm.q);
-    const double lim = kPi / 4.0;
-    if (std::abs(whole) < lim && std::abs(first) < lim && std::abs(second) < lim) {
-      phase += first + second;
-      continue;
-    }
-    if (std::abs(p.b - p.a) < min_len) return false;
-    // Push the second half first so pieces are consumed in path order (not required
-    // for the sum, but keeps the stack shallow).
+    // Second half pushed first: pieces are consumed in path order, keeping the stack short.
     stack.push_back({m, p.b, sm.q, p.qb});
     stack.push_back({p.a, m, p.qa, sm.q});
   }
   return true;
 }
 
-// Phase change along a polyline; initial pieces are short enough that the exponential
-// turns by at most ~pi/8 per piece. false if a root lies on the path.
+// Phase change along a polyline, each edge first cut so that the exponential turns by at
+// most ~pi/8 per piece (saves bisection levels). false if a root lies on the path.
 bool polyline_phase(const Evaluator& ev, const std::vector<Complex>& pts, double tau,
                     double& phase) {
   Sample prev = ev.value(pts.front());

@@ -115,7 +115,12 @@ int main(int argc, char** argv) {
     }
 
     if (!sweep.empty()) {
-      const sim::SweepRange range = sim::parse_sweep_range(sweep);
+      sim::SweepRange range{};
+      try {
+        range = sim::parse_sweep_range(sweep);
+      } catch (const std::invalid_argument& e) {
+        throw core::ConfigError("--sweep-tau", e.what());
+      }
       sweep_options.progress = !quiet;
       const std::string dir = scenario.output + "/sweep";
       std::filesystem::create_directories(dir);

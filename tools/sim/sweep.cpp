@@ -23,13 +23,13 @@ SweepRange parse_sweep_range(const std::string& text) {
   SweepRange r{};
   char c1 = 0, c2 = 0;
   if (!(in >> r.first >> c1 >> r.last >> c2 >> r.step) || c1 != ':' || c2 != ':' || !in.eof()) {
-    throw std::invalid_argument("--sweep-tau: expected FIRST:LAST:STEP in seconds, e.g. 0:0.8:0.01 (got '" +
+    throw std::invalid_argument("expected FIRST:LAST:STEP in seconds, e.g. 0:0.8:0.01 (got '" +
                                 text + "')");
   }
   if (!(r.first >= 0.0) || !(r.last >= r.first) || !(r.step > 0.0) || !std::isfinite(r.last)) {
-    throw std::invalid_argument("--sweep-tau: need 0 <= FIRST <= LAST and STEP > 0 (got '" + text + "')");
+    throw std::invalid_argument("need 0 <= FIRST <= LAST and STEP > 0 (got '" + text + "')");
   }
-  if ((r.last - r.first) / r.step > 10000) throw std::invalid_argument("--sweep-tau: more than 10000 delays");
+  if ((r.last - r.first) / r.step > 10000) throw std::invalid_argument("more than 10000 delays");
   return r;
 }
 

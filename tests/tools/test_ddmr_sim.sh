@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# ddmr-sim end to end: the paper run and its outputs, the sweep, and clear errors
+# (exit 2, one line naming the problem) for bad input. Prints "N passed, N failed".
+#   tests/tools/test_ddmr_sim.sh path/to/ddmr-sim
+set -u
+sim="$1"
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+passed=0
+failed=0
+check() {  # check NAME COMMAND...: passes when the command succeeds
+  local name="$1"
+  shift
+  if "$@"; then passed=$((passed + 1)); echo "PASS: $name"; else failed=$((failed + 1)); echo "FAIL: $name"; fi
+}
+json_value() { sed -n "s/^ *\"$2\": \([^,]*\),\?$/\1/p" "$1"; }
+below() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 <= b + 0) }'; }
+
+# 1. The paper scenario: exit 0, the CSV header, and tracking within the issue's bound.
+"$sim" --scenario "$root/deploy/scenarios/paper.yaml" --output "$tmp/paper" --quiet > "$tmp/paper.out" 2>&1
+check "paper run exits 0" test $? -eq 0
+check "run.csv starts with the time column" grep -q '^time,w1,r,y1,y1_model,y2,y_m,err_y1,err_y2' "$tmp/paper/run.csv"
+check "run.csv has one row per ms (4001 lines)" test "$(wc -l < "$tmp/paper/run.csv")" -eq 4001
+check "max |y2 - y_m| <= 1e-4 rad" below "$(json_value "$tmp/paper/summary.json" max_abs_err_y2)" 1e-4
+check "max |y1 - y1_model| <= 1e-4 m/s" below "$(json_value "$tmp/paper/summary.json" max_abs_err_y1)" 1e-4
+check "summary reports tau_max = 0.5 s" awk -v t="$(json_value "$tmp/paper/summary.json" tau_max)" \
+  'BEGIN { exit !(t > 0.499999 && t < 0.500001) }'
+check "the summary is printed" grep -q 'max |y2 - y_m|' "$tmp/paper.out"
+check "the resolved scenario is saved" grep -q 'tau_up: 0.3' "$tmp/paper/scenario.yaml"
+
+# 2. Overrides and the resolved scenario.
+"$sim" --scenario "$root/deploy/scenarios/paper.yaml" --set links.tau_up=0.45 --print-scenario > "$tmp/resolved.yaml"
+check "--set overrides a value" grep -q 'tau_up: 0.45' "$tmp/resolved.yaml"
+"$sim" --scenario "$tmp/resolved.yaml" --print-scenario > "$tmp/resolved2.yaml"
+check "the printed scenario loads back unchanged" cmp -s "$tmp/resolved.yaml" "$tmp/resolved2.yaml"
+
+# 3. Bad input: exit 2 and a message that names the problem.
+expect_error() {  # expect_error NAME PATTERN ARGS...
+  local name="$1" pattern="$2"
+  shift 2
+  "$sim" "$@" > "$tmp/err.out" 2>&1
+  local rc=$?
+  if [ $rc -eq 2 ] && grep -q -- "$pattern" "$tmp/err.out"; then
+    passed=$((passed + 1)); echo "PASS: $name"
+  else
+    failed=$((failed + 1)); echo "FAIL: $name (exit $rc)"; cat "$tmp/err.out"
+  fi
+}
+sed 's/tau_up:/tau_upp:/' "$root/deploy/scenarios/paper.yaml" > "$tmp/typo.yaml"
+expect_error "unknown key suggests the nearest one" "did you mean 'tau_up'" --scenario "$tmp/typo.yaml"
+expect_error "a missing file is named" "nonexistent.yaml" --scenario "$tmp/nonexistent.yaml"
+expect_error "a bad override is named" "links.tau_up" --scenario "$root/deploy/scenarios/paper.yaml" --set links.tau_up=-1
+expect_error "a bad sweep range is explained" "FIRST:LAST:STEP" --scenario "$root/deploy/scenarios/paper.yaml" --sweep-tau 0.1-0.2
+printf 'design: [1, 2\n' > "$tmp/broken.yaml"
+expect_error "malformed YAML is reported with its line" "line" --scenario "$tmp/broken.yaml"
+
+# 4. A short sweep writes the chart's data, and the fitted rate has the root's sign.
+"$sim" --scenario "$root/deploy/scenarios/stability.yaml" --set duration=12 --output "$tmp/stab" \
+  --sweep-tau 0.45:0.55:0.1 --quiet > "$tmp/sweep.out" 2>&1
+check "sweep exits 0" test $? -eq 0
+check "sweep.csv has two delays" test "$(wc -l < "$tmp/stab/sweep/sweep.csv")" -eq 3
+check "roots.csv is written" test -s "$tmp/stab/sweep/roots.csv"
+check "tau 0.45 decays, tau 0.55 grows" awk -F, 'NR==2 { d = ($2 < 0) } NR==3 { g = ($2 > 0) } END { exit !(d && g) }' \
+  "$tmp/stab/sweep/sweep.csv"
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
