@@ -91,7 +91,13 @@ int main(int argc, char** argv) {
   app.add_option("--fit-floor", sweep_options.fit_floor, "sweep: ignore |y2 - y_m| below this [rad]");
   app.add_flag("--print-scenario", print_scenario, "print the resolved scenario and exit");
   app.add_flag("--quiet", quiet, "no progress output");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; every bad command line exits 2, like a bad scenario.
+    app.exit(e);
+    return e.get_exit_code() == 0 ? 0 : 2;
+  }
 
   try {
     // Configuration phase: every error here names what is wrong and exits 2.
