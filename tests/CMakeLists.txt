@@ -22,6 +22,7 @@ ddmr_unit_test(test_delay_history unit/test_delay_history.cpp)
 ddmr_unit_test(test_scenario unit/test_scenario.cpp)
 target_compile_definitions(test_scenario PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ddmr_unit_test(test_growth_fit unit/test_growth_fit.cpp)
+ddmr_unit_test(test_loop_timing unit/test_loop_timing.cpp)
 ddmr_sim_test(test_closed_loop unit/test_closed_loop.cpp)
 target_compile_definitions(test_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -17,6 +17,7 @@ add_library(ddmr_core STATIC
   simulation.cpp
   growth_fit.cpp
   csv_writer.cpp
+  loop_timing.cpp
 )
 target_include_directories(ddmr_core PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(ddmr_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
