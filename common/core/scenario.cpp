@@ -127,6 +127,17 @@ void Noise::validate() const {
           "must be a finite number >= 0", heading_rate_std);
 }
 
+void RunParams::validate() const {
+  require(robot_id >= 1, "robot_id", "must be >= 1", robot_id);
+  require(domain_id >= 0 && domain_id <= 232, "domain_id", "must be a DDS domain id in [0, 232]", domain_id);
+  require(std::isfinite(release_lead) && release_lead >= 0.0 && release_lead <= 1.0, "release_lead",
+          "must be a time in [0, 1] s", release_lead);
+  require(std::isfinite(discovery_timeout) && discovery_timeout > 0.0 && discovery_timeout <= 600.0,
+          "discovery_timeout", "must be a time in (0, 600] s", discovery_timeout);
+  require(std::isfinite(start_delay) && start_delay >= 0.0 && start_delay <= 60.0, "start_delay",
+          "must be a time in [0, 60] s", start_delay);
+}
+
 void Scenario::validate() const {
   require(!name.empty(), "name", "must not be empty", "\"\"");
   validate_within("robot", [&] { robot.validate(); });
@@ -140,6 +151,7 @@ void Scenario::validate() const {
   validate_within("commands.heading", [&] { commands.heading.validate(); });
   validate_within("disturbance", [&] { disturbance.validate(); });
   validate_within("noise", [&] { noise.validate(); });
+  validate_within("run", [&] { run.validate(); });
   require(std::isfinite(duration) && duration > 0.0, "duration", "must be a finite time > 0 s", duration);
   const TimeNs inner_ns = period_from_rate(rates.inner, "rates.inner");  // valid: checked above
   require(seconds_to_ns(duration, "duration") >= inner_ns, "duration",
@@ -627,6 +639,19 @@ const Table<Noise>& noise_table() {
   return t;
 }
 
+const Table<RunParams>& run_table() {
+  using R = RunParams;
+  static const Table<R> t = {
+      word("clock", &R::clock, {{"realtime", ClockMode::kRealTime}, {"lockstep", ClockMode::kLockstep}}),
+      integer("robot_id", &R::robot_id),
+      integer("domain_id", &R::domain_id),
+      number("release_lead", &R::release_lead),
+      number("discovery_timeout", &R::discovery_timeout),
+      number("start_delay", &R::start_delay),
+  };
+  return t;
+}
+
 const Table<Scenario>& scenario_table() {
   using Sc = Scenario;
   static const Table<Sc> t = [] {
@@ -643,6 +668,7 @@ const Table<Scenario>& scenario_table() {
         section("commands", &Sc::commands, commands_table(), Need::kRequired),
         section("disturbance", &Sc::disturbance, disturbance_table()),
         section("noise", &Sc::noise, noise_table()),
+        section("run", &Sc::run, run_table()),
         number("duration", &Sc::duration, Need::kRequired),
         text("output", &Sc::output),
     };

@@ -84,6 +84,22 @@ struct Noise {
   void validate() const;          // finite, >= 0
 };
 
+// How the three processes run a scenario (ignored by the in-process simulator).
+enum class ClockMode {
+  kRealTime,  // steady clock, absolute deadlines: what a deployment runs
+  kLockstep,  // simulated time advanced by end-of-step promises: deterministic, fast
+};
+
+struct RunParams {
+  ClockMode clock = ClockMode::kRealTime;  // YAML: realtime | lockstep
+  std::uint32_t robot_id = 1;              // keys every topic (several robots share a domain)
+  int domain_id = 0;                       // DDS domain [0, 232]; flag --domain and DDMR_DOMAIN_ID override
+  double release_lead = 0.002;             // [s] netem releases a sample this long before stamp + tau
+  double discovery_timeout = 10.0;         // [s] how long a process waits for its peers
+  double start_delay = 0.2;                // [s] real time: from agreement to t = 0, so all loops start together
+  void validate() const;
+};
+
 struct Scenario {
   std::string name = "scenario";         // optional; default: the file's stem
   RobotParams robot;                     // optional section (defaults: spec §8)
@@ -97,6 +113,7 @@ struct Scenario {
   Commands commands;                     // required section (both schedules required)
   Disturbances disturbance;              // optional section
   Noise noise;                           // optional section
+  RunParams run;                         // optional section
   double duration = 4.0;                 // [s] required, > 0, at least one inner period
   std::string output = "out/scenario";   // optional; default "out/<name>"
 

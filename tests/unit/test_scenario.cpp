@@ -684,3 +684,25 @@ TEST(Scenario, apply_override_rejects_a_bad_value_and_leaves_the_scenario_unchan
 
 }  // namespace
 }  // namespace ddmr::core
+
+namespace ddmr::core {
+namespace {
+
+TEST(Scenario, the_run_section_selects_the_clock_and_names_the_robot_and_domain) {
+  const Scenario s = parse_scenario(with_extra("run: {clock: lockstep, robot_id: 7, domain_id: 42}\n"), "t.yaml");
+  EXPECT_EQ(s.run.clock, ClockMode::kLockstep);
+  EXPECT_EQ(s.run.robot_id, 7u);
+  EXPECT_EQ(s.run.domain_id, 42);
+  EXPECT_EQ(parse_scenario(kMinimal, "t.yaml").run.clock, ClockMode::kRealTime);
+}
+
+TEST(Scenario, run_rules_each_name_their_key) {
+  EXPECT_CONFIG_ERROR(error_of(with_extra("run: {clock: lockstpe}\n")), "run.clock", "did you mean 'lockstep'");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("run: {domain_id: 233}\n")), "run.domain_id", "[0, 232]");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("run: {robot_id: 0}\n")), "run.robot_id", ">= 1");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("run: {release_lead: -0.001}\n")), "run.release_lead", "[0, 1]");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("run: {discovery_timeout: 0}\n")), "run.discovery_timeout", "(0, 600]");
+}
+
+}  // namespace
+}  // namespace ddmr::core
