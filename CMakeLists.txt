@@ -19,8 +19,13 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
 
 add_subdirectory(common/core)
+add_subdirectory(idl)
+add_subdirectory(common/dds)
+add_subdirectory(common/app)
 add_subdirectory(tools/sim)
 add_subdirectory(bench)
 

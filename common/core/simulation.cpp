@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 #include "core/stations.hpp"
 
@@ -36,36 +35,6 @@ StateSpace velocity_model(const InnerTuning& inner) {
   return m;
 }
 
-// Torque pulses on the integer time grid, so that a pulse edge on a grid point acts
-// from that inner step on, never from inside one.
-class TorqueSchedule {
- public:
-  explicit TorqueSchedule(const Disturbances& d) {
-    for (const TorquePulse& p : d.torque_pulses) {
-      const TimeNs start = seconds_to_ns(p.start, "disturbance.torque_pulses.start");
-      pulses_.push_back({start, start + seconds_to_ns(p.duration, "disturbance.torque_pulses.duration"),
-                         WheelTorques{p.left, p.right}});
-    }
-  }
-  WheelTorques at(TimeNs t) const {
-    WheelTorques sum;
-    for (const Pulse& p : pulses_) {
-      if (t >= p.start && t < p.end) {
-        sum.left += p.torque.left;
-        sum.right += p.torque.right;
-      }
-    }
-    return sum;
-  }
-
- private:
-  struct Pulse {
-    TimeNs start, end;
-    WheelTorques torque;
-  };
-  std::vector<Pulse> pulses_;
-};
-
 bool finite(const PlantState& x, const Voltages& u) {
   return x.allFinite() && std::isfinite(u.left) && std::isfinite(u.right);
 }
@@ -74,27 +43,19 @@ bool finite(const PlantState& x, const Voltages& u) {
 
 SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hooks) {
   scenario.validate();
-  const Plant plant(scenario.robot);
-  RobotStation robot(scenario);
+  SimulatedRobot robot(scenario);
   OperatorStation op(scenario);
+  const Plant& plant = robot.plant();
 
   const TimeNs h = robot.inner_period();
   const TimeNs sensor_period = period_from_rate(scenario.rates.sensor, "rates.sensor");
   const TimeNs record_period = period_from_rate(scenario.rates.record, "rates.record");
   const TimeNs tau_down = seconds_to_ns(scenario.links.tau_down, "links.tau_down");
   const TimeNs end = seconds_to_ns(scenario.duration, "duration");
-  const double dt = to_seconds(h);
-  const int substeps = scenario.rates.plant_substeps;
-  const TorqueSchedule torques(scenario.disturbance);
 
   // Reference of the velocity loop, driven by the w1 the operator sends.
   SampledTrajectory velocity_reference(velocity_model(scenario.inner), scenario.operating_point.linear_velocity);
 
-  std::mt19937_64 rng(scenario.noise.seed);
-  std::normal_distribution<double> unit_normal(0.0, 1.0);
-  const bool noisy = scenario.noise.heading_std > 0.0 || scenario.noise.heading_rate_std > 0.0;
-
-  PlantState x = plant.operating_point(scenario.operating_point.linear_velocity, scenario.operating_point.heading);
   SimulationSummary summary;
   summary.stability = analyse_stability(scenario.design, scenario.links.total());
   double g_latest = 0.0;
@@ -107,24 +68,20 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
     // Within one instant, data flows sensor -> operator -> robot (a zero downlink
     // delay delivers the command computed at t to the robot at t).
     if (t % sensor_period == 0) {
-      const HeadingSample sample{x[kPhi], plant.heading_rate(x)};
+      const HeadingSample sample = robot.sense();
       op.receive_heading(t, sample);
-      HeadingSample loopback = sample;
-      if (noisy) {
-        // Measurement noise psi_n5, psi_n6 enters layer 2 only (control-spec §4).
-        loopback.phi += scenario.noise.heading_std * unit_normal(rng);
-        loopback.phi_rate += scenario.noise.heading_rate_std * unit_normal(rng);
-      }
-      robot.receive_heading(t, loopback);
+      robot.station().receive_heading(t, sample);
     }
     if (t % op.period() == 0) {
       const OuterLayerOutput out = op.tick(t);
-      robot.receive_command(t, out.command);
+      robot.station().receive_command(t, out.command);
       velocity_reference.advance(t, out.command.w1);
       velocity_reference.forget_before(t - tau_down);
       g_latest = out.g;
     }
-    const RobotStation::Control control = robot.control(t, x);
+    const SimulatedRobot::Step step = robot.step(t);
+    const PlantState& x = step.state;
+    const RobotStation::Control& control = step.control;
 
     const double y1 = plant.linear_velocity(x);
     const double y1_model = velocity_reference.output_at(t - tau_down);
@@ -161,13 +118,11 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
       row.pos_y = x[kPosY];
       hooks.on_record(row);
     }
-    if (!finite(x, control.voltages)) {
+    ++summary.inner_steps;
+    if (!finite(robot.state(), control.voltages)) {
       summary.all_finite = false;
       break;  // a diverged run has nothing more to tell
     }
-
-    x = plant.integrate(x, control.voltages, torques.at(t), dt, substeps);
-    ++summary.inner_steps;
     if (hooks.on_progress && k % progress_every == 0) {
       hooks.on_progress(static_cast<double>(k) / static_cast<double>(total_steps));
     }

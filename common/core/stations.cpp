@@ -1,5 +1,8 @@
 #include "core/stations.hpp"
 
+#include <cmath>
+#include <cstdint>
+
 namespace ddmr::core {
 
 HeadingSample resting_heading(const Scenario& scenario) {
@@ -16,10 +19,67 @@ CommandSample resting_command(const Scenario& scenario, const DesignGains& gains
 
 namespace {
 TimeNs link_ns(double seconds, const char* field) { return seconds_to_ns(seconds, field); }
+
+// SplitMix64: a fast, well-mixed hash of (seed, stamp) into independent uniforms.
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+double unit_interval(std::uint64_t bits) {  // (0, 1], never 0 (log below)
+  return (static_cast<double>(bits >> 11) + 1.0) * 0x1.0p-53;
+}
 }  // namespace
+
+HeadingNoise heading_noise(const Noise& noise, TimeNs stamp) {
+  // Box-Muller from two uniforms of the hashed (seed, stamp).
+  const std::uint64_t a = splitmix64(noise.seed ^ splitmix64(static_cast<std::uint64_t>(stamp)));
+  const std::uint64_t b = splitmix64(a);
+  const double radius = std::sqrt(-2.0 * std::log(unit_interval(a)));
+  const double angle = 2.0 * 3.14159265358979323846 * unit_interval(b);
+  return HeadingNoise{noise.heading_std * radius * std::cos(angle), noise.heading_rate_std * radius * std::sin(angle)};
+}
+
+SimulatedRobot::TorqueSchedule::TorqueSchedule(const Disturbances& d) {
+  for (const TorquePulse& p : d.torque_pulses) {
+    const TimeNs start = seconds_to_ns(p.start, "disturbance.torque_pulses.start");
+    pulses_.push_back({start, start + seconds_to_ns(p.duration, "disturbance.torque_pulses.duration"),
+                       WheelTorques{p.left, p.right}});
+  }
+}
+
+// Pulses on the integer time grid: an edge on a grid point acts from that inner step
+// on, never from inside one.
+WheelTorques SimulatedRobot::TorqueSchedule::at(TimeNs t) const {
+  WheelTorques sum;
+  for (const Pulse& p : pulses_) {
+    if (t >= p.start && t < p.end) {
+      sum.left += p.torque.left;
+      sum.right += p.torque.right;
+    }
+  }
+  return sum;
+}
+
+SimulatedRobot::SimulatedRobot(const Scenario& scenario)
+    : plant_(scenario.robot),
+      station_(scenario),
+      torques_(scenario.disturbance),
+      substeps_(scenario.rates.plant_substeps),
+      x_(plant_.operating_point(scenario.operating_point.linear_velocity, scenario.operating_point.heading)) {}
+
+HeadingSample SimulatedRobot::sense() const { return HeadingSample{x_[kPhi], plant_.heading_rate(x_)}; }
+
+SimulatedRobot::Step SimulatedRobot::step(TimeNs t) {
+  Step s{x_, station_.control(t, x_)};
+  x_ = plant_.integrate(x_, s.control.voltages, torques_.at(t), to_seconds(inner_period()), substeps_);
+  return s;
+}
 
 RobotStation::RobotStation(const Scenario& scenario)
     : schemes_(scenario.schemes),
+      noise_(scenario.noise),
       gains_(derive_gains(scenario.design)),
       model_(scenario.robot),
       controller_(scenario.robot, scenario.inner, gains_.layer2),
@@ -28,7 +88,15 @@ RobotStation::RobotStation(const Scenario& scenario)
       loopback_(link_ns(scenario.links.total(), "links.tau_up"), resting_heading(scenario)),
       downlink_(link_ns(scenario.links.tau_down, "links.tau_down"), resting_command(scenario, gains_)) {}
 
-void RobotStation::receive_heading(TimeNs stamp, const HeadingSample& sample) { loopback_.insert(stamp, sample); }
+void RobotStation::receive_heading(TimeNs stamp, const HeadingSample& sample) {
+  HeadingSample noisy = sample;
+  if (noise_.heading_std > 0.0 || noise_.heading_rate_std > 0.0) {
+    const HeadingNoise n = heading_noise(noise_, stamp);
+    noisy.phi += n.psi5;
+    noisy.phi_rate += n.psi6;
+  }
+  loopback_.insert(stamp, noisy);
+}
 
 void RobotStation::receive_command(TimeNs stamp, const CommandSample& command) {
   downlink_.insert(stamp, command);

@@ -19,6 +19,9 @@ class RobotStation {
   RobotStation& operator=(const RobotStation&) = delete;
 
   // Samples arrive as the network delivers them; each is used from stamp + hold on.
+  // The loop-back heading gets the scenario's measurement noise psi_n5, psi_n6 here
+  // (it enters layer 2 only, control-spec §4), drawn as a function of the seed and the
+  // stamp: the same noise whatever the order or the losses of delivery.
   void receive_heading(TimeNs stamp, const HeadingSample& sample);
   void receive_command(TimeNs stamp, const CommandSample& command);
 
@@ -38,6 +41,7 @@ class RobotStation {
 
  private:
   Schemes schemes_;
+  Noise noise_;
   DesignGains gains_;
   Plant model_;
   OnboardController controller_;
@@ -71,6 +75,52 @@ class OperatorStation {
   OuterLayer outer_;
   HeadingHistory uplink_;
   TimeNs period_;
+};
+
+// Gaussian measurement noise for the sample stamped `stamp`: a pure function of
+// (seed, stamp), so every run and every delivery order sees the same values.
+HeadingNoise heading_noise(const Noise& noise, TimeNs stamp);
+
+// The robot as the robot process simulates it: the plant, integrated finely, and its
+// on-board station. One inner step at a time.
+class SimulatedRobot {
+ public:
+  explicit SimulatedRobot(const Scenario& scenario);
+
+  // The remote orientation sensor: phi and phi' at the current instant.
+  HeadingSample sense() const;
+  RobotStation& station() { return station_; }
+
+  struct Step {
+    PlantState state;         // at the step's start, as measured
+    RobotStation::Control control;
+  };
+  // Control from the state at t, then the plant over [t, t + inner period).
+  Step step(TimeNs t);
+
+  const Plant& plant() const { return plant_; }
+  const PlantState& state() const { return x_; }
+  TimeNs inner_period() const { return station_.inner_period(); }
+
+ private:
+  class TorqueSchedule {
+   public:
+    explicit TorqueSchedule(const Disturbances& d);
+    WheelTorques at(TimeNs t) const;
+
+   private:
+    struct Pulse {
+      TimeNs start, end;
+      WheelTorques torque;
+    };
+    std::vector<Pulse> pulses_;
+  };
+
+  Plant plant_;
+  RobotStation station_;
+  TorqueSchedule torques_;
+  int substeps_;
+  PlantState x_;
 };
 
 // The states, samples and commands of a system resting at the operating point.

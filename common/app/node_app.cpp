@@ -1,0 +1,79 @@
+#include "app/node_app.hpp"
+
+#include <csignal>
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "core/config_error.hpp"
+
+namespace ddmr::app {
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop.store(true); }
+}  // namespace
+
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+bool stop_requested() { return g_stop.load(); }
+const std::atomic<bool>& stop_flag() { return g_stop; }
+
+void add_node_options(CLI::App& app, NodeOptions& o) {
+  app.add_option("--scenario", o.scenario_path, "scenario YAML file (the same for all three processes)")->required();
+  app.add_option("--set", o.overrides, "override one value, KEY=VALUE (e.g. links.tau_up=0.45)");
+  app.add_option("--duration", o.duration, "run time [s] (simulated in lockstep), overrides the scenario");
+  app.add_option("--domain", o.domain_id, "DDS domain id (else DDMR_DOMAIN_ID, else run.domain_id)");
+  app.add_option("--clock", o.clock, "realtime | lockstep (overrides run.clock)");
+  app.add_option("--robot-id", o.robot_id, "robot id keying every topic (overrides run.robot_id)");
+  app.add_option("--output", o.output, "output folder (overrides the scenario)");
+  app.add_option("--dds-profiles", o.dds_profiles, "Fast DDS XML profiles (else DDMR_DDS_PROFILES, else deploy/dds)");
+  app.add_flag("--quiet", o.quiet, "log warnings and errors only");
+}
+
+core::Scenario resolve_scenario(const NodeOptions& o) {
+  core::Scenario s = core::load_scenario(o.scenario_path);
+  for (const std::string& kv : o.overrides) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos) throw core::ConfigError("--set", "expected KEY=VALUE (got '" + kv + "')");
+    core::apply_override(s, kv.substr(0, eq), kv.substr(eq + 1));
+  }
+  if (o.duration) core::apply_override(s, "duration", std::to_string(*o.duration));
+  if (o.clock) core::apply_override(s, "run.clock", *o.clock);
+  if (o.robot_id) core::apply_override(s, "run.robot_id", std::to_string(*o.robot_id));
+  if (o.domain_id) core::apply_override(s, "run.domain_id", std::to_string(*o.domain_id));
+  if (o.output) s.output = *o.output;
+  s.validate();
+  return s;
+}
+
+int run_node(const char* name, int argc, char** argv, const std::string& description,
+             const std::function<void(CLI::App&)>& add_options, const std::function<int()>& body) {
+  CLI::App app{description};
+  add_options(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints help, or the parse error
+    return e.get_exit_code() == 0 ? 0 : 2;
+  }
+  install_stop_handlers();
+  try {
+    return body();
+  } catch (const core::ConfigError& e) {
+    std::fprintf(stderr, "%s: configuration error: %s\n", name, e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", name, e.what());
+    return 1;
+  }
+}
+
+}  // namespace ddmr::app

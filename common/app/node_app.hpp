@@ -1,0 +1,49 @@
+#pragma once
+// What the three processes share outside the control core: their command line, the
+// scenario as overridden by it, clean SIGINT/SIGTERM shutdown and the error phases
+// (configuration errors exit 2 with one line; anything else exits 1 with one line).
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/scenario.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace ddmr::app {
+
+struct NodeOptions {
+  std::string scenario_path;
+  std::vector<std::string> overrides;  // KEY=VALUE
+  std::optional<double> duration;      // [s]
+  std::optional<int> domain_id;
+  std::optional<std::string> clock;    // realtime | lockstep
+  std::optional<std::string> output;
+  std::optional<std::uint32_t> robot_id;
+  std::string dds_profiles;            // empty: DDMR_DDS_PROFILES or the default
+  bool quiet = false;
+};
+
+// Registers the options every node has on `app` (--scenario, --set, --duration,
+// --domain, --clock, --robot-id, --output, --dds-profiles, --quiet).
+void add_node_options(CLI::App& app, NodeOptions& options);
+
+// The scenario file with the command line applied and validated (ConfigError on bad input).
+core::Scenario resolve_scenario(const NodeOptions& options);
+
+// Installs SIGINT/SIGTERM handlers; stop_requested() turns true on either.
+void install_stop_handlers();
+bool stop_requested();
+const std::atomic<bool>& stop_flag();
+
+// Runs a node's main body with the error phases: returns its exit code.
+// `name` prefixes every message ("robot: configuration error: links.tau_up: ...").
+int run_node(const char* name, int argc, char** argv, const std::string& description,
+             const std::function<void(CLI::App&)>& add_options, const std::function<int()>& body);
+
+}  // namespace ddmr::app
