@@ -8,6 +8,7 @@ add_library(ddmr_core STATIC
   onboard_controller.cpp
   signals.cpp
   stations.cpp
+  run_recorder.cpp
   linear_model.cpp
   design.cpp
   quasi_polynomial.cpp
@@ -17,6 +18,7 @@ add_library(ddmr_core STATIC
   simulation.cpp
   growth_fit.cpp
   csv_writer.cpp
+  netem.cpp
   loop_timing.cpp
 )
 target_include_directories(ddmr_core PUBLIC ${PROJECT_SOURCE_DIR}/common)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/run_recorder.hpp"
 #include "core/stations.hpp"
 
 namespace ddmr::core {
@@ -23,18 +24,6 @@ std::array<double, kRecordColumns> record_values(const RecordRow& r) {
 
 namespace {
 
-// The ideal velocity loop after layer 1, lambda01 / (s^2 + lambda11 s + lambda01).
-StateSpace velocity_model(const InnerTuning& inner) {
-  StateSpace m;
-  m.A = Eigen::MatrixXd(2, 2);
-  m.A << 0.0, 1.0, -inner.lambda01, -inner.lambda11;
-  m.B = Eigen::VectorXd(2);
-  m.B << 0.0, inner.lambda01;
-  m.C = Eigen::RowVectorXd(2);
-  m.C << 1.0, 0.0;
-  return m;
-}
-
 bool finite(const PlantState& x, const Voltages& u) {
   return x.allFinite() && std::isfinite(u.left) && std::isfinite(u.right);
 }
@@ -45,22 +34,18 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
   scenario.validate();
   SimulatedRobot robot(scenario);
   OperatorStation op(scenario);
+  RunRecorder recorder(scenario);
   const Plant& plant = robot.plant();
 
   const TimeNs h = robot.inner_period();
   const TimeNs sensor_period = period_from_rate(scenario.rates.sensor, "rates.sensor");
   const TimeNs record_period = period_from_rate(scenario.rates.record, "rates.record");
-  const TimeNs tau_down = seconds_to_ns(scenario.links.tau_down, "links.tau_down");
   const TimeNs end = seconds_to_ns(scenario.duration, "duration");
-
-  // Reference of the velocity loop, driven by the w1 the operator sends.
-  SampledTrajectory velocity_reference(velocity_model(scenario.inner), scenario.operating_point.linear_velocity);
-
-  SimulationSummary summary;
-  summary.stability = analyse_stability(scenario.design, scenario.links.total());
-  double g_latest = 0.0;
   const std::int64_t total_steps = end / h;
   const std::int64_t progress_every = std::max<std::int64_t>(1, total_steps / 100);
+  std::vector<RecordRow> rows;
+  std::int64_t inner_steps = 0;
+  bool all_finite = true;
 
   for (std::int64_t k = 0; k * h < end; ++k) {
     const TimeNs t = k * h;
@@ -75,59 +60,30 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
     if (t % op.period() == 0) {
       const OuterLayerOutput out = op.tick(t);
       robot.station().receive_command(t, out.command);
-      velocity_reference.advance(t, out.command.w1);
-      velocity_reference.forget_before(t - tau_down);
-      g_latest = out.g;
+      recorder.on_operator(OperatorReport{t, out.r, out.command.w1, out.g});
     }
     const SimulatedRobot::Step step = robot.step(t);
-    const PlantState& x = step.state;
-    const RobotStation::Control& control = step.control;
+    ++inner_steps;
+    if (t % record_period == 0) recorder.on_robot(robot_report(t, plant, step.state, step.control));
 
-    const double y1 = plant.linear_velocity(x);
-    const double y1_model = velocity_reference.output_at(t - tau_down);
-    const double y_m = op.model_output_at(t - tau_down);
-    summary.max_abs_err_y1 = std::max(summary.max_abs_err_y1, std::abs(y1 - y1_model));
-    summary.max_abs_err_y2 = std::max(summary.max_abs_err_y2, std::abs(x[kPhi] - y_m));
-    summary.peak_voltage = std::max({summary.peak_voltage, std::abs(control.voltages.left),
-                                     std::abs(control.voltages.right)});
-    summary.peak_current = std::max({summary.peak_current, std::abs(x[kCurrentL]), std::abs(x[kCurrentR])});
-    summary.peak_wheel_speed = std::max({summary.peak_wheel_speed, std::abs(x[kOmegaL]), std::abs(x[kOmegaR])});
-
-    if (hooks.on_record && t % record_period == 0) {
-      RecordRow row{};
-      row.time = to_seconds(t);
-      row.w1 = control.w1;
-      row.r = scenario.commands.heading.value_at(row.time, op.resting_command());
-      row.y1 = y1;
-      row.y1_model = y1_model;
-      row.y2 = x[kPhi];
-      row.y_m = y_m;
-      row.err_y1 = y1 - y1_model;
-      row.err_y2 = x[kPhi] - y_m;
-      row.omega_l = x[kOmegaL];
-      row.omega_r = x[kOmegaR];
-      row.phi_rate = plant.heading_rate(x);
-      row.current_l = x[kCurrentL];
-      row.current_r = x[kCurrentR];
-      row.voltage_l = control.voltages.left;
-      row.voltage_r = control.voltages.right;
-      row.w2 = control.w2;
-      row.w2_tilde = control.w2_tilde;
-      row.g = g_latest;
-      row.pos_x = x[kPosX];
-      row.pos_y = x[kPosY];
-      hooks.on_record(row);
+    rows.clear();
+    recorder.take_rows(rows);
+    if (hooks.on_record) {
+      for (const RecordRow& row : rows) hooks.on_record(row);
     }
-    ++summary.inner_steps;
-    if (!finite(robot.state(), control.voltages)) {
-      summary.all_finite = false;
+    if (!finite(robot.state(), step.control.voltages)) {
+      all_finite = false;
       break;  // a diverged run has nothing more to tell
     }
     if (hooks.on_progress && k % progress_every == 0) {
       hooks.on_progress(static_cast<double>(k) / static_cast<double>(total_steps));
     }
   }
-  summary.duration = to_seconds(summary.inner_steps * h);
+  SimulationSummary summary = recorder.summary();
+  summary.inner_steps = inner_steps;
+  summary.duration = to_seconds(inner_steps * h);
+  summary.all_finite = summary.all_finite && all_finite;
+  summary.stability = analyse_stability(scenario.design, scenario.links.total());
   if (hooks.on_progress) hooks.on_progress(1.0);
   return summary;
 }

@@ -40,7 +40,7 @@ std::array<double, kRecordColumns> record_values(const RecordRow& row);
 struct SimulationSummary {
   double duration = 0;          // [s] simulated
   std::int64_t inner_steps = 0;
-  double max_abs_err_y1 = 0;    // [m/s] over the whole run
+  double max_abs_err_y1 = 0;    // [m/s] over the recorded rows (rates.record)
   double max_abs_err_y2 = 0;    // [rad]
   double peak_voltage = 0;      // [V] max |V_l|, |V_r|
   double peak_current = 0;      // [A]
