@@ -261,9 +261,12 @@ Decision Impairment::offer() {
   return d;
 }
 
-ReleaseErrorStats::ReleaseErrorStats() : bins_(kBins + 1, 0) {}
+ReleaseErrorStats::ReleaseErrorStats() = default;
 
 void ReleaseErrorStats::add(TimeNs error) {
+  // Allocated on first use: lockstep runs and the simulator never report release
+  // errors, and should not pay for three 800 kB histograms per run.
+  if (bins_.empty()) bins_.assign(kBins + 1, 0);
   if (count_ == 0) {
     min_ = max_ = error;
   } else {

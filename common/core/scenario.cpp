@@ -60,6 +60,9 @@ void LinkDelays::validate() const {
     require(std::isfinite(v) && v >= 0.0, name, "must be a finite delay >= 0 s", v);
     seconds_to_ns(v, name);  // representable on the ns clock
   }
+  validate_within("uplink", [&] { uplink.validate(); });
+  validate_within("loopback", [&] { loopback.validate(); });
+  validate_within("downlink", [&] { downlink.validate(); });
 }
 
 void Rates::validate() const {
@@ -542,10 +545,50 @@ const Table<ReferenceModelParams>& reference_model_table() {
   return t;
 }
 
+const Table<ImpairmentParams>& impairment_table() {
+  using I = ImpairmentParams;
+  static const Table<I> t = {
+      number("delay", &I::delay),
+      number("jitter", &I::jitter),
+      number("delay_correlation", &I::delay_correlation),
+      word("distribution", &I::distribution,
+           {{"uniform", DelayDistribution::kUniform},
+            {"normal", DelayDistribution::kNormal},
+            {"pareto", DelayDistribution::kPareto},
+            {"paretonormal", DelayDistribution::kParetoNormal}}),
+      word("loss_model", &I::loss_model,
+           {{"none", LossModel::kNone},
+            {"bernoulli", LossModel::kBernoulli},
+            {"gilbert_elliott", LossModel::kGilbertElliott},
+            {"four_state", LossModel::kFourState}}),
+      number("loss", &I::loss),
+      number("loss_correlation", &I::loss_correlation),
+      number("ge_p", &I::ge_p),
+      number("ge_r", &I::ge_r),
+      number("ge_h", &I::ge_h),
+      number("ge_k", &I::ge_k),
+      number("p13", &I::p13),
+      number("p31", &I::p31),
+      number("p32", &I::p32),
+      number("p23", &I::p23),
+      number("p14", &I::p14),
+      number("duplicate", &I::duplicate),
+      number("duplicate_correlation", &I::duplicate_correlation),
+      number("reorder", &I::reorder),
+      number("reorder_correlation", &I::reorder_correlation),
+      number("reorder_delay", &I::reorder_delay),
+  };
+  return t;
+}
+
 const Table<LinkDelays>& links_table() {
   static const Table<LinkDelays> t = {
       number("tau_up", &LinkDelays::tau_up, Need::kRequired),
       number("tau_down", &LinkDelays::tau_down, Need::kRequired),
+      section("uplink", &LinkDelays::uplink, impairment_table()),
+      section("loopback", &LinkDelays::loopback, impairment_table()),
+      section("downlink", &LinkDelays::downlink, impairment_table()),
+      integer("seed", &LinkDelays::seed),
   };
   return t;
 }

@@ -8,6 +8,7 @@
 
 #include "core/delay_history.hpp"
 #include "core/design.hpp"
+#include "core/netem.hpp"
 #include "core/onboard_controller.hpp"
 #include "core/reference_model.hpp"
 #include "core/robot_params.hpp"
@@ -15,11 +16,17 @@
 
 namespace ddmr::core {
 
+// The three links of architecture.md: each an emulated network (impairment) followed
+// by a constant-delay playout that holds every sample until stamp + its tau.
 struct LinkDelays {
   double tau_up = 0.3;    // [s] heading samples robot -> operator (required key)
   double tau_down = 0.0;  // [s] commands operator -> robot (required key)
   double total() const { return tau_up + tau_down; }  // tau, the loop-back hold [s]
-  void validate() const;  // finite, >= 0
+  ImpairmentParams uplink;    // heading samples robot -> operator (optional; default: perfect)
+  ImpairmentParams loopback;  // heading samples robot -> robot's layer 2
+  ImpairmentParams downlink;  // commands operator -> robot
+  std::uint64_t seed = 1;     // the impairments' random streams derive from it
+  void validate() const;      // finite, >= 0; each impairment's rules
 };
 
 struct Rates {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/netem_links.hpp"
 #include "core/run_recorder.hpp"
 #include "core/stations.hpp"
 
@@ -35,6 +36,9 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
   SimulatedRobot robot(scenario);
   OperatorStation op(scenario);
   RunRecorder recorder(scenario);
+  NetemLinks links(scenario);
+  std::vector<PlayoutBuffer<HeadingSample>::Released> released_headings;
+  std::vector<PlayoutBuffer<CommandSample>::Released> released_commands;
   const Plant& plant = robot.plant();
 
   const TimeNs h = robot.inner_period();
@@ -52,14 +56,25 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
 
     // Within one instant, data flows sensor -> operator -> robot (a zero downlink
     // delay delivers the command computed at t to the robot at t).
+    // The emulated network decides each sample's fate when it is offered; whatever it
+    // delivers is handed over at once, and the consumers' holds gate it to stamp + tau.
     if (t % sensor_period == 0) {
       const HeadingSample sample = robot.sense();
-      op.receive_heading(t, sample);
-      robot.station().receive_heading(t, sample);
+      links.uplink().offer(t, sample, t);
+      links.loopback().offer(t, sample, t);
+      released_headings.clear();
+      links.uplink().release_due(t + links.uplink_hold(), released_headings);
+      for (const auto& r : released_headings) op.receive_heading(r.stamp, r.payload);
+      released_headings.clear();
+      links.loopback().release_due(t + links.loopback_hold(), released_headings);
+      for (const auto& r : released_headings) robot.station().receive_heading(r.stamp, r.payload);
     }
     if (t % op.period() == 0) {
       const OuterLayerOutput out = op.tick(t);
-      robot.station().receive_command(t, out.command);
+      links.downlink().offer(t, out.command, t);
+      released_commands.clear();
+      links.downlink().release_due(t + links.downlink_hold(), released_commands);
+      for (const auto& r : released_commands) robot.station().receive_command(r.stamp, r.payload);
       recorder.on_operator(OperatorReport{t, out.r, out.command.w1, out.g});
     }
     const SimulatedRobot::Step step = robot.step(t);
@@ -84,6 +99,9 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
   summary.duration = to_seconds(inner_steps * h);
   summary.all_finite = summary.all_finite && all_finite;
   summary.stability = analyse_stability(scenario.design, scenario.links.total());
+  summary.uplink = links.uplink().stats();
+  summary.loopback = links.loopback().stats();
+  summary.downlink = links.downlink().stats();
   if (hooks.on_progress) hooks.on_progress(1.0);
   return summary;
 }

@@ -9,6 +9,7 @@
 
 #include "core/design.hpp"
 #include "core/growth_fit.hpp"
+#include "core/netem.hpp"
 #include "core/scenario.hpp"
 
 namespace ddmr::core {
@@ -47,6 +48,7 @@ struct SimulationSummary {
   double peak_wheel_speed = 0;  // [rad/s]
   bool all_finite = true;       // false if any state or voltage became NaN/Inf
   StabilityReport stability;    // tau vs tau_max, delay margin, rightmost root
+  LinkStats uplink, loopback, downlink;  // what the emulated network did
 };
 
 struct SimulationHooks {

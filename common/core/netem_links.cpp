@@ -1,0 +1,79 @@
+#include "core/netem_links.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "core/config_error.hpp"
+
+namespace ddmr::core {
+
+namespace {
+// Independent streams per link from one scenario seed (SplitMix64 mixing).
+std::uint64_t link_seed(std::uint64_t seed, std::uint64_t link) {
+  std::uint64_t x = seed + 0x9E3779B97F4A7C15ull * (link + 1);
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+LinkParams link_params(const Scenario& s, const ImpairmentParams& impairment, TimeNs hold, std::uint64_t index) {
+  LinkParams p;
+  p.hold = hold;
+  // A lead longer than the hold would release before the sample exists.
+  p.release_lead = std::min(seconds_to_ns(s.run.release_lead, "run.release_lead"), hold);
+  p.impairment = impairment;
+  p.seed = link_seed(s.links.seed, index);
+  return p;
+}
+
+template <typename Payload>
+PlayoutBuffer<Payload> make_buffer(const LinkParams& p, const char* name) {
+  try {
+    return PlayoutBuffer<Payload>(p);
+  } catch (const ConfigError& e) {
+    // LinkParams names "impairment.<field>"; the scenario calls it links.<link>.<field>.
+    std::string field = e.field();
+    const std::string prefix = "impairment.";
+    if (field.compare(0, prefix.size(), prefix) == 0) field = field.substr(prefix.size());
+    throw ConfigError(std::string("links.") + name + "." + field, e.rule());
+  }
+}
+}  // namespace
+
+NetemLinks::NetemLinks(const Scenario& s)
+    : uplink_hold_(seconds_to_ns(s.links.tau_up, "links.tau_up")),
+      loopback_hold_(seconds_to_ns(s.links.total(), "links.tau_up")),
+      downlink_hold_(seconds_to_ns(s.links.tau_down, "links.tau_down")),
+      uplink_(make_buffer<HeadingSample>(link_params(s, s.links.uplink, uplink_hold_, 0), "uplink")),
+      loopback_(make_buffer<HeadingSample>(link_params(s, s.links.loopback, loopback_hold_, 1), "loopback")),
+      downlink_(make_buffer<CommandSample>(link_params(s, s.links.downlink, downlink_hold_, 2), "downlink")) {}
+
+std::string NetemLinks::describe(const ImpairmentParams& p, TimeNs hold) {
+  char buffer[256];
+  std::string out;
+  std::snprintf(buffer, sizeof buffer, "hold %.6g s; delay %.6g s", to_seconds(hold), p.delay);
+  out = buffer;
+  if (p.jitter > 0.0) {
+    std::snprintf(buffer, sizeof buffer, " jitter %.6g s %s (correlation %.3g)", p.jitter, to_string(p.distribution),
+                  p.delay_correlation);
+    out += buffer;
+  }
+  if (p.loss_model != LossModel::kNone) {
+    out += std::string("; loss ") + to_string(p.loss_model);
+    if (p.loss_model == LossModel::kBernoulli) {
+      std::snprintf(buffer, sizeof buffer, " %.4g %%", 100.0 * p.loss);
+      out += buffer;
+    }
+  }
+  if (p.duplicate > 0.0) {
+    std::snprintf(buffer, sizeof buffer, "; duplicate %.4g %%", 100.0 * p.duplicate);
+    out += buffer;
+  }
+  if (p.reorder > 0.0) {
+    std::snprintf(buffer, sizeof buffer, "; reorder %.4g %%", 100.0 * p.reorder);
+    out += buffer;
+  }
+  return out;
+}
+
+}  // namespace ddmr::core

@@ -1,0 +1,117 @@
+#include "dds/participant.hpp"
+
+#include <cassert>
+#include <filesystem>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+namespace ddmr::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+[[noreturn]] void fail(const std::string& step, const std::string& cause) {
+  throw DdsError("DDS setup failed at step '" + step + "': " + cause);
+}
+
+template <class PubSubType>
+void register_one(fdds::DomainParticipant& participant) {
+  fdds::TypeSupport type(new PubSubType());
+  const std::string name = type.get_type_name();
+  if (type.register_type(&participant) != ReturnCode_t::RETCODE_OK) fail("register types", "type " + name);
+}
+
+template <class... PubSubTypes>
+void register_all(fdds::DomainParticipant& participant, TypeList<PubSubTypes...>) {
+  (register_one<PubSubTypes>(participant), ...);
+}
+
+}  // namespace
+
+Participant::Participant(const ParticipantOptions& options) : options_(options) {
+  if (options_.domain_id > static_cast<std::uint32_t>(kMaxDomainId))
+    fail("participant", "domain id " + std::to_string(options_.domain_id) + " is not in [0, 232]");
+
+  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  if (factory == nullptr) fail("factory", "DomainParticipantFactory::get_instance() returned null");
+
+  // Profiles are global to the process (Fast DDS keeps them in a singleton); loading the
+  // same file again is harmless.
+  const std::string& file = options_.profiles_file;
+  std::error_code ec;
+  if (file.empty() || !std::filesystem::is_regular_file(file, ec))
+    fail("load profiles", "no such file '" + file + "' (set --dds-profiles or " + kProfilesEnv + ")");
+  if (factory->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK)
+    fail("load profiles", "Fast DDS could not parse '" + file + "'");
+
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(options_.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
+    fail("load profiles", "participant profile '" + options_.participant_profile + "' not found in '" + file + "'");
+  qos.name(options_.name);
+
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options_.domain_id), qos);
+  if (participant_ == nullptr)
+    fail("participant", "create_participant on domain " + std::to_string(options_.domain_id) + " with profile '" +
+                            options_.participant_profile + "'");
+
+  try {
+    register_all(*participant_, WireTypes{});
+
+    publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    if (publisher_ == nullptr) fail("publisher/subscriber", "create_publisher");
+    subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (subscriber_ == nullptr) fail("publisher/subscriber", "create_subscriber");
+
+    // Every endpoint profile now rather than at the first Writer: a bad file fails at start-up.
+    for (const char* name : profile::kEndpointProfiles) {
+      fdds::DataWriterQos wq;
+      if (publisher_->get_datawriter_qos_from_profile(name, wq) != ReturnCode_t::RETCODE_OK)
+        fail("check endpoint profiles", std::string("data_writer profile '") + name + "' not found in '" + file + "'");
+      fdds::DataReaderQos rq;
+      if (subscriber_->get_datareader_qos_from_profile(name, rq) != ReturnCode_t::RETCODE_OK)
+        fail("check endpoint profiles", std::string("data_reader profile '") + name + "' not found in '" + file + "'");
+    }
+  } catch (...) {
+    teardown();
+    throw;
+  }
+}
+
+Participant::~Participant() {
+  assert(endpoints_ == 0 && "a Writer or Reader outlived its Participant");
+  teardown();
+}
+
+void Participant::teardown() noexcept {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  participant_ = nullptr;
+  publisher_ = nullptr;
+  subscriber_ = nullptr;
+  topics_.clear();
+}
+
+fdds::Topic& Participant::topic(const std::string& name, const std::string& type_name) {
+  std::lock_guard<std::mutex> lock(topics_mutex_);
+  auto it = topics_.find(name);
+  if (it != topics_.end()) return *it->second;
+  if (participant_->find_type(type_name).empty())
+    throw DdsError("DDS: type " + type_name + " of topic '" + name + "' is not registered (add it to WireTypes)");
+  fdds::Topic* t = participant_->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw DdsError("DDS: create_topic '" + name + "' of type " + type_name + " failed");
+  topics_.emplace(name, t);
+  return *t;
+}
+
+}  // namespace ddmr::dds

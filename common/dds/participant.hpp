@@ -1,0 +1,76 @@
+#pragma once
+// One DDS participant per process, with its publisher and subscriber. Built in a fixed
+// order, each step checked, an error naming the step:
+//   factory -> load profiles -> participant -> register types -> publisher/subscriber
+//   -> check endpoint profiles
+// Teardown: delete_contained_entities, then the participant. Writers and Readers hold a
+// reference to it: declare the Participant before them, so that it outlives them.
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+
+#include "dds/config.hpp"
+#include "dds/topics.hpp"
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class Publisher;
+class Subscriber;
+class Topic;
+}  // namespace eprosima::fastdds::dds
+
+namespace ddmr::dds {
+
+struct ParticipantOptions {
+  std::uint32_t domain_id = 0;                                // resolve_domain_id()
+  std::string profiles_file = default_profiles_path();        // resolve_profiles_path()
+  std::string participant_profile = profile::kParticipantDefault;
+  std::string name = "ddmr";                                  // shown by discovery tools
+  std::string topic_suffix;                                   // appended to every topic name (test isolation)
+};
+
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options);  // throws DdsError
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  std::uint32_t domain_id() const { return options_.domain_id; }
+  const ParticipantOptions& options() const { return options_; }
+
+  // The name a topic has on the wire: its name followed by the suffix.
+  template <class PubSubType>
+  std::string topic_name(const TopicSpec<PubSubType>& spec) const {
+    return spec.name + options_.topic_suffix;
+  }
+
+  // For Writer and Reader: the topic, created on first use (throws DdsError).
+  template <class PubSubType>
+  eprosima::fastdds::dds::Topic& topic(const TopicSpec<PubSubType>& spec) {
+    return topic(topic_name(spec), PubSubType().getName());
+  }
+  eprosima::fastdds::dds::Publisher& publisher() { return *publisher_; }
+  eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
+  eprosima::fastdds::dds::DomainParticipant& native() { return *participant_; }
+
+  // Writers and Readers count themselves in and out (checked at teardown).
+  void attach() { ++endpoints_; }
+  void detach() { --endpoints_; }
+
+ private:
+  eprosima::fastdds::dds::Topic& topic(const std::string& name, const std::string& type_name);
+  void teardown() noexcept;
+
+  ParticipantOptions options_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex topics_mutex_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::atomic<int> endpoints_{0};
+};
+
+}  // namespace ddmr::dds

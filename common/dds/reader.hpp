@@ -1,0 +1,140 @@
+#pragma once
+// A typed DataReader on one topic, with the topic's QoS profile. The middleware's thread
+// takes every valid sample as it arrives (on_data_available) into a queue and notifies
+// the Inbox; the node's loop swaps the queue out with take():
+//
+//   Reader<CommandPubSubType> commands(participant, topic::kCommandDownlink, inbox);
+//   std::vector<ddmr::Command> batch;
+//   inbox.wait_until(deadline, [&] { return commands.available() > 0; });
+//   commands.take(batch);
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include "dds/inbox.hpp"
+#include "dds/participant.hpp"
+#include "dds/wait.hpp"
+
+namespace ddmr::dds {
+
+template <class PubSubType>
+class Reader {
+ public:
+  using Sample = typename PubSubType::type;
+
+  // Throws DdsError if the profile is missing or the reader cannot be created. Samples
+  // may arrive (and `inbox` be notified) before the constructor returns: transient-local
+  // history is delivered on matching.
+  Reader(Participant& participant, const TopicSpec<PubSubType>& spec, Inbox& inbox)
+      : participant_(participant), topic_name_(participant.topic_name(spec)), listener_(*this), inbox_(inbox) {
+    namespace fdds = eprosima::fastdds::dds;
+    using eprosima::fastrtps::types::ReturnCode_t;
+    fdds::Subscriber& sub = participant.subscriber();
+    fdds::DataReaderQos qos;
+    if (sub.get_datareader_qos_from_profile(spec.profile, qos) != ReturnCode_t::RETCODE_OK)
+      throw DdsError("DDS: data_reader profile '" + std::string(spec.profile) + "' not found (topic " + topic_name_ +
+                     ")");
+    reader_ = sub.create_datareader(&participant.topic(spec), qos, &listener_);
+    if (reader_ == nullptr)
+      throw DdsError("DDS: create_datareader on topic " + topic_name_ + " with profile '" + spec.profile + "' failed");
+    participant_.attach();
+  }
+
+  // Deleting the DataReader waits for a running callback, so the listener is unused after.
+  ~Reader() {
+    participant_.subscriber().delete_datareader(reader_);
+    participant_.detach();
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  // Everything received since the last take(), in arrival order, into `out` (its previous
+  // content is discarded). Returns how many.
+  std::size_t take(std::vector<Sample>& out) {
+    out.clear();
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.swap(out);
+    return out.size();
+  }
+
+  // Samples waiting to be taken.
+  std::size_t available() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return queue_.size();
+  }
+
+  // Valid samples received since construction.
+  std::uint64_t received() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return received_;
+  }
+
+  // Writers currently matched with this reader.
+  std::size_t matched() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus status;
+    reader_->get_subscription_matched_status(status);
+    return status.current_count > 0 ? static_cast<std::size_t>(status.current_count) : 0;
+  }
+
+  // True once at least n writers are matched; false at the timeout.
+  bool wait_for_matched(std::size_t n, std::chrono::nanoseconds timeout) const {
+    return detail::poll_until(timeout, [&] { return matched() >= n; });
+  }
+
+  const std::string& topic_name() const { return topic_name_; }
+  eprosima::fastdds::dds::DataReader& native() { return *reader_; }
+
+ private:
+  class Listener : public eprosima::fastdds::dds::DataReaderListener {
+   public:
+    explicit Listener(Reader& owner) : owner_(owner) {}
+    void on_data_available(eprosima::fastdds::dds::DataReader* reader) override { owner_.drain(*reader); }
+
+   private:
+    Reader& owner_;
+  };
+
+  // On the middleware's thread: take every sample (skipping dispose/unregister notices).
+  void drain(eprosima::fastdds::dds::DataReader& reader) {
+    std::vector<Sample> batch;
+    Sample sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader.take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) batch.push_back(sample);
+    }
+    if (batch.empty()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      received_ += batch.size();
+      if (queue_.empty()) {
+        queue_.swap(batch);
+      } else {
+        for (Sample& s : batch) queue_.push_back(std::move(s));
+      }
+    }
+    inbox_.notify();
+  }
+
+  Participant& participant_;
+  std::string topic_name_;
+  Listener listener_;
+  Inbox& inbox_;
+  mutable std::mutex mutex_;
+  std::vector<Sample> queue_;
+  std::uint64_t received_ = 0;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
+}  // namespace ddmr::dds

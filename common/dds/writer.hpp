@@ -1,0 +1,90 @@
+#pragma once
+// A typed DataWriter on one topic, with the topic's QoS profile.
+//
+//   Writer<HeadingSamplePubSubType> heading(participant, topic::kHeadingRaw);
+//   heading.wait_for_matched(1, 10s);
+//   heading.write(sample);
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include "dds/participant.hpp"
+#include "dds/wait.hpp"
+
+namespace ddmr::dds {
+
+template <class PubSubType>
+class Writer {
+ public:
+  using Sample = typename PubSubType::type;
+
+  // Throws DdsError if the profile is missing or the writer cannot be created.
+  Writer(Participant& participant, const TopicSpec<PubSubType>& spec)
+      : participant_(participant), topic_name_(participant.topic_name(spec)) {
+    namespace fdds = eprosima::fastdds::dds;
+    using eprosima::fastrtps::types::ReturnCode_t;
+    fdds::Publisher& pub = participant.publisher();
+    fdds::DataWriterQos qos;
+    if (pub.get_datawriter_qos_from_profile(spec.profile, qos) != ReturnCode_t::RETCODE_OK)
+      throw DdsError("DDS: data_writer profile '" + std::string(spec.profile) + "' not found (topic " + topic_name_ +
+                     ")");
+    writer_ = pub.create_datawriter(&participant.topic(spec), qos);
+    if (writer_ == nullptr)
+      throw DdsError("DDS: create_datawriter on topic " + topic_name_ + " with profile '" + spec.profile + "' failed");
+    participant_.attach();
+  }
+
+  ~Writer() {
+    participant_.publisher().delete_datawriter(writer_);
+    participant_.detach();
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  // False if the middleware refused the sample (e.g. a keep-all history still full after
+  // the profile's max_blocking_time): the caller counts it; it never throws.
+  bool write(const Sample& sample) {
+    // DataWriter::write takes a non-const void*; it only serializes the sample. This
+    // overload returns bool (the one with an instance handle returns ReturnCode_t, and
+    // comparing this bool with RETCODE_OK would compile and invert the result).
+    return writer_->write(const_cast<Sample*>(&sample));
+  }
+
+  // Readers currently matched with this writer.
+  std::size_t matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus status;
+    writer_->get_publication_matched_status(status);
+    return status.current_count > 0 ? static_cast<std::size_t>(status.current_count) : 0;
+  }
+
+  // True once at least n readers are matched; false at the timeout.
+  bool wait_for_matched(std::size_t n, std::chrono::nanoseconds timeout) const {
+    return detail::poll_until(timeout, [&] { return matched() >= n; });
+  }
+
+  // True once every matched reliable reader acknowledged everything written (use before
+  // teardown, so that the last samples are not lost with the writer); false at the timeout.
+  bool wait_for_acknowledgments(std::chrono::nanoseconds timeout) {
+    const auto ns = timeout.count() > 0 ? timeout.count() : 0;
+    const eprosima::fastrtps::Duration_t max_wait(static_cast<std::int32_t>(ns / 1'000'000'000),
+                                                  static_cast<std::uint32_t>(ns % 1'000'000'000));
+    return writer_->wait_for_acknowledgments(max_wait) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+
+  const std::string& topic_name() const { return topic_name_; }
+  eprosima::fastdds::dds::DataWriter& native() { return *writer_; }
+
+ private:
+  Participant& participant_;
+  std::string topic_name_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+}  // namespace ddmr::dds

@@ -1,0 +1,242 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!-- Fast DDS 2.9 profiles for ddmr-remote. Names are used in common/dds/topics.hpp.
+     The transport under the emulated network must be lossless: what is lost is exactly
+     what the netem was told to lose. -->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <!-- Plain UDPv4, for ddmr_udp_only. -->
+        <transport_id>ddmr_udpv4</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <!-- Participants ======================================================= -->
+
+    <participant profile_name="ddmr_default">
+      <rtps>
+        <!-- Builtin transports are UDPv4 + SHM: SHM between processes on one host (~18 us), UDP across hosts. -->
+        <useBuiltinTransports>true</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <participant profile_name="ddmr_udp_only">
+      <rtps>
+        <!-- UDPv4 only, no SHM: containers and separate hosts do not share /dev/shm (data sharing is off in every endpoint profile below). -->
+        <userTransports>
+          <transport_id>ddmr_udpv4</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- stream: heading samples, commands, lockstep markers ======================= -->
+
+    <data_writer profile_name="stream">
+      <topic>
+        <!-- KEEP_ALL: a sample leaves the history only when every reader acknowledged it; none is overwritten. -->
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <!-- Generous bounds: 5 s of 1 kHz backlog per instance, 32 instances (robots x key); Fast DDS 2.9 demands max_samples >= max_instances * max_samples_per_instance. Reached only by a stalled reader. -->
+        <resourceLimitsQos>
+          <max_samples>160000</max_samples>
+          <max_instances>32</max_instances>
+          <max_samples_per_instance>5000</max_samples_per_instance>
+          <allocated_samples>1000</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <!-- RELIABLE: the transport repairs its own losses; the loop's write() blocks at most 100 ms on a full history, then fails and is counted. -->
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time>
+            <sec>0</sec>
+            <nanosec>100000000</nanosec>
+          </max_blocking_time>
+        </reliability>
+        <!-- VOLATILE: a stream sample is useful only around its stamp; late joiners need none of the past. -->
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <!-- SYNCHRONOUS: sent in write() itself, no queueing thread between the loop and the wire (lowest latency). -->
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+        <!-- Data sharing off: one delivery path (transport) on one host and across hosts alike. -->
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+      <times>
+        <!-- Heartbeat every 10 ms instead of 3 s: a repaired loss stalls the ordered stream for ms, not seconds. -->
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>10000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+    </data_writer>
+
+    <data_reader profile_name="stream">
+      <topic>
+        <!-- KEEP_ALL: the listener takes every sample at once; nothing is overwritten meanwhile. -->
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <!-- Same generous bounds as the writer. -->
+        <resourceLimitsQos>
+          <max_samples>160000</max_samples>
+          <max_instances>32</max_instances>
+          <max_samples_per_instance>5000</max_samples_per_instance>
+          <allocated_samples>1000</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <!-- RELIABLE: must match the writer's; requests repairs. -->
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <!-- VOLATILE: as the writer. -->
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <!-- Data sharing off, as the writer. -->
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
+
+    <!-- state: link configuration, design parameters ============================ -->
+
+    <data_writer profile_name="state">
+      <topic>
+        <!-- KEEP_LAST 1 per instance (robot): only the current configuration matters. -->
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <!-- RELIABLE: a configuration must arrive. -->
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <!-- TRANSIENT_LOCAL: the writer keeps the last sample for readers that join later. -->
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <!-- SYNCHRONOUS: rare writes; sent before write() returns. -->
+        <publishMode>
+          <kind>SYNCHRONOUS</kind>
+        </publishMode>
+        <!-- Data sharing off, as everywhere. -->
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="state">
+      <topic>
+        <!-- KEEP_LAST 1: the newest configuration replaces an untaken older one. -->
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <!-- RELIABLE: as the writer. -->
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <!-- TRANSIENT_LOCAL: a late-joining reader asks the writer for the sample it keeps. -->
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <!-- Data sharing off, as everywhere. -->
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
+
+    <!-- telemetry: robot/operator telemetry, netem statistics, events, loop timing == -->
+
+    <data_writer profile_name="telemetry">
+      <topic>
+        <!-- KEEP_ALL: the recorder must keep every sample; none is overwritten. -->
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <!-- Generous bounds, as for streams. -->
+        <resourceLimitsQos>
+          <max_samples>160000</max_samples>
+          <max_instances>32</max_instances>
+          <max_samples_per_instance>5000</max_samples_per_instance>
+          <allocated_samples>1000</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <!-- RELIABLE: every sample reaches the recorder; write() blocks at most 100 ms on a full history. -->
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time>
+            <sec>0</sec>
+            <nanosec>100000000</nanosec>
+          </max_blocking_time>
+        </reliability>
+        <!-- VOLATILE: the recorder starts before the run; no history for late joiners. -->
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <!-- ASYNCHRONOUS: sending moves off the control loop's thread; latency does not matter to a recorder (wait_for_acknowledgments before teardown). -->
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+        </publishMode>
+        <!-- Data sharing off, as everywhere. -->
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+      <times>
+        <!-- Heartbeat every 50 ms: losses repaired soon enough for a live recorder. -->
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>50000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+    </data_writer>
+
+    <data_reader profile_name="telemetry">
+      <topic>
+        <!-- KEEP_ALL: as the writer. -->
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <!-- Generous bounds, as the writer. -->
+        <resourceLimitsQos>
+          <max_samples>160000</max_samples>
+          <max_instances>32</max_instances>
+          <max_samples_per_instance>5000</max_samples_per_instance>
+          <allocated_samples>1000</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <!-- RELIABLE: as the writer. -->
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <!-- VOLATILE: as the writer. -->
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <!-- Data sharing off, as everywhere. -->
+        <data_sharing>
+          <kind>OFF</kind>
+        </data_sharing>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>

@@ -1,0 +1,336 @@
+// The DDS layer in one process: two participants on a domain of their own (from the PID,
+// plus a topic suffix), so parallel test runs do not see each other. Fast DDS's
+// intra-process shortcut is switched off, so that samples take the transports (SHM, UDP)
+// as they do between the robot, netem and operator processes.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <cstdint>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <gtest/gtest.h>
+
+#include "core/config_error.hpp"
+#include "dds/config.hpp"
+#include "dds/inbox.hpp"
+#include "dds/participant.hpp"
+#include "dds/reader.hpp"
+#include "dds/topics.hpp"
+#include "dds/writer.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using ddmr::dds::Inbox;
+using ddmr::dds::Participant;
+using ddmr::dds::ParticipantOptions;
+using ddmr::dds::Reader;
+using ddmr::dds::Writer;
+namespace topic = ddmr::dds::topic;
+
+// Library settings are process-wide; loaded once, before the first participant.
+void deliver_through_transports() {
+  static const bool done = [] {
+    const char* xml =
+        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>"
+        "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">"
+        "<library_settings><intraprocess_delivery>OFF</intraprocess_delivery></library_settings></dds>";
+    auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
+    return factory->load_XML_profiles_string(xml, std::strlen(xml)) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }();
+  ASSERT_TRUE(done) << "could not switch intra-process delivery off";
+}
+
+ParticipantOptions test_options(const std::string& name) {
+  deliver_through_transports();
+  ParticipantOptions o;
+  o.domain_id = static_cast<std::uint32_t>(100 + getpid() % 100);
+  o.profiles_file = DDMR_SOURCE_DIR "/deploy/dds/profiles.xml";
+  o.name = name;
+  o.topic_suffix = "_test" + std::to_string(getpid());
+  return o;
+}
+
+class StreamOverParticipantProfile : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(StreamOverParticipantProfile, delivers_1000_samples_at_2khz_in_order_without_loss) {
+  ParticipantOptions sender_options = test_options("sender");
+  sender_options.participant_profile = GetParam();
+  ParticipantOptions receiver_options = test_options("receiver");
+  receiver_options.participant_profile = GetParam();
+  Participant sender(sender_options);
+  Participant receiver(receiver_options);
+  Inbox inbox;
+  Writer<ddmr::HeadingSamplePubSubType> writer(sender, topic::kHeadingRaw);
+  Reader<ddmr::HeadingSamplePubSubType> reader(receiver, topic::kHeadingRaw, inbox);
+  ASSERT_TRUE(writer.wait_for_matched(1, 10s));
+  ASSERT_TRUE(reader.wait_for_matched(1, 10s));
+
+  constexpr std::uint64_t kCount = 1000;
+  const auto period = 500us;  // 2 kHz
+  auto next = std::chrono::steady_clock::now();
+  for (std::uint64_t seq = 1; seq <= kCount; ++seq) {
+    ddmr::HeadingSample s;
+    s.robot_id(7);
+    s.seq(seq);
+    s.stamp_ns(static_cast<long long>(seq) * 500'000);
+    s.phi(0.001 * static_cast<double>(seq));
+    s.phi_rate(-1.0);
+    ASSERT_TRUE(writer.write(s)) << "seq " << seq;
+    next += period;
+    std::this_thread::sleep_until(next);
+  }
+
+  std::vector<ddmr::HeadingSample> got;
+  std::vector<ddmr::HeadingSample> batch;
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (got.size() < kCount &&
+         inbox.wait_until(deadline, [&] { return reader.available() > 0; })) {
+    reader.take(batch);
+    got.insert(got.end(), batch.begin(), batch.end());
+  }
+  ASSERT_EQ(got.size(), kCount);
+  for (std::uint64_t i = 0; i < kCount; ++i) {
+    ASSERT_EQ(got[i].seq(), i + 1) << "out of order or lost at index " << i;
+    EXPECT_EQ(got[i].robot_id(), 7u);
+    EXPECT_EQ(got[i].stamp_ns(), static_cast<long long>(i + 1) * 500'000);
+    EXPECT_DOUBLE_EQ(got[i].phi(), 0.001 * static_cast<double>(i + 1));
+  }
+  EXPECT_EQ(reader.received(), kCount);
+  EXPECT_TRUE(writer.wait_for_acknowledgments(5s));
+}
+
+INSTANTIATE_TEST_SUITE_P(DdsLayer, StreamOverParticipantProfile,
+                         ::testing::Values(ddmr::dds::profile::kParticipantDefault,
+                                           ddmr::dds::profile::kParticipantUdpOnly),
+                         [](const ::testing::TestParamInfo<const char*>& param) { return std::string(param.param); });
+
+TEST(DdsLayer, state_topic_reaches_a_reader_that_joins_after_the_write) {
+  Participant netem(test_options("netem"));
+  Writer<ddmr::LinkConfigPubSubType> writer(netem, topic::kLinkConfig);
+  // Two robots (two instances); robot 1's configuration changes once: keep-last 1 per
+  // instance means a late joiner gets robot 1's newest and robot 2's only sample.
+  for (auto [robot, version] : {std::pair{1u, 1u}, std::pair{2u, 1u}, std::pair{1u, 2u}}) {
+    ddmr::LinkConfig c;
+    c.robot_id(robot);
+    c.tau_up_ns(300'000'000);
+    c.tau_down_ns(100'000'000 * version);
+    c.impairment_up("constant");
+    c.config_version(version);
+    ASSERT_TRUE(writer.write(c));
+  }
+
+  Participant robot(test_options("robot"));  // joins late: no reader existed at the writes
+  Inbox inbox;
+  Reader<ddmr::LinkConfigPubSubType> reader(robot, topic::kLinkConfig, inbox);
+  ASSERT_TRUE(inbox.wait_for(10s, [&] { return reader.available() >= 2; }));
+  std::this_thread::sleep_for(100ms);  // nothing else may follow
+  std::vector<ddmr::LinkConfig> got;
+  ASSERT_EQ(reader.take(got), 2u);
+  std::uint32_t seen = 0;
+  for (const ddmr::LinkConfig& c : got) {
+    seen |= 1u << c.robot_id();
+    if (c.robot_id() == 1) {
+      EXPECT_EQ(c.config_version(), 2u);
+      EXPECT_EQ(c.tau_down_ns(), 200'000'000);
+    } else {
+      EXPECT_EQ(c.config_version(), 1u);
+    }
+    EXPECT_EQ(c.impairment_up(), "constant");
+  }
+  EXPECT_EQ(seen, (1u << 1) | (1u << 2));
+}
+
+TEST(DdsLayer, telemetry_topic_delivers_every_sample_of_a_burst) {
+  Participant robot(test_options("robot"));
+  Participant recorder(test_options("recorder"));
+  Inbox inbox;
+  Writer<ddmr::RobotTelemetryPubSubType> writer(robot, topic::kRobotTelemetry);
+  Reader<ddmr::RobotTelemetryPubSubType> reader(recorder, topic::kRobotTelemetry, inbox);
+  ASSERT_TRUE(writer.wait_for_matched(1, 10s));
+  ASSERT_TRUE(reader.wait_for_matched(1, 10s));
+
+  constexpr int kCount = 2000;  // written back to back, no pacing
+  for (int i = 1; i <= kCount; ++i) {
+    ddmr::RobotTelemetry t;
+    t.robot_id(1);
+    t.stamp_ns(i);
+    t.mode(1);
+    ASSERT_TRUE(writer.write(t));
+  }
+  EXPECT_TRUE(writer.wait_for_acknowledgments(10s));
+  ASSERT_TRUE(inbox.wait_for(10s, [&] { return reader.received() >= kCount; }));
+  std::vector<ddmr::RobotTelemetry> got;
+  ASSERT_EQ(reader.take(got), static_cast<std::size_t>(kCount));
+  for (int i = 0; i < kCount; ++i) ASSERT_EQ(got[static_cast<std::size_t>(i)].stamp_ns(), i + 1);
+}
+
+TEST(DdsLayer, profiles_set_the_documented_qos) {
+  namespace fdds = eprosima::fastdds::dds;
+  Participant p(test_options("qos"));
+  Inbox inbox;
+  Writer<ddmr::CommandPubSubType> stream_w(p, topic::kCommandRaw);
+  Reader<ddmr::CommandPubSubType> stream_r(p, topic::kCommandRaw, inbox);
+  Writer<ddmr::DesignParametersPubSubType> state_w(p, topic::kDesign);
+  Reader<ddmr::DesignParametersPubSubType> state_r(p, topic::kDesign, inbox);
+  Writer<ddmr::EventPubSubType> telemetry_w(p, topic::kEvents);
+
+  const fdds::DataWriterQos sw = stream_w.native().get_qos();
+  EXPECT_EQ(sw.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(sw.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
+  EXPECT_EQ(sw.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
+  EXPECT_EQ(sw.resource_limits().max_samples_per_instance, 5000);
+  EXPECT_EQ(sw.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
+  EXPECT_EQ(sw.data_sharing().kind(), fdds::OFF);
+  const fdds::DataReaderQos sr = stream_r.native().get_qos();
+  EXPECT_EQ(sr.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(sr.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
+  EXPECT_EQ(sr.data_sharing().kind(), fdds::OFF);
+
+  const fdds::DataWriterQos tw = state_w.native().get_qos();
+  EXPECT_EQ(tw.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(tw.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
+  EXPECT_EQ(tw.history().depth, 1);
+  const fdds::DataReaderQos tr = state_r.native().get_qos();
+  EXPECT_EQ(tr.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
+  EXPECT_EQ(tr.history().depth, 1);
+
+  const fdds::DataWriterQos ew = telemetry_w.native().get_qos();
+  EXPECT_EQ(ew.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
+  EXPECT_EQ(ew.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
+  EXPECT_EQ(ew.publish_mode().kind, fdds::ASYNCHRONOUS_PUBLISH_MODE);
+}
+
+TEST(DdsLayer, participant_profiles_choose_the_transports) {
+  Participant both(test_options("default"));
+  EXPECT_TRUE(both.native().get_qos().transport().use_builtin_transports);  // UDPv4 + SHM
+
+  ParticipantOptions o = test_options("udp_only");
+  o.participant_profile = ddmr::dds::profile::kParticipantUdpOnly;
+  Participant udp(o);
+  const auto& transport = udp.native().get_qos().transport();
+  EXPECT_FALSE(transport.use_builtin_transports);
+  ASSERT_EQ(transport.user_transports.size(), 1u);
+  EXPECT_NE(dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(transport.user_transports[0].get()),
+            nullptr);
+}
+
+TEST(DdsLayer, topic_names_carry_the_suffix) {
+  ParticipantOptions o = test_options("names");
+  Participant p(o);
+  EXPECT_EQ(p.topic_name(topic::kHeadingUplink), "ddmr/heading/uplink" + o.topic_suffix);
+}
+
+TEST(DdsLayer, missing_profiles_file_is_an_error_naming_the_step_and_the_path) {
+  ParticipantOptions o = test_options("bad");
+  o.profiles_file = "/nonexistent/ddmr/profiles.xml";
+  try {
+    Participant p(o);
+    FAIL() << "no error";
+  } catch (const ddmr::dds::DdsError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'load profiles'"), std::string::npos) << what;
+    EXPECT_NE(what.find("/nonexistent/ddmr/profiles.xml"), std::string::npos) << what;
+    EXPECT_NE(what.find("DDMR_DDS_PROFILES"), std::string::npos) << what;
+  }
+}
+
+TEST(DdsLayer, unparsable_profiles_file_is_an_error_naming_the_step_and_the_path) {
+  const std::string path = ::testing::TempDir() + "ddmr_bad_profiles_" + std::to_string(getpid()) + ".xml";
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  std::fputs("<dds><profiles><participant profile_name=", f);
+  std::fclose(f);
+  ParticipantOptions o = test_options("bad");
+  o.profiles_file = path;
+  try {
+    Participant p(o);
+    FAIL() << "no error";
+  } catch (const ddmr::dds::DdsError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'load profiles'"), std::string::npos) << what;
+    EXPECT_NE(what.find("could not parse '" + path + "'"), std::string::npos) << what;
+  }
+  std::remove(path.c_str());
+}
+
+TEST(DdsLayer, unknown_participant_profile_is_an_error_naming_the_profile) {
+  ParticipantOptions o = test_options("bad");
+  o.participant_profile = "no_such_participant_profile";
+  try {
+    Participant p(o);
+    FAIL() << "no error";
+  } catch (const ddmr::dds::DdsError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("no_such_participant_profile"), std::string::npos) << what;
+    EXPECT_NE(what.find("not found"), std::string::npos) << what;
+  }
+}
+
+// Domain id: --domain, else DDMR_DOMAIN_ID, else run.domain_id, else 0.
+TEST(DomainId, flag_wins_over_env_and_scenario) {
+  EXPECT_EQ(ddmr::dds::resolve_domain_id(5, 7, "9"), 5u);
+}
+
+TEST(DomainId, env_wins_over_scenario) { EXPECT_EQ(ddmr::dds::resolve_domain_id(std::nullopt, 7, "9"), 9u); }
+
+TEST(DomainId, scenario_is_used_when_flag_and_env_are_unset_or_empty) {
+  EXPECT_EQ(ddmr::dds::resolve_domain_id(std::nullopt, 7, nullptr), 7u);
+  EXPECT_EQ(ddmr::dds::resolve_domain_id(std::nullopt, 7, ""), 7u);
+}
+
+TEST(DomainId, zero_when_nothing_is_given) {
+  EXPECT_EQ(ddmr::dds::resolve_domain_id(std::nullopt, std::nullopt, nullptr), 0u);
+}
+
+TEST(DomainId, bounds_are_0_and_232) {
+  EXPECT_EQ(ddmr::dds::resolve_domain_id(0, std::nullopt, nullptr), 0u);
+  EXPECT_EQ(ddmr::dds::resolve_domain_id(232, std::nullopt, nullptr), 232u);
+  EXPECT_EQ(ddmr::dds::resolve_domain_id(std::nullopt, std::nullopt, "232"), 232u);
+}
+
+std::string domain_error(std::optional<long long> flag, std::optional<long long> scenario, const char* env) {
+  try {
+    ddmr::dds::resolve_domain_id(flag, scenario, env);
+  } catch (const ddmr::core::ConfigError& e) {
+    return e.field() + " | " + e.what();
+  }
+  return "no error";
+}
+
+TEST(DomainId, out_of_range_value_is_an_error_naming_its_source) {
+  EXPECT_NE(domain_error(233, std::nullopt, nullptr).find("--domain | "), std::string::npos);
+  EXPECT_NE(domain_error(-1, std::nullopt, nullptr).find("[0, 232]"), std::string::npos);
+  EXPECT_NE(domain_error(std::nullopt, std::nullopt, "300").find("DDMR_DOMAIN_ID | "), std::string::npos);
+  EXPECT_NE(domain_error(std::nullopt, 233, nullptr).find("run.domain_id | "), std::string::npos);
+  // An out-of-range scenario value is irrelevant when a flag or env value decides.
+  EXPECT_EQ(domain_error(3, 233, nullptr), "no error");
+}
+
+TEST(DomainId, env_value_that_is_not_an_integer_is_an_error) {
+  for (const char* bad : {"abc", "12x", " 12", "1.5", "99999999999999999999"}) {
+    const std::string e = domain_error(std::nullopt, 1, bad);
+    EXPECT_NE(e.find("DDMR_DOMAIN_ID | "), std::string::npos) << bad << ": " << e;
+  }
+}
+
+TEST(ProfilesPath, flag_then_env_then_default) {
+  EXPECT_EQ(ddmr::dds::resolve_profiles_path("/a.xml", "/b.xml"), "/a.xml");
+  EXPECT_EQ(ddmr::dds::resolve_profiles_path("", "/b.xml"), "/b.xml");
+  EXPECT_EQ(ddmr::dds::resolve_profiles_path("", nullptr), ddmr::dds::default_profiles_path());
+  EXPECT_EQ(ddmr::dds::resolve_profiles_path("", ""), ddmr::dds::default_profiles_path());
+}
+
+TEST(ProfilesPath, default_is_the_source_tree_file) {
+  EXPECT_EQ(ddmr::dds::default_profiles_path(), DDMR_SOURCE_DIR "/deploy/dds/profiles.xml");
+}
+
+}  // namespace
