@@ -30,7 +30,7 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_option("--scenario", o.scenario_path, "scenario YAML file (the same for all three processes)")->required();
   app.add_option("--set", o.overrides, "override one value, KEY=VALUE (e.g. links.tau_up=0.45)");
   app.add_option("--duration", o.duration, "run time [s] (simulated in lockstep), overrides the scenario");
-  app.add_option("--domain", o.domain_id, "DDS domain id (else DDMR_DOMAIN_ID, else run.domain_id)");
+  app.add_option("--domain", o.domain_id, "DDS domain id (else DDMR_DOMAIN_ID, else run.domain_id)");  // see dds::resolve_domain_id
   app.add_option("--clock", o.clock, "realtime | lockstep (overrides run.clock)");
   app.add_option("--robot-id", o.robot_id, "robot id keying every topic (overrides run.robot_id)");
   app.add_option("--output", o.output, "output folder (overrides the scenario)");
@@ -48,7 +48,6 @@ core::Scenario resolve_scenario(const NodeOptions& o) {
   if (o.duration) core::apply_override(s, "duration", std::to_string(*o.duration));
   if (o.clock) core::apply_override(s, "run.clock", *o.clock);
   if (o.robot_id) core::apply_override(s, "run.robot_id", std::to_string(*o.robot_id));
-  if (o.domain_id) core::apply_override(s, "run.domain_id", std::to_string(*o.domain_id));
   if (o.output) s.output = *o.output;
   s.validate();
   return s;

@@ -1,6 +1,7 @@
 #include "core/csv_writer.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <stdexcept>
 
@@ -22,10 +23,20 @@ CsvWriter::~CsvWriter() {
 
 void CsvWriter::row(const double* values, std::size_t n) {
   if (n != columns_) throw std::invalid_argument("CsvWriter::row: wrong number of values for " + path_);
+  // std::to_chars writes the shortest text that reads back to the same double: exact
+  // like %.17g, shorter, and several times faster (the recorder writes every row).
+  char line[64 * 32];
+  std::size_t used = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    std::fprintf(file_, "%.17g", values[i]);
-    std::fputc(i + 1 < n ? ',' : '\n', file_);
+    if (used + 32 > sizeof line) {
+      std::fwrite(line, 1, used, file_);
+      used = 0;
+    }
+    const auto result = std::to_chars(line + used, line + sizeof line - 1, values[i]);
+    used = static_cast<std::size_t>(result.ptr - line);
+    line[used++] = i + 1 < n ? ',' : '\n';
   }
+  std::fwrite(line, 1, used, file_);
 }
 
 void CsvWriter::close() {

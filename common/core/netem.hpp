@@ -255,27 +255,34 @@ class PlayoutBuffer {
 
   const LinkParams& params() const { return params_; }
 
-  void offer(TimeNs stamp, Payload payload, TimeNs received_at) {
+  // What became of an offer, for per-sample logs (the delay histogram).
+  enum class Fate { kScheduled, kLost, kLate, kDuplicateOffer };
+  struct Offered {
+    Fate fate;
+    TimeNs network_delay;  // [ns] first emulated arrival - stamp (0 when lost or a duplicate offer)
+  };
+
+  Offered offer(TimeNs stamp, Payload payload, TimeNs received_at) {
     ++stats_.received;
     advance_clock(received_at);
     if (stamp < horizon_) {  // older than the duplicate window: hopelessly late
       ++stats_.late;
       ++stats_.late_copies;
-      return;
+      return {Fate::kLate, received_at - stamp};
     }
     // Position in the stamp-sorted window (offers come nearly in stamp order).
     auto pos = seen_.end();
     while (pos != seen_.begin() && std::prev(pos)->stamp > stamp) --pos;
     if (pos != seen_.begin() && std::prev(pos)->stamp == stamp) {
       ++stats_.duplicate_offers;  // already decided: lost, late, pending or delivered
-      return;
+      return {Fate::kDuplicateOffer, 0};
     }
 
     const Decision d = impairment_.offer();
     if (d.lost) {
       ++stats_.lost;
       record_seen(pos, stamp, kNoArrival);  // a transport duplicate of it stays lost
-      return;
+      return {Fate::kLost, 0};
     }
     if (d.copies == 2) ++stats_.duplicated;
     const TimeNs deadline = stamp + params_.hold;
@@ -290,10 +297,11 @@ class PlayoutBuffer {
     record_seen(pos, stamp, first_arrival);
     if (first_arrival > deadline) {
       ++stats_.late;
-      return;
+      return {Fate::kLate, first_arrival - stamp};
     }
     const TimeNs release_at = std::max(first_arrival, deadline - params_.release_lead);
     pending_.emplace(Key{release_at, stamp}, std::move(payload));
+    return {Fate::kScheduled, first_arrival - stamp};
   }
 
   // The earliest scheduled release, for a real-time loop to sleep until.

@@ -141,6 +141,22 @@ void RunParams::validate() const {
           "must be a time in [0, 60] s", start_delay);
 }
 
+void validate_for_realtime(const Scenario& s) {
+  const double lead = s.run.release_lead;
+  const auto hold_rule = [&](double hold, const char* field) {
+    require(hold >= lead, field,
+            "must be at least run.release_lead = " + show(lead) +
+                " s in real time (a sample cannot be delivered before it is sent; the paper's tau_down = 0 "
+                "runs in lockstep, or split tau as e.g. tau_up = 0.295, tau_down = 0.005)",
+            hold);
+  };
+  hold_rule(s.links.tau_up, "links.tau_up");
+  hold_rule(s.links.tau_down, "links.tau_down");
+  const double longest_period = std::max(1.0 / s.rates.sensor, 1.0 / s.rates.outer);
+  require(lead >= longest_period, "run.release_lead",
+          "must cover a sensor and an operator period (" + show(longest_period) + " s) in real time", lead);
+}
+
 void Scenario::validate() const {
   require(!name.empty(), "name", "must not be empty", "\"\"");
   validate_within("robot", [&] { robot.validate(); });

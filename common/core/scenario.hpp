@@ -128,6 +128,12 @@ struct Scenario {
   void validate() const;
 };
 
+// The extra rules of a real-time run, checked by the processes (not by validate(): the
+// in-process simulator runs any scenario). A sample cannot arrive before it is sent, so
+// every hold must leave the netem its release lead, and the lead must cover a sensor
+// and an operator period (the robot runs a period's inner steps as one burst).
+void validate_for_realtime(const Scenario& scenario);
+
 // Parse and validate; `source` names the text in messages (usually the file path).
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source);
 Scenario load_scenario(const std::string& path);  // unreadable file: ConfigError("scenario", ...)

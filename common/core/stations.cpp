@@ -130,9 +130,9 @@ OuterLayerOutput OperatorStation::tick(TimeNs t) {
   const double seconds = to_seconds(t);
   const double r = scenario_.commands.heading.value_at(seconds, resting_r_);
   const double w1 = scenario_.commands.linear_velocity.value_at(seconds, scenario_.operating_point.linear_velocity);
-  const DelayedHeading psi = delayed_heading(uplink_, t, scenario_.schemes.heading_hold);
+  last_heading_ = delayed_heading(uplink_, t, scenario_.schemes.heading_hold);
   uplink_.forget_before(t);
-  return outer_.step(t, r, w1, psi);
+  return outer_.step(t, r, w1, last_heading_);
 }
 
 }  // namespace ddmr::core

@@ -60,6 +60,7 @@ class OperatorStation {
 
   // One outer-layer tick at t: commands from the schedule, heading from the uplink.
   OuterLayerOutput tick(TimeNs t);
+  const DelayedHeading& last_heading() const { return last_heading_; }  // psi used by the last tick
 
   TimeNs period() const { return period_; }
   double model_output_at(TimeNs t) const { return outer_.model_output_at(t); }
@@ -75,6 +76,7 @@ class OperatorStation {
   OuterLayer outer_;
   HeadingHistory uplink_;
   TimeNs period_;
+  DelayedHeading last_heading_;
 };
 
 // Gaussian measurement noise for the sample stamped `stamp`: a pure function of

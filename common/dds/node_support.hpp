@@ -1,0 +1,66 @@
+#pragma once
+// Small pieces every node needs on top of the readers and writers: waiting for a state
+// sample of our robot (link configuration, design, run start), and events that are
+// both logged and published.
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dds/inbox.hpp"
+#include "dds/reader.hpp"
+#include "dds/writer.hpp"
+
+namespace ddmr::dds {
+
+// The newest sample for `robot_id` on a state topic, waiting up to `timeout`; nullopt on
+// timeout or stop. Samples of other robots are skipped.
+template <class PubSubType>
+std::optional<typename PubSubType::type> wait_for_state(Reader<PubSubType>& reader, Inbox& inbox,
+                                                        std::uint32_t robot_id, std::chrono::nanoseconds timeout,
+                                                        const std::atomic<bool>& stop) {
+  using Sample = typename PubSubType::type;
+  std::optional<Sample> found;
+  std::vector<Sample> batch;
+  const auto deadline = Inbox::Clock::now() + timeout;
+  while (!found && !stop.load()) {
+    inbox.wait_until(deadline, [&] { return reader.available() > 0 || stop.load(); });
+    reader.take(batch);
+    for (const Sample& s : batch) {
+      if (s.robot_id() == robot_id) found = s;
+    }
+    if (Inbox::Clock::now() >= deadline) break;
+  }
+  return found;
+}
+
+enum class Severity : std::uint8_t { kInfo = 0, kWarning = 1, kError = 2 };
+
+// Logs the event with spdlog and publishes it on ddmr/events.
+inline void publish_event(Writer<EventPubSubType>& writer, std::uint32_t robot_id, core::TimeNs t, const char* source,
+                          Severity severity, const std::string& kind, const std::string& message) {
+  switch (severity) {
+    case Severity::kInfo:
+      spdlog::info("{}: {}", kind, message);
+      break;
+    case Severity::kWarning:
+      spdlog::warn("{}: {}", kind, message);
+      break;
+    case Severity::kError:
+      spdlog::error("{}: {}", kind, message);
+      break;
+  }
+  ::ddmr::Event e;
+  e.robot_id(robot_id);
+  e.stamp_ns(t);
+  e.source(source);
+  e.severity(static_cast<std::uint8_t>(severity));
+  e.kind(kind);
+  e.message(message);
+  writer.write(e);
+}
+
+}  // namespace ddmr::dds

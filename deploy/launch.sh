@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Launches the three processes locally on one scenario and waits for them:
+#   netem (the emulated network), operator (outer layer + recorder), robot (plant + on-board layers)
+#
+#   deploy/launch.sh --scenario FILE [--output DIR] [--domain N] [--clock realtime|lockstep]
+#                    [--set KEY=VALUE ...] [--force] [--timeout SECONDS]
+#
+# Every option but --timeout goes to all three processes (--force to the operator only).
+# Logs: OUTPUT/logs/{netem,operator,robot}.log. SIGINT/SIGTERM stop all three cleanly.
+# Exit status: 0 when all three exit 0; otherwise the first non-zero status.
+set -uo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${DDMR_BUILD_DIR:-$root/build}"
+
+scenario="" output="" timeout=600
+common=() operator_only=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --scenario) scenario="$2"; common+=("$1" "$2"); shift 2 ;;
+    --output) output="$2"; common+=("$1" "$2"); shift 2 ;;
+    --domain|--clock|--set|--duration|--robot-id|--dds-profiles) common+=("$1" "$2"); shift 2 ;;
+    --quiet) common+=("$1"); shift ;;
+    --force) operator_only+=("$1"); shift ;;
+    --timeout) timeout="$2"; shift 2 ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    *) echo "launch.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+[ -n "$scenario" ] || { echo "launch.sh: --scenario is required" >&2; exit 2; }
+if [ -z "$output" ]; then
+  output="$("$build/tools/sim/ddmr-sim" --scenario "$scenario" --print-scenario 2>/dev/null | sed -n 's/^output: //p')"
+  [ -n "$output" ] || output="out/run"
+  common+=(--output "$output")
+fi
+mkdir -p "$output/logs"
+
+pids=()
+stop_all() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done; }
+trap 'stop_all' INT TERM
+
+# The netem first: it publishes the link configuration the others adopt.
+timeout --signal=TERM "$timeout" "$build/netem/ddmr-netem" "${common[@]}" > "$output/logs/netem.log" 2>&1 &
+pids+=($!)
+timeout --signal=TERM "$timeout" "$build/operator/ddmr-operator" "${common[@]}" "${operator_only[@]}" \
+  > "$output/logs/operator.log" 2>&1 &
+pids+=($!)
+timeout --signal=TERM "$timeout" "$build/robot/ddmr-robot" "${common[@]}" > "$output/logs/robot.log" 2>&1 &
+pids+=($!)
+
+status=0
+names=(netem operator robot)
+for i in 0 1 2; do
+  wait "${pids[$i]}"
+  rc=$?
+  if [ $rc -ne 0 ]; then
+    echo "launch.sh: ${names[$i]} exited with status $rc; its log ($output/logs/${names[$i]}.log) ends with:" >&2
+    tail -n 5 "$output/logs/${names[$i]}.log" >&2
+    [ $status -ne 0 ] || status=$rc
+    stop_all
+  fi
+done
+cat "$output/logs/operator.log" "$output/logs/netem.log" | grep -v '^\[' || true
+grep -h 'loop timing\|heading samples sent' "$output/logs/robot.log" || true
+exit $status

@@ -1,0 +1,353 @@
+// ddmr-operator: the outer model-matching layer and its precompensator (control-spec §6).
+//
+//   ddmr/heading/uplink ──► [hold tau_up] ──► outer layer + precompensator (1 kHz) ──► ddmr/command/raw
+//   command schedule (w1, r) of the scenario ─┘                                   └──► ddmr/telemetry/operator
+//   ddmr/link_config (netem) ──► tau adopted; tau >= tau_max refused unless --force ──► ddmr/design
+//   recorder: ddmr/telemetry/*, ddmr/netem/stats, ddmr/events, ddmr/timing ──► CSV files, run.csv, summary
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <limits>
+#include <filesystem>
+#include <fstream>
+
+#include "app/node_app.hpp"
+#include "app/steady_clock.hpp"
+#include "core/config_error.hpp"
+#include "core/lockstep.hpp"
+#include "core/loop_timing.hpp"
+#include "core/stations.hpp"
+#include "dds/conversions.hpp"
+#include "dds/node_support.hpp"
+#include "dds/participant.hpp"
+#include "recorder.hpp"
+
+namespace ddmr {
+namespace {
+
+using core::TimeNs;
+
+struct OperatorEndpoints {
+  explicit OperatorEndpoints(dds::Participant& p)
+      : uplink(p, dds::topic::kHeadingUplink, inbox),
+        link_config(p, dds::topic::kLinkConfig, inbox),
+        markers(p, dds::topic::kStepMarkers, inbox),
+        run_start(p, dds::topic::kRunStart, inbox),
+        robot_telemetry(p, dds::topic::kRobotTelemetry, inbox),
+        stats(p, dds::topic::kNetemStats, inbox),
+        events_in(p, dds::topic::kEvents, inbox),
+        timing_in(p, dds::topic::kTiming, inbox),
+        command(p, dds::topic::kCommandRaw),
+        design(p, dds::topic::kDesign),
+        telemetry(p, dds::topic::kOperatorTelemetry),
+        step_markers(p, dds::topic::kStepMarkers),
+        events(p, dds::topic::kEvents),
+        timing(p, dds::topic::kTiming) {}
+  dds::Inbox inbox;
+  dds::Reader<::ddmr::HeadingSamplePubSubType> uplink;
+  dds::Reader<::ddmr::LinkConfigPubSubType> link_config;
+  dds::Reader<::ddmr::StepMarkerPubSubType> markers;
+  dds::Reader<::ddmr::RunStartPubSubType> run_start;
+  dds::Reader<::ddmr::RobotTelemetryPubSubType> robot_telemetry;
+  dds::Reader<::ddmr::LinkStatsPubSubType> stats;
+  dds::Reader<::ddmr::EventPubSubType> events_in;
+  dds::Reader<::ddmr::LoopTimingPubSubType> timing_in;
+  dds::Writer<::ddmr::CommandPubSubType> command;
+  dds::Writer<::ddmr::DesignParametersPubSubType> design;
+  dds::Writer<::ddmr::OperatorTelemetryPubSubType> telemetry;
+  dds::Writer<::ddmr::StepMarkerPubSubType> step_markers;
+  dds::Writer<::ddmr::EventPubSubType> events;
+  dds::Writer<::ddmr::LoopTimingPubSubType> timing;
+};
+
+std::chrono::nanoseconds seconds(double s) { return std::chrono::nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
+
+// tau from the netem; the operator refuses a loop it cannot stabilise (spec §7).
+void adopt_link_config(core::Scenario& s, const ::ddmr::LinkConfig& c, bool force) {
+  const TimeNs period = core::period_from_rate(s.rates.outer, "rates.operator");
+  if (c.operator_period_ns() != period) {
+    throw core::ConfigError("rates.operator", "the netem expects an operator period of " +
+                                                  std::to_string(c.operator_period_ns()) + " ns, the operator's is " +
+                                                  std::to_string(period) + " ns");
+  }
+  s.links.tau_up = core::to_seconds(c.tau_up_ns());
+  s.links.tau_down = core::to_seconds(c.tau_down_ns());
+  const double tau = s.links.total(), bound = core::tau_max(s.design);
+  if (tau >= bound && !force) {
+    throw core::ConfigError("links", "the netem's delay tau = tau_up + tau_down = " + std::to_string(tau) +
+                                         " s is not below tau_max = " + std::to_string(bound) +
+                                         " s: the loop would be unstable (use --force to engage anyway)");
+  }
+}
+
+::ddmr::DesignParameters design_parameters(const core::Scenario& s) {
+  const core::DesignGains g = core::derive_gains(s.design);
+  ::ddmr::DesignParameters d;
+  d.robot_id(s.run.robot_id);
+  d.chi1(s.design.chi1);
+  d.chi2(s.design.chi2);
+  d.chi3(s.design.chi3);
+  d.k2(s.design.k2);
+  d.lambda02(g.layer2.lambda02);
+  d.lambda12(g.layer2.lambda12);
+  d.rho0(g.layer2.rho0);
+  d.rho1(g.layer2.rho1);
+  d.kappa(g.layer2.kappa);
+  d.k1(g.k1);
+  d.tau_max(core::tau_max(s.design));
+  const core::ReferenceModel model(s.reference_model);
+  std::vector<double> num, den;
+  for (auto it = model.numerator().coefficients().rbegin(); it != model.numerator().coefficients().rend(); ++it)
+    num.push_back(*it);
+  for (auto it = model.denominator().coefficients().rbegin(); it != model.denominator().coefficients().rend(); ++it)
+    den.push_back(*it);
+  d.model_numerator(num);
+  d.model_denominator(den);
+  return d;
+}
+
+class OperatorNode {
+ public:
+  OperatorNode(const core::Scenario& s, OperatorEndpoints& io, op::Recorder& recorder)
+      : s_(s),
+        io_(io),
+        recorder_(recorder),
+        station_(s),
+        id_(s.run.robot_id),
+        end_(core::seconds_to_ns(s.duration, "duration")),
+        timing_(station_.period()) {}
+
+  void run_lockstep() {
+    const TimeNs period = station_.period();
+    const auto stall = seconds(s_.run.discovery_timeout);
+    core::StepPromise promise;  // what the ticks so far promise
+    for (TimeNs t = 0; t < end_ && !app::stop_requested(); t += period) {
+      drain();
+      while (!uplink_.covers(t) && !app::stop_requested()) {
+        // Before waiting, send what was promised (see the robot: no wait on an unsent promise).
+        if (promise.time > last_marker_) send_marker(promise);
+        if (!io_.inbox.wait_for(stall, [&] { return anything_received() || app::stop_requested(); })) {
+          throw std::runtime_error("lockstep stalled at t = " + std::to_string(core::to_seconds(t)) +
+                                   " s: the netem's uplink markers did not come within run.discovery_timeout");
+        }
+        drain();
+      }
+      tick(t);
+      promise = core::StepPromise{t + period - 1, command_seq_, t + period >= end_};
+      if (promise.final || promise.time >= last_marker_ + kMarkerInterval) send_marker(promise);
+    }
+  }
+
+  void run_realtime(TimeNs epoch) {
+    const TimeNs period = station_.period();
+    for (TimeNs t = 0; t < end_ && !app::stop_requested(); t += period) {
+      app::sleep_until(epoch + t);
+      timing_.record(app::steady_now() - (epoch + t));
+      drain();
+      tick(t);
+    }
+  }
+
+  // Keeps recording until the robot's telemetry is complete (or the timeout).
+  void wait_for_robot(std::chrono::nanoseconds timeout) {
+    const TimeNs record = core::period_from_rate(s_.rates.record, "rates.record");
+    const std::uint64_t expected = static_cast<std::uint64_t>((end_ + record - 1) / record);
+    const auto deadline = dds::Inbox::Clock::now() + timeout;
+    while (recorder_.robot_rows() < expected && !app::stop_requested()) {
+      if (!io_.inbox.wait_until(deadline, [&] { return anything_received() || app::stop_requested(); })) break;
+      drain();
+    }
+    drain();
+    if (recorder_.robot_rows() < expected) {
+      std::fprintf(stderr, "operator: recorded %llu of %llu robot telemetry rows\n",
+                   static_cast<unsigned long long>(recorder_.robot_rows()),
+                   static_cast<unsigned long long>(expected));
+    }
+  }
+
+  core::LoopTiming::Report timing() const { return timing_.report(); }
+
+ private:
+  void send_marker(const core::StepPromise& p) {
+    io_.step_markers.write(dds::to_wire(id_, dds::MarkerSource::kOperator, p));
+    last_marker_ = p.time;
+  }
+
+  void tick(TimeNs t) {
+    const core::OuterLayerOutput out = station_.tick(t);
+    io_.command.write(dds::to_wire(id_, ++command_seq_, t, out));
+    const ::ddmr::OperatorTelemetry telemetry = dds::to_wire(id_, t, out, station_.last_heading());
+    io_.telemetry.write(telemetry);
+    recorder_.on_operator(telemetry);
+  }
+
+  bool anything_received() const {
+    return io_.uplink.available() + io_.markers.available() + io_.robot_telemetry.available() +
+               io_.stats.available() + io_.events_in.available() + io_.timing_in.available() >
+           0;
+  }
+
+  void drain() {
+    io_.uplink.take(headings_);
+    std::uint64_t mine = 0;
+    for (const auto& w : headings_) {
+      if (w.robot_id() != id_) continue;
+      ++mine;
+      station_.receive_heading(w.stamp_ns(), dds::from_wire(w));
+    }
+    uplink_.on_samples(mine);
+    io_.markers.take(markers_);
+    for (const auto& m : markers_) {
+      if (m.robot_id() == id_ && m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kUplink)) {
+        uplink_.on_promise(dds::from_wire(m));
+      }
+    }
+    io_.robot_telemetry.take(robot_);
+    for (const auto& r : robot_) {
+      if (r.robot_id() == id_) recorder_.on_robot(r);
+    }
+    io_.stats.take(stats_);
+    for (const auto& s : stats_) {
+      if (s.robot_id() == id_) recorder_.on_link_stats(s);
+    }
+    io_.events_in.take(events_);
+    for (const auto& e : events_) {
+      if (e.robot_id() == id_) recorder_.on_event(e);
+    }
+    io_.timing_in.take(timings_);
+    for (const auto& t : timings_) {
+      if (t.robot_id() == id_) recorder_.on_timing(t);
+    }
+  }
+
+  const core::Scenario& s_;
+  OperatorEndpoints& io_;
+  op::Recorder& recorder_;
+  core::OperatorStation station_;
+  std::uint32_t id_;
+  TimeNs end_;
+  core::LoopTiming timing_;
+  core::Upstream uplink_;
+  std::uint64_t command_seq_ = 0;
+  static constexpr TimeNs kMarkerInterval = 50'000'000;  // [ns] of simulated time between markers
+  TimeNs last_marker_ = std::numeric_limits<TimeNs>::min() / 2;
+  std::vector<::ddmr::HeadingSample> headings_;
+  std::vector<::ddmr::StepMarker> markers_;
+  std::vector<::ddmr::RobotTelemetry> robot_;
+  std::vector<::ddmr::LinkStats> stats_;
+  std::vector<::ddmr::Event> events_;
+  std::vector<::ddmr::LoopTiming> timings_;
+};
+
+void print_timing(const char* who, double period_ns, std::uint64_t samples, std::uint64_t missed, double min,
+                  double mean, double sd, double p99, double max) {
+  std::printf("  %-8s loop timing (period %.0f us): min %.1f us, mean %.1f us, sd %.1f us, p99 %.1f us, "
+              "max %.1f us, missed %llu of %llu deadlines\n",
+              who, period_ns / 1e3, min / 1e3, mean / 1e3, sd / 1e3, p99 / 1e3, max / 1e3,
+              static_cast<unsigned long long>(missed), static_cast<unsigned long long>(samples));
+}
+
+void write_summary(const core::Scenario& s, const op::Recorder& rec, const core::LoopTiming::Report& own,
+                   double wall_seconds) {
+  const core::SimulationSummary& r = rec.summary();
+  const char* clock = s.run.clock == core::ClockMode::kLockstep ? "lockstep" : "real time";
+  std::printf("operator: %s, %s, %.3f s in %.3f s wall (%.1fx real time)\n", s.name.c_str(), clock, s.duration,
+              wall_seconds, s.duration / std::max(wall_seconds, 1e-9));
+  std::printf("  tau = %.4f s (up %.4f, down %.4f), tau_max = %.6f s\n", s.links.total(), s.links.tau_up,
+              s.links.tau_down, core::tau_max(s.design));
+  std::printf("  max |y2 - y_m|      = %.3e rad\n", r.max_abs_err_y2);
+  std::printf("  max |y1 - y1_model| = %.3e m/s\n", r.max_abs_err_y1);
+  std::printf("  peak |V| = %.3f V   peak |i| = %.3f A   (%llu robot rows recorded)\n", r.peak_voltage,
+              r.peak_current, static_cast<unsigned long long>(rec.robot_rows()));
+  const char* names[] = {"uplink", "loopback", "downlink"};
+  for (std::uint8_t link = 0; link < 3; ++link) {
+    if (const ::ddmr::LinkStats* st = rec.latest_stats(link)) {
+      std::printf("  %-8s received %llu delivered %llu lost %llu late %llu duplicated %llu reordered %llu",
+                  names[link], static_cast<unsigned long long>(st->received()),
+                  static_cast<unsigned long long>(st->delivered()), static_cast<unsigned long long>(st->lost()),
+                  static_cast<unsigned long long>(st->late()), static_cast<unsigned long long>(st->duplicated()),
+                  static_cast<unsigned long long>(st->reordered()));
+      if (st->delivered() > 0 && s.run.clock == core::ClockMode::kRealTime) {
+        std::printf("; release error p99 %.1f us max %.1f us", static_cast<double>(st->release_error_p99_ns()) / 1e3,
+                    static_cast<double>(st->release_error_max_ns()) / 1e3);
+      }
+      std::printf("\n");
+    }
+  }
+  if (own.samples > 0) {
+    print_timing("operator", static_cast<double>(own.period), own.samples, own.missed, own.min_ns, own.mean_ns,
+                 own.stddev_ns, own.p99_ns, own.max_ns);
+  }
+  for (const auto& t : rec.timings()) {
+    print_timing(t.node() == 0 ? "robot" : "operator", static_cast<double>(t.period_ns()), t.samples(), t.missed(),
+                 static_cast<double>(t.err_min_ns()), t.err_mean_ns(), t.err_stddev_ns(),
+                 static_cast<double>(t.err_p99_ns()), static_cast<double>(t.err_max_ns()));
+  }
+  std::ofstream out(s.output + "/summary.json");
+  out.precision(17);
+  out << "{\n  \"scenario\": \"" << s.name << "\",\n  \"clock\": \"" << clock << "\",\n  \"duration\": " << s.duration
+      << ",\n  \"tau\": " << s.links.total() << ",\n  \"tau_up\": " << s.links.tau_up << ",\n  \"tau_down\": "
+      << s.links.tau_down << ",\n  \"tau_max\": " << core::tau_max(s.design) << ",\n  \"max_abs_err_y1\": "
+      << r.max_abs_err_y1 << ",\n  \"max_abs_err_y2\": " << r.max_abs_err_y2 << ",\n  \"peak_voltage\": "
+      << r.peak_voltage << ",\n  \"peak_current\": " << r.peak_current << ",\n  \"robot_rows\": " << rec.robot_rows()
+      << ",\n  \"wall_seconds\": " << wall_seconds << ",\n  \"missed_deadlines_operator\": " << own.missed << "\n}\n";
+}
+
+int operator_main(int argc, char** argv) {
+  app::NodeOptions options;
+  bool force = false;
+  return app::run_node(
+      "operator", argc, argv, "ddmr-operator: the outer model-matching layer, its precompensator and the recorder",
+      [&](CLI::App& cli) {
+        app::add_node_options(cli, options);
+        cli.add_flag("--force", force, "engage even when tau >= tau_max (the loop is then unstable)");
+      },
+      [&] {
+        core::Scenario scenario = app::resolve_scenario(options);
+        if (options.quiet) spdlog::set_level(spdlog::level::warn);
+        const std::uint32_t id = scenario.run.robot_id;
+        const auto timeout = seconds(scenario.run.discovery_timeout);
+
+        dds::ParticipantOptions po;
+        po.domain_id = dds::resolve_domain_id(options.domain_id, scenario.run.domain_id);
+        po.profiles_file = dds::resolve_profiles_path(options.dds_profiles);
+        po.name = "ddmr-operator-" + std::to_string(id);
+        dds::Participant participant(po);
+        OperatorEndpoints io(participant);
+
+        const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());
+        if (!link) throw std::runtime_error("no link configuration from the netem within run.discovery_timeout");
+        adopt_link_config(scenario, *link, force);
+        if (scenario.run.clock == core::ClockMode::kRealTime) core::validate_for_realtime(scenario);
+        io.design.write(design_parameters(scenario));
+        if (!io.command.wait_for_matched(1, timeout) || !io.step_markers.wait_for_matched(1, timeout) ||
+            !io.uplink.wait_for_matched(1, timeout)) {
+          throw std::runtime_error("the netem did not match the operator's topics within run.discovery_timeout");
+        }
+        std::filesystem::create_directories(scenario.output);
+        { std::ofstream(scenario.output + "/scenario.yaml") << core::to_yaml(scenario); }
+        op::Recorder recorder(scenario, scenario.output);
+        OperatorNode node(scenario, io, recorder);
+
+        const auto wall_start = std::chrono::steady_clock::now();
+        if (scenario.run.clock == core::ClockMode::kLockstep) {
+          node.run_lockstep();
+        } else {
+          const auto start = dds::wait_for_state(io.run_start, io.inbox, id, timeout, app::stop_flag());
+          if (!start) throw std::runtime_error("no run start from the robot within run.discovery_timeout");
+          node.run_realtime(start->epoch_ns());
+        }
+        node.wait_for_robot(timeout);
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+        recorder.close();
+        write_summary(scenario, recorder, node.timing(), wall);
+        io.step_markers.wait_for_acknowledgments(timeout);
+        io.command.wait_for_acknowledgments(timeout);
+        return app::stop_requested() ? 130 : 0;
+      });
+}
+
+}  // namespace
+}  // namespace ddmr
+
+int main(int argc, char** argv) { return ddmr::operator_main(argc, argv); }

@@ -1,0 +1,46 @@
+#pragma once
+// The operator's recorder: every topic of the run to CSV in the output folder, and
+// run.csv (the simulator's columns, from RunRecorder) with its summary.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <ddmr.h>
+
+#include "core/csv_writer.hpp"
+#include "core/run_recorder.hpp"
+
+namespace ddmr::op {
+
+class Recorder {
+ public:
+  Recorder(const core::Scenario& scenario, const std::string& folder);
+
+  void on_operator(const ::ddmr::OperatorTelemetry& t);
+  void on_robot(const ::ddmr::RobotTelemetry& t);
+  void on_link_stats(const ::ddmr::LinkStats& s);
+  void on_event(const ::ddmr::Event& e);
+  void on_timing(const ::ddmr::LoopTiming& t);
+
+  std::uint64_t robot_rows() const { return robot_rows_; }
+  const ::ddmr::LinkStats* latest_stats(std::uint8_t link) const;
+  const std::vector<::ddmr::LoopTiming>& timings() const { return timings_; }
+  const core::SimulationSummary& summary() const { return recorder_.summary(); }
+
+  // Flushes run.csv and closes every file (throws if writing failed).
+  void close();
+
+ private:
+  void take_rows();
+
+  std::string folder_;
+  core::RunRecorder recorder_;
+  core::CsvWriter run_, robot_, operator_, stats_;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> events_;
+  std::vector<core::RecordRow> rows_;
+  std::uint64_t robot_rows_ = 0;
+  std::vector<::ddmr::LinkStats> latest_stats_;
+  std::vector<::ddmr::LoopTiming> timings_;
+};
+
+}  // namespace ddmr::op

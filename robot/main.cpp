@@ -1,0 +1,308 @@
+// ddmr-robot: the simulated robot with its on-board two-layer controller.
+//
+//   ddmr/heading/loopback ──► [hold tau = tau_up + tau_down] ──┐
+//   ddmr/command/downlink ──► [hold tau_down] ─────────────────┴─► layers 1+2 (10 kHz) ─► plant
+//                                                                   plant ─► sensor (1 kHz) ─► ddmr/heading/raw
+//                                                                   plant ─► ddmr/telemetry/robot
+// Before it engages: tau from the netem's ddmr/link_config; the operator's ddmr/design
+// must equal the design the robot derives itself, or it refuses.
+// Clocks: real time (absolute deadlines from the announced ddmr/run_start epoch) or
+// lockstep (each sensor period is run once the netem's markers cover it).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+#include "app/node_app.hpp"
+#include "app/steady_clock.hpp"
+#include "core/config_error.hpp"
+#include "core/lockstep.hpp"
+#include "core/loop_timing.hpp"
+#include "core/run_recorder.hpp"
+#include "core/stations.hpp"
+#include "dds/conversions.hpp"
+#include "dds/node_support.hpp"
+#include "dds/participant.hpp"
+
+namespace ddmr {
+namespace {
+
+using core::TimeNs;
+
+constexpr std::uint8_t kModeClosedLoop = 1;
+
+// Every DDS endpoint of the robot, in one place.
+struct RobotEndpoints {
+  explicit RobotEndpoints(dds::Participant& p)
+      : loopback(p, dds::topic::kHeadingLoopback, inbox),
+        downlink(p, dds::topic::kCommandDownlink, inbox),
+        link_config(p, dds::topic::kLinkConfig, inbox),
+        design(p, dds::topic::kDesign, inbox),
+        markers(p, dds::topic::kStepMarkers, inbox),
+        heading(p, dds::topic::kHeadingRaw),
+        telemetry(p, dds::topic::kRobotTelemetry),
+        step_markers(p, dds::topic::kStepMarkers),
+        run_start(p, dds::topic::kRunStart),
+        events(p, dds::topic::kEvents),
+        timing(p, dds::topic::kTiming) {}
+  dds::Inbox inbox;
+  dds::Reader<::ddmr::HeadingSamplePubSubType> loopback;
+  dds::Reader<::ddmr::CommandPubSubType> downlink;
+  dds::Reader<::ddmr::LinkConfigPubSubType> link_config;
+  dds::Reader<::ddmr::DesignParametersPubSubType> design;
+  dds::Reader<::ddmr::StepMarkerPubSubType> markers;
+  dds::Writer<::ddmr::HeadingSamplePubSubType> heading;
+  dds::Writer<::ddmr::RobotTelemetryPubSubType> telemetry;
+  dds::Writer<::ddmr::StepMarkerPubSubType> step_markers;
+  dds::Writer<::ddmr::RunStartPubSubType> run_start;
+  dds::Writer<::ddmr::EventPubSubType> events;
+  dds::Writer<::ddmr::LoopTimingPubSubType> timing;
+};
+
+std::chrono::nanoseconds seconds(double s) { return std::chrono::nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
+
+// The netem is the source of truth for the delays: adopt them, and check the rates.
+void adopt_link_config(core::Scenario& s, const ::ddmr::LinkConfig& c) {
+  const TimeNs sensor = core::period_from_rate(s.rates.sensor, "rates.sensor");
+  if (c.sensor_period_ns() != sensor) {
+    throw core::ConfigError("rates.sensor", "the netem expects a sensor period of " +
+                                                std::to_string(c.sensor_period_ns()) + " ns, the robot's is " +
+                                                std::to_string(sensor) + " ns");
+  }
+  s.links.tau_up = core::to_seconds(c.tau_up_ns());
+  s.links.tau_down = core::to_seconds(c.tau_down_ns());
+}
+
+// The robot engages only if the operator's design is the one it derives itself.
+void check_design(const core::Scenario& s, const ::ddmr::DesignParameters& d) {
+  const core::DesignGains mine = core::derive_gains(s.design);
+  const struct {
+    const char* name;
+    double robot, op;
+  } fields[] = {{"chi1", s.design.chi1, d.chi1()},       {"chi2", s.design.chi2, d.chi2()},
+                {"chi3", s.design.chi3, d.chi3()},       {"k2", s.design.k2, d.k2()},
+                {"lambda02", mine.layer2.lambda02, d.lambda02()}, {"lambda12", mine.layer2.lambda12, d.lambda12()},
+                {"rho0", mine.layer2.rho0, d.rho0()},    {"rho1", mine.layer2.rho1, d.rho1()},
+                {"kappa", mine.layer2.kappa, d.kappa()}, {"k1", mine.k1, d.k1()}};
+  for (const auto& f : fields) {
+    if (std::abs(f.robot - f.op) > 1e-12 * std::max(1.0, std::abs(f.robot))) {
+      std::ostringstream msg;
+      msg.precision(17);
+      msg << "the operator's design differs from the robot's: " << f.name << " = " << f.op << " (operator) vs "
+          << f.robot << " (robot); refusing to engage";
+      throw core::ConfigError(std::string("design.") + f.name, msg.str());
+    }
+  }
+}
+
+class RobotNode {
+ public:
+  RobotNode(const core::Scenario& s, RobotEndpoints& io)
+      : s_(s),
+        io_(io),
+        robot_(s),
+        id_(s.run.robot_id),
+        sensor_period_(core::period_from_rate(s.rates.sensor, "rates.sensor")),
+        record_period_(core::period_from_rate(s.rates.record, "rates.record")),
+        end_(core::seconds_to_ns(s.duration, "duration")),
+        timing_(sensor_period_) {}
+
+  void run_lockstep() {
+    const TimeNs h = robot_.inner_period();
+    const TimeNs half = s_.schemes.inner_loop == core::InnerLoopScheme::kMidpointPrediction ? h / 2 : 0;
+    const auto stall = seconds(s_.run.discovery_timeout);
+    for (TimeNs t0 = 0; t0 < end_ && !app::stop_requested(); t0 += sensor_period_) {
+      const TimeNs t1 = std::min(t0 + sensor_period_, end_);
+      publish_heading(t0);
+      // Markers cost a write each: send one every few steps, and always before waiting,
+      // so that nobody ever waits on a promise that was made but not sent.
+      const core::StepPromise promise{t0 + sensor_period_ - 1, heading_seq_, t1 >= end_};
+      if (promise.final || promise.time >= last_marker_ + kMarkerInterval) send_marker(promise);
+      // The inputs of every inner step of [t0, t1) are evaluated up to the last step + h/2.
+      const TimeNs need = t0 + ((t1 - t0 - 1) / h) * h + half;
+      drain();
+      while (!(loopback_.covers(need) && downlink_.covers(need)) && !app::stop_requested()) {
+        if (promise.time > last_marker_) send_marker(promise);
+        ++waits_;
+        if (!io_.inbox.wait_for(stall, [&] { return anything_received() || app::stop_requested(); })) {
+          throw std::runtime_error("lockstep stalled at t = " + std::to_string(core::to_seconds(t0)) +
+                                   " s: the netem's markers did not come within run.discovery_timeout");
+        }
+        drain();
+      }
+      for (TimeNs t = t0; t < t1; t += h) inner_step(t);
+    }
+  }
+
+  // One deadline per sensor period: sample, publish, then the period's inner steps as one
+  // burst. Their inputs are gated by stamp + tau, and the netem releases every sample
+  // run.release_lead (>= one sensor period) before that, so they are all in hand.
+  void run_realtime(TimeNs epoch) {
+    const TimeNs h = robot_.inner_period();
+    for (TimeNs t0 = 0; t0 < end_ && !app::stop_requested(); t0 += sensor_period_) {
+      app::sleep_until(epoch + t0);
+      timing_.record(app::steady_now() - (epoch + t0));
+      drain();
+      publish_heading(t0);
+      for (TimeNs t = t0; t < std::min(t0 + sensor_period_, end_); t += h) inner_step(t);
+    }
+  }
+
+  void finish() {
+    io_.step_markers.write(dds::to_wire(id_, dds::MarkerSource::kRobot,
+                                        core::StepPromise{end_, heading_seq_, true}));
+    const core::LoopTiming::Report r = timing_.report();
+    if (r.samples > 0) {
+      ::ddmr::LoopTiming w;
+      w.robot_id(id_);
+      w.node(0);
+      w.period_ns(r.period);
+      w.samples(r.samples);
+      w.missed(r.missed);
+      w.err_min_ns(static_cast<long long>(r.min_ns));
+      w.err_mean_ns(r.mean_ns);
+      w.err_stddev_ns(r.stddev_ns);
+      w.err_p99_ns(static_cast<long long>(r.p99_ns));
+      w.err_max_ns(static_cast<long long>(r.max_ns));
+      io_.timing.write(w);
+      std::printf(
+          "robot: loop timing (period %lld ns): min %.1f us, mean %.1f us, sd %.1f us, p99 %.1f us, max %.1f us, "
+          "missed %llu of %llu\n",
+          static_cast<long long>(r.period), r.min_ns / 1e3, r.mean_ns / 1e3, r.stddev_ns / 1e3, r.p99_ns / 1e3,
+          r.max_ns / 1e3, static_cast<unsigned long long>(r.missed), static_cast<unsigned long long>(r.samples));
+    }
+    std::printf("robot: %llu heading samples sent, %llu telemetry rows, %llu non-finite steps, %llu lockstep waits\n",
+                static_cast<unsigned long long>(heading_seq_), static_cast<unsigned long long>(telemetry_rows_),
+                static_cast<unsigned long long>(non_finite_), static_cast<unsigned long long>(waits_));
+  }
+
+ private:
+  void send_marker(const core::StepPromise& p) {
+    io_.step_markers.write(dds::to_wire(id_, dds::MarkerSource::kRobot, p));
+    last_marker_ = p.time;
+  }
+
+  void publish_heading(TimeNs t) {
+    io_.heading.write(dds::to_wire(id_, ++heading_seq_, t, robot_.sense()));
+  }
+
+  void inner_step(TimeNs t) {
+    const core::SimulatedRobot::Step step = robot_.step(t);
+    if (!step.state.allFinite()) ++non_finite_;
+    if (t % record_period_ == 0) {
+      io_.telemetry.write(
+          dds::to_wire(id_, core::robot_report(t, robot_.plant(), step.state, step.control), step.control.psi,
+                       kModeClosedLoop));
+      ++telemetry_rows_;
+    }
+  }
+
+  bool anything_received() const {
+    return io_.loopback.available() + io_.downlink.available() + io_.markers.available() > 0;
+  }
+
+  // Everything received so far into the station's holds and the lockstep promises.
+  void drain() {
+    io_.loopback.take(headings_);
+    for (const auto& w : headings_) {
+      if (w.robot_id() == id_) robot_.station().receive_heading(w.stamp_ns(), dds::from_wire(w));
+    }
+    loopback_.on_samples(count_mine(headings_));
+    io_.downlink.take(commands_);
+    for (const auto& w : commands_) {
+      if (w.robot_id() == id_) robot_.station().receive_command(w.stamp_ns(), dds::from_wire(w));
+    }
+    downlink_.on_samples(count_mine(commands_));
+    io_.markers.take(markers_);
+    for (const auto& m : markers_) {
+      if (m.robot_id() != id_) continue;
+      if (m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kLoopback)) loopback_.on_promise(dds::from_wire(m));
+      if (m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kDownlink)) downlink_.on_promise(dds::from_wire(m));
+    }
+  }
+
+  template <typename V>
+  std::uint64_t count_mine(const V& batch) const {
+    std::uint64_t n = 0;
+    for (const auto& w : batch) n += w.robot_id() == id_ ? 1 : 0;
+    return n;
+  }
+
+  const core::Scenario& s_;
+  RobotEndpoints& io_;
+  core::SimulatedRobot robot_;
+  std::uint32_t id_;
+  TimeNs sensor_period_, record_period_, end_;
+  core::LoopTiming timing_;
+  core::Upstream loopback_, downlink_;
+  std::uint64_t heading_seq_ = 0, telemetry_rows_ = 0, non_finite_ = 0, waits_ = 0;
+  static constexpr TimeNs kMarkerInterval = 50'000'000;  // [ns] of simulated time between markers
+  TimeNs last_marker_ = std::numeric_limits<TimeNs>::min() / 2;
+  std::vector<::ddmr::HeadingSample> headings_;
+  std::vector<::ddmr::Command> commands_;
+  std::vector<::ddmr::StepMarker> markers_;
+};
+
+int robot_main(int argc, char** argv) {
+  app::NodeOptions options;
+  return app::run_node(
+      "robot", argc, argv, "ddmr-robot: the simulated robot and its on-board controller",
+      [&](CLI::App& cli) { app::add_node_options(cli, options); },
+      [&] {
+        // Configuration.
+        core::Scenario scenario = app::resolve_scenario(options);
+        if (options.quiet) spdlog::set_level(spdlog::level::warn);
+        const std::uint32_t id = scenario.run.robot_id;
+        const auto timeout = seconds(scenario.run.discovery_timeout);
+
+        // DDS.
+        dds::ParticipantOptions po;
+        po.domain_id = dds::resolve_domain_id(options.domain_id, scenario.run.domain_id);
+        po.profiles_file = dds::resolve_profiles_path(options.dds_profiles);
+        po.name = "ddmr-robot-" + std::to_string(id);
+        dds::Participant participant(po);
+        RobotEndpoints io(participant);
+
+        // Peers: the netem's link configuration, then the operator's design.
+        const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());
+        if (!link) throw std::runtime_error("no link configuration from the netem within run.discovery_timeout");
+        adopt_link_config(scenario, *link);
+        if (scenario.run.clock == core::ClockMode::kRealTime) core::validate_for_realtime(scenario);
+        const auto design = dds::wait_for_state(io.design, io.inbox, id, timeout, app::stop_flag());
+        if (!design) throw std::runtime_error("no design parameters from the operator within run.discovery_timeout");
+        check_design(scenario, *design);
+        if (!io.heading.wait_for_matched(1, timeout) || !io.step_markers.wait_for_matched(1, timeout) ||
+            !io.telemetry.wait_for_matched(1, timeout) || !io.loopback.wait_for_matched(1, timeout) ||
+            !io.downlink.wait_for_matched(1, timeout)) {
+          throw std::runtime_error("netem and operator did not match the robot's topics within run.discovery_timeout");
+        }
+
+        RobotNode node(scenario, io);
+        dds::publish_event(io.events, id, 0, "robot", dds::Severity::kInfo, "engaged",
+                           "tau_up " + std::to_string(scenario.links.tau_up) + " s, tau_down " +
+                               std::to_string(scenario.links.tau_down) + " s, design matches the operator's");
+        if (scenario.run.clock == core::ClockMode::kLockstep) {
+          node.run_lockstep();
+        } else {
+          const TimeNs epoch = app::steady_now() + core::seconds_to_ns(scenario.run.start_delay, "run.start_delay");
+          ::ddmr::RunStart start;
+          start.robot_id(id);
+          start.epoch_ns(epoch);
+          start.duration_ns(core::seconds_to_ns(scenario.duration, "duration"));
+          io.run_start.write(start);
+          node.run_realtime(epoch);
+        }
+        node.finish();
+        io.telemetry.wait_for_acknowledgments(timeout);
+        io.step_markers.wait_for_acknowledgments(timeout);
+        io.timing.wait_for_acknowledgments(timeout);
+        return app::stop_requested() ? 130 : 0;
+      });
+}
+
+}  // namespace
+}  // namespace ddmr
+
+int main(int argc, char** argv) { return ddmr::robot_main(argc, argv); }
