@@ -48,7 +48,15 @@ void write_summary_json(const std::string& path, const core::Scenario& s, const 
       << "  \"peak_voltage\": " << r.peak_voltage << ",\n"
       << "  \"peak_current\": " << r.peak_current << ",\n"
       << "  \"peak_wheel_speed\": " << r.peak_wheel_speed << ",\n"
-      << "  \"all_finite\": " << (r.all_finite ? "true" : "false") << ",\n"
+      << "  \"all_finite\": " << (r.all_finite ? "true" : "false") << ",\n";
+  const std::pair<const char*, const core::LinkStats*> links[] = {
+      {"uplink", &r.uplink}, {"loopback", &r.loopback}, {"downlink", &r.downlink}};
+  for (const auto& [name, link] : links) {
+    out << "  \"" << name << "\": {\"received\": " << link->received << ", \"delivered\": " << link->delivered
+        << ", \"lost\": " << link->lost << ", \"late\": " << link->late << ", \"duplicated\": " << link->duplicated
+        << ", \"reordered\": " << link->reordered << ", \"truncated\": " << link->truncated << "},\n";
+  }
+  out
       << "  \"wall_seconds\": " << wall_seconds << "\n"
       << "}\n";
   if (!out) throw std::runtime_error("writing " + path + " failed");
