@@ -165,6 +165,22 @@ class OperatorNode {
     }
   }
 
+  // The netem's final statistics (stamped at or after the end) complete the summary.
+  void wait_for_final_stats(std::chrono::nanoseconds timeout) {
+    const auto final_for_all = [&] {
+      for (std::uint8_t link = 0; link < 3; ++link) {
+        const ::ddmr::LinkStats* st = recorder_.latest_stats(link);
+        if (st == nullptr || st->stamp_ns() < end_) return false;
+      }
+      return true;
+    };
+    const auto deadline = dds::Inbox::Clock::now() + timeout;
+    while (!final_for_all() && !app::stop_requested()) {
+      if (!io_.inbox.wait_until(deadline, [&] { return anything_received() || app::stop_requested(); })) break;
+      drain();
+    }
+  }
+
   core::LoopTiming::Report timing() const { return timing_.report(); }
 
  private:
@@ -339,6 +355,7 @@ int operator_main(int argc, char** argv) {
         }
         node.wait_for_robot(timeout);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+        node.wait_for_final_stats(timeout);
         recorder.close();
         write_summary(scenario, recorder, node.timing(), wall);
         io.step_markers.wait_for_acknowledgments(timeout);
