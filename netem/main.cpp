@@ -58,8 +58,6 @@ struct NetemEndpoints {
   dds::Writer<::ddmr::EventPubSubType> events;
 };
 
-std::chrono::nanoseconds seconds(double s) { return std::chrono::nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
-
 ::ddmr::LinkConfig link_config(const core::Scenario& s, const core::NetemLinks& links) {
   ::ddmr::LinkConfig c;
   c.robot_id(s.run.robot_id);
@@ -85,7 +83,7 @@ class NetemNode {
         samples_(s.output + "/netem_samples.csv", {"time", "link", "fate", "network_delay"}) {}
 
   void run_lockstep() {
-    const auto stall = seconds(s_.run.discovery_timeout);
+    const auto stall = app::discovery_timeout(s_);
     while (!(robot_.finished() && operator_.finished()) && !app::stop_requested()) {
       if (!io_.inbox.wait_for(stall, [&] { return anything_received() || app::stop_requested(); })) {
         throw std::runtime_error("lockstep stalled: no sample or marker from robot or operator within "
@@ -270,13 +268,9 @@ int netem_main(int argc, char** argv) {
         std::filesystem::create_directories(scenario.output);
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
         const std::uint32_t id = scenario.run.robot_id;
-        const auto timeout = seconds(scenario.run.discovery_timeout);
+        const auto timeout = app::discovery_timeout(scenario);
 
-        dds::ParticipantOptions po;
-        po.domain_id = dds::resolve_domain_id(options.domain_id, scenario.run.domain_id);
-        po.profiles_file = dds::resolve_profiles_path(options.dds_profiles);
-        po.name = "ddmr-netem-" + std::to_string(id);
-        dds::Participant participant(po);
+        dds::Participant participant(dds::node_participant(options, scenario, "netem"));
         NetemEndpoints io(participant);
         NetemNode node(scenario, io);
 

@@ -60,8 +60,6 @@ struct OperatorEndpoints {
   dds::Writer<::ddmr::LoopTimingPubSubType> timing;
 };
 
-std::chrono::nanoseconds seconds(double s) { return std::chrono::nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
-
 // tau from the netem; the operator refuses a loop it cannot stabilise (spec §7).
 void adopt_link_config(core::Scenario& s, const ::ddmr::LinkConfig& c, bool force) {
   const TimeNs period = core::period_from_rate(s.rates.outer, "rates.operator");
@@ -119,7 +117,7 @@ class OperatorNode {
 
   void run_lockstep() {
     const TimeNs period = station_.period();
-    const auto stall = seconds(s_.run.discovery_timeout);
+    const auto stall = app::discovery_timeout(s_);
     core::StepPromise promise;  // what the ticks so far promise
     for (TimeNs t = 0; t < end_ && !app::stop_requested(); t += period) {
       drain();
@@ -322,13 +320,9 @@ int operator_main(int argc, char** argv) {
         core::Scenario scenario = app::resolve_scenario(options);
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
         const std::uint32_t id = scenario.run.robot_id;
-        const auto timeout = seconds(scenario.run.discovery_timeout);
+        const auto timeout = app::discovery_timeout(scenario);
 
-        dds::ParticipantOptions po;
-        po.domain_id = dds::resolve_domain_id(options.domain_id, scenario.run.domain_id);
-        po.profiles_file = dds::resolve_profiles_path(options.dds_profiles);
-        po.name = "ddmr-operator-" + std::to_string(id);
-        dds::Participant participant(po);
+        dds::Participant participant(dds::node_participant(options, scenario, "operator"));
         OperatorEndpoints io(participant);
 
         const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());

@@ -61,8 +61,6 @@ struct RobotEndpoints {
   dds::Writer<::ddmr::LoopTimingPubSubType> timing;
 };
 
-std::chrono::nanoseconds seconds(double s) { return std::chrono::nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
-
 // The netem is the source of truth for the delays: adopt them, and check the rates.
 void adopt_link_config(core::Scenario& s, const ::ddmr::LinkConfig& c) {
   const TimeNs sensor = core::period_from_rate(s.rates.sensor, "rates.sensor");
@@ -112,7 +110,7 @@ class RobotNode {
   void run_lockstep() {
     const TimeNs h = robot_.inner_period();
     const TimeNs half = s_.schemes.inner_loop == core::InnerLoopScheme::kMidpointPrediction ? h / 2 : 0;
-    const auto stall = seconds(s_.run.discovery_timeout);
+    const auto stall = app::discovery_timeout(s_);
     for (TimeNs t0 = 0; t0 < end_ && !app::stop_requested(); t0 += sensor_period_) {
       const TimeNs t1 = std::min(t0 + sensor_period_, end_);
       publish_heading(t0);
@@ -255,14 +253,10 @@ int robot_main(int argc, char** argv) {
         core::Scenario scenario = app::resolve_scenario(options);
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
         const std::uint32_t id = scenario.run.robot_id;
-        const auto timeout = seconds(scenario.run.discovery_timeout);
+        const auto timeout = app::discovery_timeout(scenario);
 
         // DDS.
-        dds::ParticipantOptions po;
-        po.domain_id = dds::resolve_domain_id(options.domain_id, scenario.run.domain_id);
-        po.profiles_file = dds::resolve_profiles_path(options.dds_profiles);
-        po.name = "ddmr-robot-" + std::to_string(id);
-        dds::Participant participant(po);
+        dds::Participant participant(dds::node_participant(options, scenario, "robot"));
         RobotEndpoints io(participant);
 
         // Peers: the netem's link configuration, then the operator's design.

@@ -15,6 +15,10 @@ std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
 }  // namespace
 
+std::chrono::nanoseconds discovery_timeout(const core::Scenario& s) {
+  return std::chrono::nanoseconds(core::seconds_to_ns(s.run.discovery_timeout, "run.discovery_timeout"));
+}
+
 void install_stop_handlers() {
   struct sigaction action {};
   action.sa_handler = on_stop_signal;

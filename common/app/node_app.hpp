@@ -3,6 +3,7 @@
 // scenario as overridden by it, clean SIGINT/SIGTERM shutdown and the error phases
 // (configuration errors exit 2 with one line; anything else exits 1 with one line).
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -35,6 +36,9 @@ void add_node_options(CLI::App& app, NodeOptions& options);
 
 // The scenario file with the command line applied and validated (ConfigError on bad input).
 core::Scenario resolve_scenario(const NodeOptions& options);
+
+// How long a node waits for its peers, or for the next lockstep marker, before it gives up.
+std::chrono::nanoseconds discovery_timeout(const core::Scenario& scenario);
 
 // Installs SIGINT/SIGTERM handlers; stop_requested() turns true on either.
 void install_stop_handlers();

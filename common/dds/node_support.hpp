@@ -10,11 +10,24 @@
 #include <string>
 #include <vector>
 
+#include "app/node_app.hpp"
 #include "dds/inbox.hpp"
+#include "dds/participant.hpp"
 #include "dds/reader.hpp"
 #include "dds/writer.hpp"
 
 namespace ddmr::dds {
+
+// A node's participant: domain id by dds::resolve_domain_id (flag, environment, scenario),
+// profiles by resolve_profiles_path, and a name that discovery tools show.
+inline ParticipantOptions node_participant(const app::NodeOptions& options, const core::Scenario& scenario,
+                                           const std::string& node) {
+  ParticipantOptions po;
+  po.domain_id = resolve_domain_id(options.domain_id, scenario.run.domain_id);
+  po.profiles_file = resolve_profiles_path(options.dds_profiles);
+  po.name = "ddmr-" + node + "-" + std::to_string(scenario.run.robot_id);
+  return po;
+}
 
 // The newest sample for `robot_id` on a state topic, waiting up to `timeout`; nullopt on
 // timeout or stop. Samples of other robots are skipped.
