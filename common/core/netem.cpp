@@ -261,35 +261,4 @@ Decision Impairment::offer() {
   return d;
 }
 
-ReleaseErrorStats::ReleaseErrorStats() = default;
-
-void ReleaseErrorStats::add(TimeNs error) {
-  // Allocated on first use: lockstep runs and the simulator never report release
-  // errors, and should not pay for three 800 kB histograms per run.
-  if (bins_.empty()) bins_.assign(kBins + 1, 0);
-  if (count_ == 0) {
-    min_ = max_ = error;
-  } else {
-    min_ = std::min(min_, error);
-    max_ = std::max(max_, error);
-  }
-  ++count_;
-  sum_ += static_cast<double>(error);
-  const TimeNs bin = std::clamp<TimeNs>(error / kBinWidth, 0, static_cast<TimeNs>(kBins));
-  ++bins_[static_cast<std::size_t>(bin)];
-}
-
-double ReleaseErrorStats::mean() const { return count_ > 0 ? sum_ / static_cast<double>(count_) : 0.0; }
-
-TimeNs ReleaseErrorStats::p99() const {
-  if (count_ == 0) return 0;
-  const std::uint64_t rank = (99 * count_ + 99) / 100;  // ceil(0.99 n), 1-based
-  std::uint64_t below = 0;
-  for (std::size_t i = 0; i < kBins; ++i) {
-    below += bins_[i];
-    if (below >= rank) return std::clamp(static_cast<TimeNs>(i) * kBinWidth, min_, max_);
-  }
-  return max_;  // in the overflow bin
-}
-
 }  // namespace ddmr::core

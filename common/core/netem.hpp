@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/loop_timing.hpp"
 #include "core/time.hpp"
 
 namespace ddmr::core {
@@ -179,33 +180,6 @@ struct LinkParams {
   ImpairmentParams impairment;
   std::uint64_t seed = 1;   // of the impairment's random stream
   void validate() const;    // throws ConfigError ("hold", "release_lead", "impairment.<field>")
-};
-
-// Release-error statistics: what the real-time node reports as actual minus
-// scheduled release time. Min, max and mean are exact; the p99 comes from a fixed
-// histogram of 1 us bins over [0, 100 ms) (800 kB, whatever the run length), so it is
-// exact to 1 us, rounded down; an error >= 100 ms lands in an overflow bin, and a p99
-// falling there is reported as the max. Negative errors count in the first bin.
-// The p99 is the smallest value with at least 99 % of the errors at or below it.
-class ReleaseErrorStats {
- public:
-  ReleaseErrorStats();
-  void add(TimeNs error);  // [ns]
-  std::uint64_t count() const { return count_; }
-  TimeNs min() const { return count_ > 0 ? min_ : 0; }  // [ns], 0 before the first
-  TimeNs max() const { return count_ > 0 ? max_ : 0; }  // [ns], 0 before the first
-  double mean() const;                                  // [ns], 0 before the first
-  TimeNs p99() const;                                   // [ns], 0 before the first
-
-  static constexpr TimeNs kBinWidth = 1'000;         // [ns] 1 us
-  static constexpr std::size_t kBins = 100'000;      // up to 100 ms, + 1 overflow bin
-
- private:
-  std::vector<std::uint64_t> bins_;
-  std::uint64_t count_ = 0;
-  TimeNs min_ = 0;
-  TimeNs max_ = 0;
-  double sum_ = 0.0;  // [ns]; exact up to 2^53 ns in total (104 days of 1 ms errors)
 };
 
 // received = delivered + lost + late + duplicate_offers + pending_size().
@@ -393,7 +367,7 @@ class PlayoutBuffer {
   TimeNs horizon_ = std::numeric_limits<TimeNs>::min();  // stamps below it are forgotten
   TimeNs forgotten_max_arrival_ = kNoArrival;
   LinkStats stats_;
-  ReleaseErrorStats release_errors_;
+  LatencyStats release_errors_;  // actual - scheduled release time
 };
 
 }  // namespace ddmr::core

@@ -24,7 +24,7 @@ TEST(LoopTiming, reports_min_mean_stddev_p99_max_and_missed_deadlines) {
   EXPECT_NEAR(r.mean_ns, mean, 1e-6);
   double ss = 990 * std::pow(10'000 - mean, 2) + 9 * std::pow(50'000 - mean, 2) + std::pow(150'000 - mean, 2);
   EXPECT_NEAR(r.stddev_ns, std::sqrt(ss / 999.0), 1e-6);
-  EXPECT_DOUBLE_EQ(r.p99_ns, 11'000);  // the 990th sample is at 10 us: its 1 us bin ends at 11 us
+  EXPECT_DOUBLE_EQ(r.p99_ns, 10'000);  // the 990th sample is at 10 us (1 us bins, rounded down)
 }
 
 TEST(LoopTiming, early_wakeups_and_huge_latencies_are_counted_without_unbounded_memory) {

@@ -318,21 +318,21 @@ TEST(NetemPlayoutBuffer, release_error_statistics_from_known_inputs) {
 }
 
 TEST(NetemPlayoutBuffer, release_error_p99_reaches_the_overflow_bin_only_when_more_than_one_percent_is_there) {
-  ReleaseErrorStats one;
+  LatencyStats one;
   for (int i = 0; i < 50; ++i) one.add(10 * kUs);
   for (int i = 0; i < 49; ++i) one.add(10 * kUs + 400);  // 10.4 us: rounded down to 10 us
   one.add(150 * kMs);
   EXPECT_EQ(one.p99(), 10 * kUs);
   EXPECT_EQ(one.max(), 150 * kMs);
 
-  ReleaseErrorStats two;
+  LatencyStats two;
   for (int i = 0; i < 98; ++i) two.add(10 * kUs);
   two.add(150 * kMs);
   two.add(120 * kMs);
   EXPECT_EQ(two.p99(), 150 * kMs);  // beyond the histogram: the max
   EXPECT_EQ(two.min(), 10 * kUs);
 
-  ReleaseErrorStats single;
+  LatencyStats single;
   single.add(-3 * kUs);  // released early: kept exactly in min/max
   EXPECT_EQ(single.p99(), -3 * kUs);
   EXPECT_EQ(single.min(), -3 * kUs);
