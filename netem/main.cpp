@@ -272,6 +272,7 @@ int netem_main(int argc, char** argv) {
 
         dds::Participant participant(dds::node_participant(options, scenario, "netem"));
         NetemEndpoints io(participant);
+        const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
         NetemNode node(scenario, io);
 
         io.link_config.write(link_config(scenario, core::NetemLinks(scenario)));

@@ -324,6 +324,7 @@ int operator_main(int argc, char** argv) {
 
         dds::Participant participant(dds::node_participant(options, scenario, "operator"));
         OperatorEndpoints io(participant);
+        const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
 
         const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());
         if (!link) throw std::runtime_error("no link configuration from the netem within run.discovery_timeout");

@@ -258,6 +258,7 @@ int robot_main(int argc, char** argv) {
         // DDS.
         dds::Participant participant(dds::node_participant(options, scenario, "robot"));
         RobotEndpoints io(participant);
+        const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
 
         // Peers: the netem's link configuration, then the operator's design.
         const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());

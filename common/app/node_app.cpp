@@ -30,6 +30,23 @@ void install_stop_handlers() {
 bool stop_requested() { return g_stop.load(); }
 const std::atomic<bool>& stop_flag() { return g_stop; }
 
+StopWatch::StopWatch(std::function<void()> wake)
+    : thread_([this, wake = std::move(wake)] {
+        // Polling every 20 ms bounds the reaction to a stop and costs nothing measurable.
+        while (!done_.load()) {
+          if (g_stop.load()) {
+            wake();
+            return;
+          }
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+      }) {}
+
+StopWatch::~StopWatch() {
+  done_.store(true);
+  thread_.join();
+}
+
 void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_option("--scenario", o.scenario_path, "scenario YAML file (the same for all three processes)")->required();
   app.add_option("--set", o.overrides, "override one value, KEY=VALUE (e.g. links.tau_up=0.45)");
@@ -74,6 +91,10 @@ int run_node(const char* name, int argc, char** argv, const std::string& descrip
     std::fprintf(stderr, "%s: configuration error: %s\n", name, e.what());
     return 2;
   } catch (const std::exception& e) {
+    if (stop_requested()) {  // a wait cut short by SIGINT/SIGTERM: a clean stop, not a fault
+      std::fprintf(stderr, "%s: stopped on request\n", name);
+      return 130;
+    }
     std::fprintf(stderr, "%s: error: %s\n", name, e.what());
     return 1;
   }

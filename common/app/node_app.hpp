@@ -8,6 +8,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/scenario.hpp"
@@ -44,6 +45,21 @@ std::chrono::nanoseconds discovery_timeout(const core::Scenario& scenario);
 void install_stop_handlers();
 bool stop_requested();
 const std::atomic<bool>& stop_flag();
+
+// Calls `wake` once a stop is requested, from a thread of its own (a signal handler may
+// not take the locks a wake-up needs). Declare it after what `wake` touches, so that it
+// is joined before that is destroyed.
+class StopWatch {
+ public:
+  explicit StopWatch(std::function<void()> wake);
+  ~StopWatch();
+  StopWatch(const StopWatch&) = delete;
+  StopWatch& operator=(const StopWatch&) = delete;
+
+ private:
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
 
 // Runs a node's main body with the error phases: returns its exit code.
 // `name` prefixes every message ("robot: configuration error: links.tau_up: ...").
