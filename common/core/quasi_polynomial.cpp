@@ -42,28 +42,32 @@ double abs_eval(const std::vector<double>& c, double r) {
   return v;
 }
 
-// sum i |c_i| r^(i-1): bounds |p'(s)| on |s| <= r.
-double abs_derivative(const std::vector<double>& c, double r) {
+// sum i (i-1) ... (i-k+1) |c_i| r^(i-k): bounds |p^(k)(s)| on |s| <= r.
+double abs_derivative(const std::vector<double>& c, double r, int k) {
   double v = 0.0;
-  for (std::size_t i = c.size(); i-- > 1;) v = v * r + static_cast<double>(i) * std::abs(c[i]);
+  for (std::size_t i = c.size(); i-- > static_cast<std::size_t>(k);) {
+    double f = 1.0;
+    for (int j = 0; j < k; ++j) f *= static_cast<double>(i - j);
+    v = v * r + f * std::abs(c[i]);
+  }
   return v;
 }
 
-// Horner for p(s) and p'(s) together.
-void horner2(const std::vector<double>& c, Complex s, Complex& p, Complex& dp) {
-  p = 0.0;
-  dp = 0.0;
+// Horner for p(s), p'(s) and p''(s) / 2 together.
+void horner3(const std::vector<double>& c, Complex s, Complex& p, Complex& dp, Complex& half_ddp) {
+  p = dp = half_ddp = 0.0;
   for (auto it = c.rbegin(); it != c.rend(); ++it) {
+    half_ddp = half_ddp * s + dp;
     dp = dp * s + p;
     p = p * s + *it;
   }
 }
 
-// q, q' and a rounding scale at one point. The exponential is skipped when p1 = 0,
-// so that a far-left point cannot produce inf * 0.
+// q, q', q'' and a rounding scale at one point.
 struct Sample {
   Complex q;
   Complex dq;
+  Complex ddq;
   double scale;
 };
 
@@ -72,40 +76,46 @@ class Evaluator {
   explicit Evaluator(const QuasiPolynomial& f)
       : a_(f.p0().coefficients()), b_(f.p1().coefficients()), tau_(f.tau()) {}
 
+  // The exponential is skipped when p1 = 0, so a far-left point cannot give inf * 0.
   Sample at(Complex s) const {
-    Complex p0, dp0;
-    horner2(a_, s, p0, dp0);
+    Complex p0, dp0, hp0;
+    horner3(a_, s, p0, dp0, hp0);
     const double r = std::abs(s);
-    Sample out{p0, dp0, abs_eval(a_, r)};
+    Sample out{p0, dp0, 2.0 * hp0, abs_eval(a_, r)};
     if (!b_.empty()) {
-      Complex p1, dp1;
-      horner2(b_, s, p1, dp1);
+      Complex p1, dp1, hp1;
+      horner3(b_, s, p1, dp1, hp1);
       const Complex z = tau_ == 0.0 ? Complex(1.0) : std::exp(-s * tau_);
+      // (z p1)' = z (p1' - tau p1) and (z p1)'' = z (p1'' - 2 tau p1' + tau^2 p1).
       out.q += z * p1;
       out.dq += z * (dp1 - tau_ * p1);
+      out.ddq += z * (2.0 * hp1 - 2.0 * tau_ * dp1 + tau_ * tau_ * p1);
       out.scale += std::abs(z) * abs_eval(b_, r);
     }
     return out;
   }
 
-  // Bound on |q'| over the segment [a, b]: there |s| <= max(|a|, |b|) and
-  // |exp(-s tau)| <= exp(-min(Re a, Re b) tau); q' = p0' + exp(-s tau) (p1' - tau p1).
-  double slope_bound(Complex a, Complex b) const {
-    const double r = std::max(std::abs(a), std::abs(b));
-    double m = abs_derivative(a_, r);
+  // Bound on the third derivative of q over the disk |s - c| <= h: there |s| <= |c| + h,
+  // |exp(-s tau)| <= exp(-(Re c - h) tau), and the third derivative of z p1 is
+  // z (p1[3] - 3 tau p1[2] + 3 tau^2 p1[1] - tau^3 p1), p1[k] the k-th derivative.
+  double third_derivative_bound(Complex c, double h) const {
+    const double r = std::abs(c) + h;
+    double m = abs_derivative(a_, r, 3);
     if (!b_.empty()) {
-      const double e = std::exp(-std::min(a.real(), b.real()) * tau_);
-      m += e * (abs_derivative(b_, r) + tau_ * abs_eval(b_, r));
+      const double t = tau_;
+      const double e = std::exp(-(c.real() - h) * t);
+      m += e * (abs_derivative(b_, r, 3) + 3.0 * t * abs_derivative(b_, r, 2) +
+                3.0 * t * t * abs_derivative(b_, r, 1) + t * t * t * abs_eval(b_, r));
     }
     return m;
   }
 
-  // q and its scale only (dq left zero): the contour needs no derivative.
+  // q and its scale only.
   Sample value(Complex s) const {
     Complex p0 = 0.0;
     for (auto it = a_.rbegin(); it != a_.rend(); ++it) p0 = p0 * s + *it;
     const double r = std::abs(s);
-    Sample out{p0, 0.0, abs_eval(a_, r)};
+    Sample out{p0, 0.0, 0.0, abs_eval(a_, r)};
     if (!b_.empty()) {
       Complex p1 = 0.0;
       for (auto it = b_.rbegin(); it != b_.rend(); ++it) p1 = p1 * s + *it;
@@ -131,7 +141,7 @@ bool finite(Complex z) { return std::isfinite(z.real()) && std::isfinite(z.imag(
 double root_radius(const QuasiPolynomial& f, double sigma) {
   const auto& a = f.p0().coefficients();
   const auto& b = f.p1().coefficients();
-  const double e = std::exp(-sigma * f.tau());
+  const double e = b.empty() ? 0.0 : std::exp(-sigma * f.tau());
   if (!std::isfinite(e)) return std::numeric_limits<double>::infinity();
   const int n = f.p0().degree();
   std::vector<double> g(a.size());
@@ -157,10 +167,12 @@ double root_radius(const QuasiPolynomial& f, double sigma) {
 }
 
 // Phase change of q along the segment a -> b (q(a) = qa, q(b) = qb), by bisection until
-// each piece is certified: if length * max|q'| <= |q(end)| / 2 on a piece, q stays in a
-// disk around q(end) that excludes 0, so q has no zero there and its phase change is the
-// principal arg(q(b) / q(a)) (at most pi/3). max|q'| is bounded by majorants, so no turn
-// can hide between samples. Returns false if q is (numerically) zero on the segment.
+// each piece is certified. With c the piece's midpoint and h its half length, Taylor's
+// theorem bounds |q(t) - q(c)| <= |q'(c)| h + |q''(c)| h^2 / 2 + max|q'''| h^3 / 6; if that
+// is <= |q(c)| / 2, q stays in a disk around q(c) that excludes 0, so q has no zero on the
+// piece and its phase change is the principal arg(q(b) / q(a)) (at most pi/3). Nothing
+// can hide between samples, and near a root the pieces shrink only in proportion to the
+// distance from it. Returns false if q is (numerically) zero on the segment.
 bool segment_phase(const Evaluator& ev, Complex a, Complex b, Complex qa, Complex qb,
                    double& phase) {
   struct Piece {
@@ -171,15 +183,18 @@ bool segment_phase(const Evaluator& ev, Complex a, Complex b, Complex qa, Comple
   while (!stack.empty()) {
     const Piece p = stack.back();
     stack.pop_back();
-    const double len = std::abs(p.b - p.a);
-    if (len * ev.slope_bound(p.a, p.b) <= 0.5 * std::max(std::abs(p.qa), std::abs(p.qb))) {
+    const Complex m = 0.5 * (p.a + p.b);
+    const Sample sm = ev.at(m);
+    if (!finite(sm.q) || std::abs(sm.q) <= kHitResidual * sm.scale) return false;
+    const double h = 0.5 * std::abs(p.b - p.a);
+    const double change =
+        h * (std::abs(sm.dq) +
+             h * (0.5 * std::abs(sm.ddq) + h * ev.third_derivative_bound(m, h) / 6.0));
+    if (change <= 0.5 * std::abs(sm.q)) {
       phase += std::arg(p.qb / p.qa);
       continue;
     }
-    if (len < min_len) return false;
-    const Complex m = 0.5 * (p.a + p.b);
-    const Sample sm = ev.value(m);
-    if (!finite(sm.q) || std::abs(sm.q) <= kHitResidual * sm.scale) return false;
+    if (h < min_len) return false;
     // Second half pushed first: pieces are consumed in path order, keeping the stack short.
     stack.push_back({m, p.b, sm.q, p.qb});
     stack.push_back({p.a, m, p.qa, sm.q});
@@ -187,25 +202,15 @@ bool segment_phase(const Evaluator& ev, Complex a, Complex b, Complex qa, Comple
   return true;
 }
 
-// Phase change along a polyline, each edge first cut so that the exponential turns by at
-// most ~pi/8 per piece (saves bisection levels). false if a root lies on the path.
-bool polyline_phase(const Evaluator& ev, const std::vector<Complex>& pts, double tau,
-                    double& phase) {
+// Phase change along a polyline; false if a root lies on the path.
+bool polyline_phase(const Evaluator& ev, const std::vector<Complex>& pts, double& phase) {
   Sample prev = ev.value(pts.front());
   if (!finite(prev.q) || std::abs(prev.q) <= kHitResidual * prev.scale) return false;
   for (std::size_t k = 1; k < pts.size(); ++k) {
-    const Complex a = pts[k - 1], b = pts[k];
-    const double len = std::abs(b - a);
-    const int pieces =
-        std::max(8, static_cast<int>(std::ceil(len * tau / (kPi / 8.0))));
-    for (int i = 1; i <= pieces; ++i) {
-      const Complex x = a + (b - a) * (static_cast<double>(i) / pieces);
-      const Sample cur = ev.value(x);
-      if (!finite(cur.q) || std::abs(cur.q) <= kHitResidual * cur.scale) return false;
-      const Complex xa = a + (b - a) * (static_cast<double>(i - 1) / pieces);
-      if (!segment_phase(ev, xa, x, prev.q, cur.q, phase)) return false;
-      prev = cur;
-    }
+    const Sample cur = ev.value(pts[k]);
+    if (!finite(cur.q) || std::abs(cur.q) <= kHitResidual * cur.scale) return false;
+    if (!segment_phase(ev, pts[k - 1], pts[k], prev.q, cur.q, phase)) return false;
+    prev = cur;
   }
   return true;
 }
@@ -235,8 +240,7 @@ int winding_count(const QuasiPolynomial& f, double sigma, double radius) {
   double dev_start = 0.0, dev_corner = 0.0;
   if (!deviation(Complex(radius, 0.0), dev_start) || !deviation(corner, dev_corner)) return -1;
   double phase = n * std::atan2(y0, sigma) + dev_corner - dev_start;
-  if (y0 > 0.0 && !polyline_phase(ev, {corner, Complex(sigma, 0.0)}, f.tau(), phase))
-    return -1;
+  if (y0 > 0.0 && !polyline_phase(ev, {corner, Complex(sigma, 0.0)}, phase)) return -1;
   const double turns = phase / kPi;
   const double whole = std::round(turns);
   if (std::abs(turns - whole) > 0.25) return -1;  // inconsistent tracking: retry elsewhere
@@ -244,13 +248,13 @@ int winding_count(const QuasiPolynomial& f, double sigma, double radius) {
 }
 
 // Roots (with multiplicity) inside the circle |s - c| < rho, by the argument principle
-// on an inscribed 16-gon (rho is chosen with slack, so the polygon suffices).
+// on an inscribed 16-gon (within 2 % of rho of the circle; rho is chosen with slack).
 int circle_count(const Evaluator& ev, Complex c, double rho) {
   std::vector<Complex> pts;
-  for (int k = 0; k <= 16; ++k) pts.push_back(c + std::polar(rho, 2.0 * kPi * k / 16.0));
+  for (int k = 0; k < 16; ++k) pts.push_back(c + std::polar(rho, 2.0 * kPi * k / 16.0));
+  pts.push_back(pts.front());
   double phase = 0.0;
-  // The exponential barely turns on a small circle; tau = 0 keeps 8 pieces per edge.
-  if (!polyline_phase(ev, pts, 0.0, phase)) return -1;
+  if (!polyline_phase(ev, pts, phase)) return -1;
   return static_cast<int>(std::lround(phase / (2.0 * kPi)));
 }
 
@@ -294,37 +298,65 @@ void add_unique(std::vector<Complex>& roots, Complex s) {
   roots.push_back(s);
 }
 
-// Newton from a grid over [sigma, R] x [0, R] inside |s| <= R (conjugates are added).
-// `level` doubles the density in both directions; refined grids have rows at least as
-// dense as half the exponential's period 2 pi / tau, since far from the origin the roots
-// of a retarded quasi-polynomial form chains spaced about 2 pi / tau apart.
+// Newton from seeds over the part of the rectangle [sigma, R] x [0, R] inside |s| <= R
+// (conjugates are added). `level` doubles every density. Seeds:
+// - a uniform grid, its first column on the line;
+// - rings of radius R / 2^k about the origin: roots of very different sizes need seeds
+//   at every scale, which a uniform grid lacks;
+// - the roots of p0 and of p0 + p1 (where roots go as Re s -> +inf, and at tau = 0);
+// - chain seeds: where exp(-s tau) p1 matters, roots of a retarded quasi-polynomial form
+//   chains about 2 pi / tau apart in Im s that run off to the left, so columns close to
+//   the line get rows spaced pi / tau.
 std::vector<Complex> newton_search(const QuasiPolynomial& f, double sigma, double radius,
                                    int level) {
-  const Evaluator ev(f);
   const int scale = 1 << level;
   const int cols = kBaseGrid * scale;
-  // The first grid is plain (cheap, usually enough); denser ones follow the chains.
-  const double chain_rows = level == 0 ? 0.0 : std::ceil(radius * f.tau() / kPi);
-  if (chain_rows * cols > kMaxSeeds) return {};  // too many: the caller's count will fail
-  const int rows = std::max(kBaseGrid, static_cast<int>(chain_rows)) * scale;
   const double width = radius - sigma;
+  const double tau = f.tau();
+  const bool delayed = tau > 0.0 && f.p1().degree() >= 0;
+  const double chain_rows = delayed ? std::ceil(radius * tau / kPi) * scale : 0.0;
+  if ((chain_rows + kBaseGrid * scale) * cols > kMaxSeeds) return {};  // caller's count fails
+
+  std::vector<Complex> seeds;
+  auto add_seed = [&](Complex s) {
+    if (s.real() >= sigma && s.imag() >= 0.0 && std::abs(s) <= radius) seeds.push_back(s);
+  };
+  // Row j = 0 lies on the real axis: real seeds stay real and find real roots exactly.
+  const int rows = kBaseGrid * scale;
+  for (int i = 0; i < cols; ++i)
+    for (int j = 0; j < rows; ++j) add_seed({sigma + width * i / cols, radius * j / rows});
+  const int spokes = 8 * scale;
+  for (double r = radius; r > 1e-9 * radius; r *= 0.5)
+    for (int k = 0; k <= spokes; ++k) add_seed(std::polar(r, kPi * k / spokes));
+  for (const Complex& s : f.p0().roots()) add_seed({s.real(), std::abs(s.imag())});
+  for (const Complex& s : (f.p0() + f.p1()).roots()) add_seed({s.real(), std::abs(s.imag())});
+  if (delayed) {
+    // A root with Re s >= sigma has |p0(s)| = |exp(-s tau)| |p1(s)| <= exp(-sigma tau)
+    // |p1(s)|, so chain seeds go only where that bound is not far below |p0|.
+    const double e = std::exp(-sigma * tau);
+    const double dy = kPi / tau / scale;
+    for (double d : {0.0, 0.25, 0.5, 1.0, 2.0, 4.0}) {
+      const double x = sigma + d / tau;
+      if (x > radius) break;
+      for (double y = 0.0; y <= radius; y += dy) {
+        const Complex s(x, y);
+        if (e * std::abs(f.p1()(s)) >= 0.1 * std::abs(f.p0()(s))) add_seed(s);
+      }
+    }
+  }
+
+  const Evaluator ev(f);
   const double max_step = 0.25 * std::max(width, radius);
   const double left_limit = sigma - width - 1.0;
   const double far_limit = 3.0 * std::max(radius, std::abs(sigma)) + 1.0;
   std::vector<Complex> found;
-  for (int i = 0; i < cols; ++i) {
-    const double x = sigma + width * (i + 0.5) / cols;
-    // Row j = 0 lies on the real axis: real seeds stay real and find real roots exactly.
-    for (int j = 0; j < rows; ++j) {
-      const double y = radius * j / rows;
-      if (x * x + y * y > radius * radius) continue;  // no roots outside the disk
-      Complex r;
-      if (!newton(ev, {x, y}, max_step, left_limit, far_limit, r)) continue;
-      // A complex seed converging to a real root leaves rounding noise in Im.
-      if (std::abs(r.imag()) <= kSameRoot * rel(r)) r.imag(0.0);
-      add_unique(found, r);
-      if (r.imag() != 0.0) add_unique(found, std::conj(r));
-    }
+  for (const Complex& seed : seeds) {
+    Complex r;
+    if (!newton(ev, seed, max_step, left_limit, far_limit, r)) continue;
+    // A complex seed converging to a real root leaves rounding noise in Im.
+    if (std::abs(r.imag()) <= kSameRoot * rel(r)) r.imag(0.0);
+    add_unique(found, r);
+    if (r.imag() != 0.0) add_unique(found, std::conj(r));
   }
   return found;
 }
@@ -488,7 +520,7 @@ QuasiPolynomial::QuasiPolynomial(Polynomial p0, Polynomial p1, double tau)
         std::to_string(p0_.degree()) + ", deg p1 = " + std::to_string(p1_.degree()) + ")");
 }
 
-Complex QuasiPolynomial::operator()(Complex s) const { return Evaluator(*this).at(s).q; }
+Complex QuasiPolynomial::operator()(Complex s) const { return Evaluator(*this).value(s).q; }
 
 Complex QuasiPolynomial::derivative(Complex s) const { return Evaluator(*this).at(s).dq; }
 
@@ -574,17 +606,24 @@ std::vector<Complex> QuasiPolynomial::roots_right_of(double sigma) const {
 Complex QuasiPolynomial::rightmost_root() const {
   if (p0_.degree() == 0)  // then p1 = 0 and q is a nonzero constant
     throw std::runtime_error("QuasiPolynomial::rightmost_root: a nonzero constant has no roots");
-  // Bracket the largest real part by argument-principle counts (cheap: no Newton), then
-  // search only a thin strip, where few roots lie. Every root with Re s >= 0 has
-  // |s| <= root_radius(0), so hi starts as a root-free line.
-  double hi = root_radius(*this, 0.0);
-  double lo = 0.0;
-  while (count_right_of(lo) == 0) {
-    hi = lo;
-    lo -= std::max(1.0, std::abs(lo));
-    if (!std::isfinite(root_radius(*this, lo)))
-      throw std::runtime_error("QuasiPolynomial::rightmost_root: no root found before "
-                               "exp(-sigma tau) overflows");
+  // Bracket the largest real part by argument-principle counts (cheap: no Newton) between
+  // lo (a root right of it) and hi (none), then search only right of lo. Steps grow
+  // geometrically from 0 in either direction; count_right_of is 0 beyond the root radius,
+  // so the upward search ends.
+  double lo = 0.0, hi = 0.0;
+  if (count_right_of(0.0) > 0) {
+    for (double step = 1.0;; step *= 2.0) {
+      hi = lo + step;
+      if (count_right_of(hi) == 0) break;
+      lo = hi;
+    }
+  } else {
+    for (lo = -1.0; count_right_of(lo) == 0; lo -= std::max(1.0, std::abs(lo))) {
+      hi = lo;
+      if (!std::isfinite(root_radius(*this, lo - std::max(1.0, std::abs(lo)))))
+        throw std::runtime_error(
+            "QuasiPolynomial::rightmost_root: no root found before exp(-sigma tau) overflows");
+    }
   }
   while (hi - lo > 0.25 * std::max(1.0, std::abs(lo))) {
     const double mid = 0.5 * (lo + hi);

@@ -75,6 +75,20 @@ Complex lambert_w0(double x) {
   return w;
 }
 
+// Branch k of the Lambert function for large |x|, by Halley's iteration from the
+// asymptote L1 - log L1, L1 = log x + 2 pi j k. Branches are told apart only by that start;
+// callers verify w e^w = x and distinctness.
+Complex lambert_w(double x, int k) {
+  const Complex l1 = std::log(Complex(x, 0.0)) + Complex(0.0, 2.0 * kPi * k);
+  Complex w = l1 - std::log(l1);
+  for (int i = 0; i < 100; ++i) {
+    const Complex e = std::exp(w);
+    const Complex f = w * e - x;
+    w -= f / (e * (w + 1.0) - (w + 2.0) * f / (2.0 * w + 2.0));
+  }
+  return w;
+}
+
 // ---------------------------------------------------------------- Polynomial
 
 TEST(Polynomial, TrimsTrailingZerosAndReportsDegree) {
@@ -234,6 +248,24 @@ TEST(QuasiPolynomial, ZeroDelayComplexRootsMatchCompanionRoots) {
   EXPECT_NEAR(top.imag(), 2.0, 1e-10);
 }
 
+TEST(QuasiPolynomial, ZeroDelayRootsOfVeryDifferentSizes) {
+  // Roots 0.002, -0.01 +- 0.03j, -1, -300: a uniform seed grid over |s| <= ~300 alone
+  // would not resolve the cluster near the origin.
+  const Polynomial sum = Polynomial({-0.002, 1.0}) * Polynomial({0.001, 0.02, 1.0}) *
+                         Polynomial({1.0, 1.0}) * Polynomial({300.0, 1.0});
+  const Polynomial p1({0.5, -0.25, 0.125});
+  const QuasiPolynomial q(sum + p1 * -1.0, p1, 0.0);
+  const auto r = q.roots_right_of(-400.0);
+  ASSERT_EQ(r.size(), 5u);
+  const Complex expected[] = {{0.002, 0.0}, {-0.01, 0.03}, {-0.01, -0.03}, {-1.0, 0.0},
+                              {-300.0, 0.0}};
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_NEAR(r[i].real(), expected[i].real(), 1e-9 * std::max(1.0, std::abs(expected[i])));
+    EXPECT_NEAR(r[i].imag(), expected[i].imag(), 1e-9 * std::max(1.0, std::abs(expected[i])));
+  }
+  EXPECT_EQ(q.count_right_of(0.0), 1);
+}
+
 TEST(QuasiPolynomial, MultipleRootsAreCountedWithMultiplicity) {
   // (s + 1)^2 (s + 3), no delay term: the double root limits Newton to ~sqrt(eps).
   const Polynomial p0 = Polynomial({1.0, 1.0}) * Polynomial({1.0, 1.0}) * Polynomial({3.0, 1.0});
@@ -300,15 +332,41 @@ TEST(QuasiPolynomial, FirstOrderUnstableCountFollowsCrossings) {
     expect_all_roots(q, roots);
     expect_conjugates_listed(roots);
   }
-  // Many roots at once: the chain s + 1 + 2 e^{-5 s} has 40 roots with Re s >= -0.5, which
-  // the argument principle confirms; each must be a true root.
-  const QuasiPolynomial q(Polynomial({a, 1.0}), Polynomial({b}), 5.0);
-  const auto many = q.roots_right_of(-0.5);
-  EXPECT_EQ(static_cast<int>(many.size()), q.count_right_of(-0.5));
-  EXPECT_GT(many.size(), 20u);
-  expect_all_roots(q, many);
-  expect_conjugates_listed(many);
-  for (std::size_t i = 1; i < many.size(); ++i) EXPECT_GE(many[i - 1].real(), many[i].real());
+}
+
+TEST(QuasiPolynomial, FirstOrderChainsMatchAllLambertBranches) {
+  // s + a + b e^{-s tau} has the roots s_k = -a + W_k(x) / tau, x = -b tau e^{a tau}, one
+  // per branch k. Every branch root with Re s >= sigma must be returned, and nothing else.
+  // Long delays put hundreds of roots in a thin chain along the line Re s = sigma.
+  struct Case {
+    double b, tau, sigma;
+  };
+  const double a = 1.0;
+  for (const Case c : {Case{2.0, 5.0, -0.5}, Case{2.0, 9.0, -0.3}, Case{5.0, 5.0, -0.5},
+                       Case{2.0, 9.0, -0.5}}) {
+    const double x = -c.b * c.tau * std::exp(a * c.tau);
+    std::vector<Complex> expected;
+    for (int k = -400; k <= 400; ++k) {  // |Im s_k| ~ 2 pi |k| / tau: well past every root kept
+      const Complex w = lambert_w(x, k);
+      ASSERT_LT(std::abs(w * std::exp(w) - x), 1e-12 * std::abs(x)) << "k=" << k;
+      const Complex s = -a + w / c.tau;
+      if (s.real() < c.sigma) continue;
+      for (const Complex& e : expected) ASSERT_GT(std::abs(e - s), 1e-6) << "branch repeated";
+      expected.push_back(s);
+    }
+    ASSERT_GT(expected.size(), 20u);
+    const QuasiPolynomial q(Polynomial({a, 1.0}), Polynomial({c.b}), c.tau);
+    const auto got = q.roots_right_of(c.sigma);
+    EXPECT_EQ(got.size(), expected.size()) << "b=" << c.b << " tau=" << c.tau;
+    for (const Complex& e : expected) {
+      const bool found = std::any_of(got.begin(), got.end(),
+                                     [&](Complex r) { return std::abs(r - e) < 1e-9; });
+      EXPECT_TRUE(found) << "missing root " << e << " for b=" << c.b << " tau=" << c.tau;
+    }
+    EXPECT_EQ(static_cast<int>(got.size()), q.count_right_of(c.sigma));
+    expect_conjugates_listed(got);
+    for (std::size_t i = 1; i < got.size(); ++i) EXPECT_GE(got[i - 1].real(), got[i].real());
+  }
 }
 
 // ---------------------------------------------------------------- paper quasi-polynomial
