@@ -47,15 +47,20 @@ pids+=($!)
 timeout --signal=TERM "$timeout" "$build/robot/ddmr-robot" "${common[@]}" > "$output/logs/robot.log" 2>&1 &
 pids+=($!)
 
+# The first process to fail decides the status; the others are stopped then, rather
+# than left to wait out their discovery timeout.
 status=0
 names=(netem operator robot)
-for i in 0 1 2; do
-  wait "${pids[$i]}"
+declare -A live=([${pids[0]}]=0 [${pids[1]}]=1 [${pids[2]}]=2)
+while [ ${#live[@]} -gt 0 ]; do
+  wait -n -p done_pid "${!live[@]}"
   rc=$?
-  if [ $rc -ne 0 ]; then
+  i=${live[$done_pid]}
+  unset "live[$done_pid]"
+  if [ $rc -ne 0 ] && [ $status -eq 0 ]; then
+    status=$rc
     echo "launch.sh: ${names[$i]} exited with status $rc; its log ($output/logs/${names[$i]}.log) ends with:" >&2
     tail -n 5 "$output/logs/${names[$i]}.log" >&2
-    [ $status -ne 0 ] || status=$rc
     stop_all
   fi
 done

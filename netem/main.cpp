@@ -114,6 +114,7 @@ class NetemNode {
     const TimeNs end = core::seconds_to_ns(s_.duration, "duration") +
                        std::max(links_.loopback_hold(), links_.downlink_hold()) + 200'000'000;
     TimeNs next_stats = core::kNsPerSecond;
+    const TimeNs run_end = core::seconds_to_ns(s_.duration, "duration");
     while (!app::stop_requested()) {
       const TimeNs now = app::steady_now() - epoch;
       if (now >= end) break;
@@ -129,7 +130,9 @@ class NetemNode {
       release(links_.uplink(), io_.uplink, t, /*record_error=*/true, uplink_sent_);
       release(links_.loopback(), io_.loopback, t, true, loopback_sent_);
       release(links_.downlink(), io_.downlink, t, true, downlink_sent_);
-      if (t >= next_stats) {
+      // Periodic statistics during the run; the final ones (stamped after the end) only
+      // from finish(), so that a reader can tell them apart.
+      if (t >= next_stats && next_stats < run_end) {
         publish_stats(t);
         next_stats += core::kNsPerSecond;
       }
@@ -276,9 +279,9 @@ int netem_main(int argc, char** argv) {
         NetemNode node(scenario, io);
 
         io.link_config.write(link_config(scenario, core::NetemLinks(scenario)));
-        if (!io.raw_heading.wait_for_matched(1, timeout) || !io.raw_command.wait_for_matched(1, timeout) ||
-            !io.uplink.wait_for_matched(1, timeout) || !io.loopback.wait_for_matched(1, timeout) ||
-            !io.downlink.wait_for_matched(1, timeout) || !io.step_markers.wait_for_matched(2, timeout)) {
+        if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.raw_heading, io.raw_command, io.uplink, io.loopback,
+                                 io.downlink) ||
+            !dds::wait_for_peers(timeout, app::stop_flag(), 2, io.step_markers)) {
           throw std::runtime_error("robot and operator did not match the netem's topics within run.discovery_timeout");
         }
         TimeNs end_time = core::seconds_to_ns(scenario.duration, "duration");

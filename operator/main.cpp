@@ -329,10 +329,14 @@ int operator_main(int argc, char** argv) {
         const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());
         if (!link) throw std::runtime_error("no link configuration from the netem within run.discovery_timeout");
         adopt_link_config(scenario, *link, force);
+        if (scenario.links.total() >= core::tau_max(scenario.design)) {
+          dds::publish_event(io.events, id, 0, "operator", dds::Severity::kWarning, "forced_beyond_tau_max",
+                             "engaging with tau = " + std::to_string(scenario.links.total()) + " s >= tau_max = " +
+                                 std::to_string(core::tau_max(scenario.design)) + " s (--force): the loop is unstable");
+        }
         if (scenario.run.clock == core::ClockMode::kRealTime) core::validate_for_realtime(scenario);
         io.design.write(design_parameters(scenario));
-        if (!io.command.wait_for_matched(1, timeout) || !io.step_markers.wait_for_matched(1, timeout) ||
-            !io.uplink.wait_for_matched(1, timeout)) {
+        if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.command, io.step_markers, io.uplink)) {
           throw std::runtime_error("the netem did not match the operator's topics within run.discovery_timeout");
         }
         std::filesystem::create_directories(scenario.output);

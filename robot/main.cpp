@@ -268,9 +268,8 @@ int robot_main(int argc, char** argv) {
         const auto design = dds::wait_for_state(io.design, io.inbox, id, timeout, app::stop_flag());
         if (!design) throw std::runtime_error("no design parameters from the operator within run.discovery_timeout");
         check_design(scenario, *design);
-        if (!io.heading.wait_for_matched(1, timeout) || !io.step_markers.wait_for_matched(1, timeout) ||
-            !io.telemetry.wait_for_matched(1, timeout) || !io.loopback.wait_for_matched(1, timeout) ||
-            !io.downlink.wait_for_matched(1, timeout)) {
+        if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.heading, io.step_markers, io.telemetry, io.loopback,
+                                 io.downlink)) {
           throw std::runtime_error("netem and operator did not match the robot's topics within run.discovery_timeout");
         }
 

@@ -42,7 +42,9 @@ void RunRecorder::on_operator(const OperatorReport& report) {
 void RunRecorder::on_robot(const RobotReport& report) { robot_.push_back(report); }
 
 void RunRecorder::take_rows(std::vector<RecordRow>& out) {
-  while (!robot_.empty() && ticked_ && robot_.front().t - tau_down_ <= last_tick_) {
+  // A row needs the tick in force at t (its r and g) and the references at t - tau_down:
+  // both are known once the operator has ticked at or after t, whatever the robot's lead.
+  while (!robot_.empty() && ticked_ && robot_.front().t <= last_tick_) {
     const RobotReport& x = robot_.front();
     const TimeNs reference_time = x.t - tau_down_;
     // The operator report in force at t (r and g as last computed at or before t).

@@ -40,8 +40,8 @@ class RunRecorder {
   void on_operator(const OperatorReport& report);
   void on_robot(const RobotReport& report);
 
-  // Appends the rows whose references are known by now (all robot reports at t with
-  // t - tau_down not after the latest operator tick), in time order.
+  // Appends the rows whose references are known by now (all robot reports at t not
+  // after the latest operator tick), in time order.
   void take_rows(std::vector<RecordRow>& out);
   std::size_t pending() const { return robot_.size(); }
 
@@ -57,7 +57,6 @@ class RunRecorder {
   std::deque<RobotReport> robot_;
   bool ticked_ = false;
   TimeNs last_tick_ = 0;
-  double g_at_latest_ = 0;
   SimulationSummary summary_;
 };
 

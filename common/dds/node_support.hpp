@@ -8,6 +8,7 @@
 #include <chrono>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "app/node_app.hpp"
@@ -27,6 +28,20 @@ inline ParticipantOptions node_participant(const app::NodeOptions& options, cons
   po.profiles_file = resolve_profiles_path(options.dds_profiles);
   po.name = "ddmr-" + node + "-" + std::to_string(scenario.run.robot_id);
   return po;
+}
+
+// True once each endpoint (Writer or Reader) is matched with at least `n` peers; false at
+// the timeout or when a stop is requested (checked every 10 ms).
+template <class... Endpoints>
+bool wait_for_peers(std::chrono::nanoseconds timeout, const std::atomic<bool>& stop, std::size_t n,
+                    const Endpoints&... endpoints) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!stop.load()) {
+    if (((endpoints.matched() >= n) && ...)) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
 }
 
 // The newest sample for `robot_id` on a state topic, waiting up to `timeout`; nullopt on
