@@ -43,3 +43,6 @@ add_executable(test_dds_layer dds/test_dds_layer.cpp)
 target_link_libraries(test_dds_layer PRIVATE ddmr_dds GTest::gtest_main)
 target_compile_definitions(test_dds_layer PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_dds_layer PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+
+# The three processes together (label integration): tests/integration/.
+add_subdirectory(integration)

@@ -1,0 +1,21 @@
+# Multi-process integration tests (label integration): the three executables over Fast DDS,
+# mostly in lockstep, compared with the in-process simulator. Each test is a bash script
+# (tests/integration/test_*.sh BUILD_DIR DOMAIN_ID) printing "N passed, N failed"; each has
+# its own fixed DDS domain id, so that `ctest -j` runs them side by side without crosstalk.
+# The real-time tests run alone (RUN_SERIAL): their deadlines need a quiet machine.
+find_program(DDMR_BASH bash REQUIRED)
+
+function(ddmr_integration_test name domain timeout)
+  add_test(NAME integration_${name}
+           COMMAND ${DDMR_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.sh ${PROJECT_BINARY_DIR} ${domain})
+  set_tests_properties(integration_${name} PROPERTIES LABELS integration TIMEOUT ${timeout} ${ARGN})
+endfunction()
+
+#                      name                                 domain timeout [s]
+ddmr_integration_test(lockstep_equals_simulator             41     120)
+ddmr_integration_test(latency_under_jitter                  42     120)
+ddmr_integration_test(loss_rate                             43     120)
+ddmr_integration_test(stability_three_processes             44     180)
+ddmr_integration_test(operator_refuses_tau_beyond_tau_max   45     120)
+ddmr_integration_test(realtime_smoke                        46     90  RUN_SERIAL TRUE)
+ddmr_integration_test(processes_alone                       47     120 RUN_SERIAL TRUE)

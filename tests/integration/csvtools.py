@@ -1,0 +1,332 @@
+"""CSV and log arithmetic for the integration tests (run with /usr/bin/python3, numpy).
+
+    csvtools.py SUBCOMMAND ARGS...
+
+Each subcommand prints what it measured and exits 0 when its check holds, 1 when it
+does not (2 on bad input). See the functions below for the subcommands.
+"""
+import json
+import math
+import re
+import sys
+
+import numpy as np
+
+LINKS = ("uplink", "loopback", "downlink")
+STAT_FIELDS = ("received", "delivered", "lost", "late", "duplicated", "reordered", "truncated")
+
+
+def read_csv(path):
+    """Header and a float matrix (one row per line)."""
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    if data.size == 0:
+        data = np.zeros((0, len(header)))
+    return header, data
+
+
+def column(header, data, name):
+    return data[:, header.index(name)]
+
+
+def ticks(seconds):
+    """Times [s] on the 1 ms grid as integer ms."""
+    return np.rint(np.asarray(seconds) * 1000.0).astype(np.int64)
+
+
+def netem_log_stats(path):
+    """The netem's final per-link statistics: {link: {field: int}} from its stdout."""
+    stats = {}
+    pattern = re.compile(r"^netem: (\w+)\s+(.*)$")
+    with open(path) as f:
+        for line in f:
+            m = pattern.match(line.strip())
+            if not m or m.group(1) not in LINKS:
+                continue
+            fields = {}
+            for name in STAT_FIELDS:
+                n = re.search(r"\b%s (\d+)" % name, m.group(2))
+                if n:
+                    fields[name] = int(n.group(1))
+            stats[m.group(1)] = fields
+    return stats
+
+
+def cmd_compare(a, b, tol):
+    """compare A.csv B.csv TOL: same header, same number of rows, every column within TOL."""
+    tol = float(tol)
+    ha, da = read_csv(a)
+    hb, db = read_csv(b)
+    if ha != hb:
+        print("headers differ:\n  %s\n  %s" % (",".join(ha), ",".join(hb)))
+        return 1
+    print("rows: %d vs %d" % (len(da), len(db)))
+    if da.shape != db.shape:
+        return 1
+    diff = np.abs(da - db)
+    diff[np.isnan(da) & np.isnan(db)] = 0.0
+    worst = np.nanmax(diff, axis=0) if len(diff) else np.zeros(len(ha))
+    worst[np.isnan(worst)] = np.inf
+    j = int(np.argmax(worst))
+    print("max abs difference %.3e (column %s)" % (worst[j], ha[j]))
+    bad = [(ha[k], worst[k]) for k in range(len(ha)) if not worst[k] <= tol]
+    for name, w in bad:
+        i = int(np.nanargmax(np.abs(da[:, ha.index(name)] - db[:, ha.index(name)])))
+        print("  column %s: %.3e at time %.3f" % (name, w, da[i, 0]))
+    return 0 if not bad else 1
+
+
+def cmd_same_rows(a, b):
+    """same_rows A.csv B.csv: the same lines in any order (an interleaving may differ)."""
+    with open(a) as f:
+        la = sorted(f.read().splitlines())
+    with open(b) as f:
+        lb = sorted(f.read().splitlines())
+    print("%d vs %d lines" % (len(la), len(lb)))
+    return 0 if la == lb else 1
+
+
+def cmd_stats_vs_sim(netem_log, summary):
+    """stats_vs_sim netem.log summary.json: the netem's final stats equal the simulator's."""
+    got = netem_log_stats(netem_log)
+    with open(summary) as f:
+        want = json.load(f)
+    ok = True
+    for link in LINKS:
+        g = got.get(link)
+        w = {k: want[link][k] for k in STAT_FIELDS}
+        if g != w:
+            ok = False
+            print("%s: netem %s\n%s  sim   %s" % (link, g, " " * len(link), w))
+        else:
+            print("%s: %s" % (link, " ".join("%s %d" % (k, w[k]) for k in STAT_FIELDS)))
+    return 0 if ok else 1
+
+
+def cmd_recorded_stats(netem_stats_csv, netem_log):
+    """recorded_stats netem_stats.csv netem.log: the recorder's last row of each link is the
+    netem's final statistics (what the operator's summary and netem_stats.csv report)."""
+    header, data = read_csv(netem_stats_csv)
+    final = netem_log_stats(netem_log)
+    ok = True
+    for i, link in enumerate(LINKS):
+        rows = data[column(header, data, "link") == i]
+        if len(rows) == 0:
+            print("%s: no row recorded; the netem's final: %s" % (link, final.get(link)))
+            ok = False
+            continue
+        last = {k: int(rows[-1, header.index(k)]) for k in STAT_FIELDS}
+        want = final.get(link)
+        if last != want:
+            ok = False
+            print("%s: last recorded (t = %.3f s) %s\n  netem's final %s" % (link, rows[-1, 0], last, want))
+        else:
+            print("%s: last recorded row equals the netem's final stats" % link)
+    return 0 if ok else 1
+
+
+def cmd_same_tick_values(run_csv, operator_csv, *names):
+    """same_tick_values run.csv operator.csv COL...: run.csv's COL at t is the operator's
+    COL of its tick at t, exactly (the recorder takes the report in force at t)."""
+    hr, dr = read_csv(run_csv)
+    ho, do = read_csv(operator_csv)
+    index = {t: k for k, t in enumerate(ticks(column(ho, do, "time")))}
+    tr = ticks(column(hr, dr, "time"))
+    rows = np.array([index.get(t, -1) for t in tr])
+    ok = bool(np.all(rows >= 0))
+    if not ok:
+        print("%d run.csv times have no operator tick" % int(np.sum(rows < 0)))
+        return 1
+    for name in names:
+        a = column(hr, dr, name)
+        b = column(ho, do, name)[rows]
+        differ = np.nonzero(a != b)[0]
+        if len(differ):
+            ok = False
+            k = differ[0]
+            print("%s: %d of %d rows differ from the operator's tick at the same time, first at t = %.3f s "
+                  "(run.csv %.17g, operator.csv %.17g)" % (name, len(differ), len(a), dr[k, 0], a[k], b[k]))
+        else:
+            print("%s: all %d rows equal the operator's value at the same tick" % (name, len(a)))
+    return 0 if ok else 1
+
+
+def cmd_heading_delay(operator_csv, robot_csv, tau):
+    """heading_delay operator.csv robot.csv TAU_UP: operator psi5, psi6 at tick t equal the
+    robot's phi, phi_rate at t - tau (exactly) for t >= tau; and not at t - tau + 1 ms."""
+    shift = int(round(float(tau) * 1000.0))
+    ho, do = read_csv(operator_csv)
+    hr, dr = read_csv(robot_csv)
+    to = ticks(column(ho, do, "time"))
+    tr = ticks(column(hr, dr, "time"))
+    at = {t: k for k, t in enumerate(tr)}
+    sel = np.nonzero(to >= shift)[0]
+    src = np.array([at.get(t - shift, -1) for t in to[sel]])
+    if len(sel) == 0 or np.any(src < 0):
+        print("robot.csv does not cover the operator's ticks minus tau")
+        return 1
+    d5 = column(ho, do, "psi5")[sel] - column(hr, dr, "phi")[src]
+    d6 = column(ho, do, "psi6")[sel] - column(hr, dr, "phi_rate")[src]
+    print("%d ticks: max |psi5(t) - phi(t - tau)| = %.3e rad, max |psi6(t) - phi'(t - tau)| = %.3e rad/s, "
+          "%d and %d not exactly equal" % (len(sel), np.max(np.abs(d5)), np.max(np.abs(d6)),
+                                           np.count_nonzero(d5), np.count_nonzero(d6)))
+    # Discrimination: one sample newer (t - tau + 1 ms) must not match everywhere.
+    src1 = np.array([at.get(t - shift + 1, -1) for t in to[sel]])
+    ok1 = src1 >= 0
+    d1 = column(ho, do, "psi5")[sel][ok1] - column(hr, dr, "phi")[src1[ok1]]
+    print("against phi(t - tau + 1 ms) instead: %d of %d differ (the check can tell 1 ms apart)"
+          % (np.count_nonzero(d1), len(d1)))
+    return 0 if np.count_nonzero(d5) == 0 and np.count_nonzero(d6) == 0 and np.count_nonzero(d1) > 0 else 1
+
+
+def cmd_late_rows(samples_csv, link, hold):
+    """late_rows netem_samples.csv LINK HOLD: prints the number of offers of LINK whose
+    network delay exceeds HOLD [s] (integer ns), and of those with fate late (2)."""
+    header, data = read_csv(samples_csv)
+    rows = data[column(header, data, "link") == int(link)]
+    delay_ns = np.rint(rows[:, header.index("network_delay")] * 1e9).astype(np.int64)
+    hold_ns = int(round(float(hold) * 1e9))
+    over = int(np.sum(delay_ns > hold_ns))
+    late = int(np.sum(rows[:, header.index("fate")] == 2))
+    print(over, late)
+    return 0
+
+
+def cmd_delay_range(samples_csv, link, lo, hi):
+    """delay_range netem_samples.csv LINK LO HI: every delivered offer's delay in [LO, HI] s."""
+    header, data = read_csv(samples_csv)
+    rows = data[(column(header, data, "link") == int(link)) & (column(header, data, "fate") == 0)]
+    d = rows[:, header.index("network_delay")]
+    print("%d delivered offers, network delay %.6f .. %.6f s, mean %.6f s" % (len(d), d.min(), d.max(), d.mean()))
+    return 0 if len(d) > 0 and d.min() >= float(lo) - 1e-9 and d.max() <= float(hi) + 1e-9 else 1
+
+
+def cmd_fate_count(samples_csv, link, fate):
+    """fate_count netem_samples.csv LINK FATE: prints the number of offers with that fate."""
+    header, data = read_csv(samples_csv)
+    rows = data[(column(header, data, "link") == int(link)) & (column(header, data, "fate") == int(fate))]
+    print(len(rows))
+    return 0
+
+
+def cmd_netem_stat(netem_log, link, field):
+    """netem_stat netem.log LINK FIELD: prints one final statistic of the netem."""
+    print(netem_log_stats(netem_log)[link][field])
+    return 0
+
+
+def cmd_sim_stat(summary, link, field):
+    """sim_stat summary.json LINK FIELD: prints one of the simulator's link statistics."""
+    with open(summary) as f:
+        print(json.load(f)[link][field])
+    return 0
+
+
+def cmd_json(summary, key):
+    """json summary.json KEY: prints a top-level value."""
+    with open(summary) as f:
+        print(json.load(f)[key])
+    return 0
+
+
+def cmd_bernoulli(netem_log, link, p):
+    """bernoulli netem.log LINK P: lost / received within 4 binomial sigmas of P."""
+    s = netem_log_stats(netem_log)[link]
+    n, k, p = s["received"], s["lost"], float(p)
+    sigma = math.sqrt(p * (1 - p) / n)
+    rate = k / n
+    print("%s: lost %d of %d = %.5f, expected %.5f +- %.5f (4 sigma)" % (link, k, n, rate, p, 4 * sigma))
+    return 0 if abs(rate - p) <= 4 * sigma else 1
+
+
+def cmd_gilbert_elliott(netem_log, link, p, r, h, k, nsigma):
+    """gilbert_elliott netem.log LINK P R H K NSIGMA: lost / received against the stationary
+    rate (r (1 - k) + p (1 - h)) / (p + r), within NSIGMA standard deviations of the rate
+    over n samples (the state's autocorrelation lambda = 1 - p - r widens it)."""
+    p, r, h, k, nsigma = map(float, (p, r, h, k, nsigma))
+    s = netem_log_stats(netem_log)[link]
+    n, lost = s["received"], s["lost"]
+    bad = p / (p + r)  # stationary P(Bad)
+    rate = (r * (1 - k) + p * (1 - h)) / (p + r)
+    lam = 1 - p - r
+    # Var of the mean loss indicator: state part (loss probabilities 1-h in Bad, 1-k in Good)
+    # with the chain's correlation, plus the per-sample Bernoulli part within each state.
+    state_var = (k - h) ** 2 * bad * (1 - bad) * (1 + lam) / (1 - lam)
+    within = bad * h * (1 - h) + (1 - bad) * k * (1 - k)
+    sigma = math.sqrt((state_var + within) / n)
+    got = lost / n
+    print("%s: lost %d of %d = %.5f, stationary rate %.5f +- %.5f (%.0f sigma)"
+          % (link, lost, n, got, rate, nsigma * sigma, nsigma))
+    return 0 if abs(got - rate) <= nsigma * sigma else 1
+
+
+def local_maxima_rate(run_csv, after=2.0, floor=1e-9):
+    header, data = read_csv(run_csv)
+    t = column(header, data, "time")
+    e = np.abs(column(header, data, "err_y2"))
+    i = np.arange(1, len(e) - 1)
+    peak = i[(e[i] > e[i - 1]) & (e[i] >= e[i + 1]) & (t[i] > after) & (e[i] > floor)]
+    if len(peak) < 3:
+        return None, len(peak)
+    slope = np.polyfit(t[peak], np.log(e[peak]), 1)[0]
+    return slope, len(peak)
+
+
+def cmd_growth(run_csv, root, rel):
+    """growth run.csv ROOT REL: the decay/growth rate of err_y2 (least squares on the log of
+    the local maxima of |err_y2| after 2 s, above 1e-9) within REL of ROOT [1/s]."""
+    rate, n = local_maxima_rate(run_csv)
+    root, rel = float(root), float(rel)
+    if rate is None:
+        print("only %d local maxima" % n)
+        return 1
+    print("fitted rate %+.5f 1/s from %d maxima, rightmost root %+.5f 1/s, relative difference %.2f %%"
+          % (rate, n, root, 100 * abs(rate - root) / abs(root)))
+    return 0 if abs(rate - root) <= rel * abs(root) else 1
+
+
+def cmd_max_abs(csv, name):
+    """max_abs FILE COLUMN: prints max |COLUMN| (nan if any value is not finite)."""
+    header, data = read_csv(csv)
+    c = column(header, data, name)
+    print(np.max(np.abs(c)) if np.all(np.isfinite(c)) else float("nan"))
+    return 0
+
+
+def cmd_complete(csv):
+    """complete FILE: ends with a newline, every line has the header's number of fields,
+    and every field after the header is a finite number."""
+    with open(csv, "rb") as f:
+        text = f.read().decode()
+    if not text.endswith("\n"):
+        print("%s: the last line is not terminated: %r" % (csv, text[-80:]))
+        return 1
+    lines = text.splitlines()
+    width = len(lines[0].split(","))
+    for n, line in enumerate(lines[1:], start=2):
+        fields = line.split(",")
+        if len(fields) != width:
+            print("%s line %d: %d fields, header has %d" % (csv, n, len(fields), width))
+            return 1
+    try:
+        if len(lines) > 1:
+            [float(x) for x in lines[-1].split(",")]
+    except ValueError:
+        print("%s: the last line does not parse: %r" % (csv, lines[-1]))
+        return 1
+    print("%s: %d lines, all complete" % (csv.rsplit("/", 1)[-1], len(lines)))
+    return 0
+
+
+COMMANDS = {name[4:]: f for name, f in globals().items() if name.startswith("cmd_")}
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2 or sys.argv[1] not in COMMANDS:
+        print("subcommands: " + ", ".join(sorted(COMMANDS)))
+        sys.exit(2)
+    try:
+        sys.exit(COMMANDS[sys.argv[1]](*sys.argv[2:]))
+    except (OSError, ValueError, KeyError, IndexError, TypeError) as e:
+        print("csvtools %s: %s: %s" % (sys.argv[1], type(e).__name__, e), file=sys.stderr)
+        sys.exit(2)

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# The three processes in lockstep compute what the in-process simulator computes:
+# run.csv equal to ddmr-sim's column by column (1e-9), deterministic across runs, and
+# under an impairment that loses, jitters and reorders the netem's statistics equal the
+# simulator's prediction exactly.
+#   tests/integration/test_lockstep_equals_simulator.sh BUILD_DIR DOMAIN_ID
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+
+# 1. The paper scenario as it is.
+launch "$tmp/a" "$paper" lockstep
+check "paper, lockstep: the three processes exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
+simulate "$tmp/sim" "$paper"
+check "paper: ddmr-sim exits 0" test "$sim_rc" -eq 0
+check "paper: run.csv equals ddmr-sim's (same header and rows, every column within 1e-9)" \
+  tool compare "$tmp/a/run.csv" "$tmp/sim/run.csv" 1e-9
+check "paper: netem statistics equal the simulator's" tool stats_vs_sim "$tmp/a/logs/netem.log" "$tmp/sim/summary.json"
+check "paper: the recorder's netem_stats.csv ends with the netem's final statistics" \
+  tool recorded_stats "$tmp/a/netem_stats.csv" "$tmp/a/logs/netem.log"
+
+# 2. Determinism: a second run gives the same bytes.
+launch "$tmp/b" "$paper" lockstep
+check "paper, second lockstep run exits 0 (${launch_wall} s)" test "$launch_rc" -eq 0
+for f in run.csv robot.csv operator.csv; do
+  check "paper: the second run's $f is byte-identical" cmp "$tmp/a/$f" "$tmp/b/$f"
+done
+# The netem logs offers in arrival order, and headings and commands interleave freely.
+check "paper: the second run's netem_samples.csv has the same rows" \
+  tool same_rows "$tmp/a/netem_samples.csv" "$tmp/b/netem_samples.csv"
+
+# 3. An impairment on the heading links: normal jitter (some draws truncated at 0),
+#    Bernoulli loss, reordering; the seed fixed.
+impaired=(--set links.seed=7
+  --set links.uplink.delay=0.1 --set links.uplink.jitter=0.05 --set links.uplink.distribution=normal
+  --set links.uplink.loss_model=bernoulli --set links.uplink.loss=0.05
+  --set links.loopback.delay=0.08 --set links.loopback.jitter=0.04 --set links.loopback.distribution=normal
+  --set links.loopback.loss_model=bernoulli --set links.loopback.loss=0.05 --set links.loopback.reorder=0.1)
+launch "$tmp/imp" "$paper" lockstep "${impaired[@]}"
+check "impaired heading links, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
+simulate "$tmp/simimp" "$paper" "${impaired[@]}"
+check "impaired heading links: ddmr-sim exits 0" test "$sim_rc" -eq 0
+check "impaired heading links: run.csv equals ddmr-sim's within 1e-9" \
+  tool compare "$tmp/imp/run.csv" "$tmp/simimp/run.csv" 1e-9
+check "impaired heading links: the netem's final stats equal the simulator's exactly" \
+  tool stats_vs_sim "$tmp/imp/logs/netem.log" "$tmp/simimp/summary.json"
+check "impaired heading links: netem_stats.csv ends with the netem's final statistics" \
+  tool recorded_stats "$tmp/imp/netem_stats.csv" "$tmp/imp/logs/netem.log"
+lost=$("$py" "$tools" netem_stat "$tmp/imp/logs/netem.log" uplink lost)
+check "impaired heading links: samples were lost (uplink lost $lost)" test "${lost:-0}" -gt 0
+
+# 4. The commands delayed too (tau_down > 0), with jitter, loss and duplicates on the
+#    downlink: the robot runs up to tau_down ahead of the operator.
+delayed=(--set links.seed=11 --set links.tau_up=0.1 --set links.tau_down=0.2
+  --set links.uplink.delay=0.05 --set links.uplink.jitter=0.02
+  --set links.downlink.delay=0.1 --set links.downlink.jitter=0.05
+  --set links.downlink.loss_model=bernoulli --set links.downlink.loss=0.05 --set links.downlink.duplicate=0.05)
+launch "$tmp/down" "$paper" lockstep "${delayed[@]}"
+check "delayed commands (tau 0.1 + 0.2), lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
+simulate "$tmp/simdown" "$paper" "${delayed[@]}"
+check "delayed commands: ddmr-sim exits 0" test "$sim_rc" -eq 0
+check "delayed commands: run.csv equals ddmr-sim's within 1e-9" \
+  tool compare "$tmp/down/run.csv" "$tmp/simdown/run.csv" 1e-9
+check "delayed commands: the netem's final stats equal the simulator's exactly" \
+  tool stats_vs_sim "$tmp/down/logs/netem.log" "$tmp/simdown/summary.json"
+# run.csv's r and g at t are the operator's tick at t (as in ddmr-sim's run.csv), whatever
+# order the robot's and the operator's telemetry reach the recorder in.
+check "delayed commands: ddmr-sim's run.csv r, g are the operator's values at the same tick" \
+  tool same_tick_values "$tmp/simdown/run.csv" "$tmp/down/operator.csv" r g
+check "delayed commands: run.csv r, g are the operator's values at the same tick (exact)" \
+  tool same_tick_values "$tmp/down/run.csv" "$tmp/down/operator.csv" r g
+
+finish
