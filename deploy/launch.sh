@@ -3,9 +3,10 @@
 #   netem (the emulated network), operator (outer layer + recorder), robot (plant + on-board layers)
 #
 #   deploy/launch.sh --scenario FILE [--output DIR] [--domain N] [--clock realtime|lockstep]
-#                    [--set KEY=VALUE ...] [--force] [--timeout SECONDS]
+#                    [--set KEY=VALUE ...] [--force] [--record-all] [--timeout SECONDS]
 #
-# Every option but --timeout goes to all three processes (--force to the operator only).
+# Every option but --timeout goes to all three processes (--force and --record-all to the
+# operator only).
 # Logs: OUTPUT/logs/{netem,operator,robot}.log. SIGINT/SIGTERM stop all three cleanly.
 # Exit status: 0 when all three exit 0; otherwise the first non-zero status.
 set -uo pipefail
@@ -20,7 +21,7 @@ while [ $# -gt 0 ]; do
     --output) output="$2"; common+=("$1" "$2"); shift 2 ;;
     --domain|--clock|--set|--duration|--robot-id|--dds-profiles) common+=("$1" "$2"); shift 2 ;;
     --quiet) common+=("$1"); shift ;;
-    --force) operator_only+=("$1"); shift ;;
+    --force|--record-all) operator_only+=("$1"); shift ;;
     --timeout) timeout="$2"; shift 2 ;;
     -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     *) echo "launch.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;

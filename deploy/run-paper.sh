@@ -11,6 +11,7 @@ cd "$root"
 
 deploy/build.sh
 out=out/paper-network
-deploy/launch.sh --scenario deploy/scenarios/paper-network.yaml --output "$out" --domain "${DDMR_DOMAIN_ID:-7}" "$@"
+deploy/launch.sh --scenario deploy/scenarios/paper-network.yaml --output "$out" --domain "${DDMR_DOMAIN_ID:-7}" \
+  --record-all "$@"
 /usr/bin/python3 tools/plot_run.py "$out"
 /usr/bin/python3 tools/plot_delays.py "$out"

@@ -10,6 +10,7 @@
 #include <limits>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
@@ -21,6 +22,7 @@
 #include "dds/node_support.hpp"
 #include "dds/participant.hpp"
 #include "recorder.hpp"
+#include "sample_tap.hpp"
 
 namespace ddmr {
 namespace {
@@ -106,10 +108,11 @@ void adopt_link_config(core::Scenario& s, const ::ddmr::LinkConfig& c, bool forc
 
 class OperatorNode {
  public:
-  OperatorNode(const core::Scenario& s, OperatorEndpoints& io, op::Recorder& recorder)
+  OperatorNode(const core::Scenario& s, OperatorEndpoints& io, op::Recorder& recorder, op::SampleTap* tap)
       : s_(s),
         io_(io),
         recorder_(recorder),
+        tap_(tap),
         station_(s),
         id_(s.run.robot_id),
         end_(core::seconds_to_ns(s.duration, "duration")),
@@ -232,11 +235,13 @@ class OperatorNode {
     for (const auto& t : timings_) {
       if (t.robot_id() == id_) recorder_.on_timing(t);
     }
+    if (tap_ != nullptr) tap_->drain();
   }
 
   const core::Scenario& s_;
   OperatorEndpoints& io_;
   op::Recorder& recorder_;
+  op::SampleTap* tap_;  // --record-all, else null
   core::OperatorStation station_;
   std::uint32_t id_;
   TimeNs end_;
@@ -310,11 +315,14 @@ void write_summary(const core::Scenario& s, const op::Recorder& rec, const core:
 int operator_main(int argc, char** argv) {
   app::NodeOptions options;
   bool force = false;
+  bool record_all = false;
   return app::run_node(
       "operator", argc, argv, "ddmr-operator: the outer model-matching layer, its precompensator and the recorder",
       [&](CLI::App& cli) {
         app::add_node_options(cli, options);
         cli.add_flag("--force", force, "engage even when tau >= tau_max (the loop is then unstable)");
+        cli.add_flag("--record-all", record_all,
+                     "also record every heading and command sample, link configuration, design and marker");
       },
       [&] {
         core::Scenario scenario = app::resolve_scenario(options);
@@ -342,7 +350,9 @@ int operator_main(int argc, char** argv) {
         std::filesystem::create_directories(scenario.output);
         { std::ofstream(scenario.output + "/scenario.yaml") << core::to_yaml(scenario); }
         op::Recorder recorder(scenario, scenario.output);
-        OperatorNode node(scenario, io, recorder);
+        std::unique_ptr<op::SampleTap> tap;
+        if (record_all) tap = std::make_unique<op::SampleTap>(participant, scenario.output, id);
+        OperatorNode node(scenario, io, recorder, tap.get());
 
         const auto wall_start = std::chrono::steady_clock::now();
         if (scenario.run.clock == core::ClockMode::kLockstep) {
@@ -356,6 +366,7 @@ int operator_main(int argc, char** argv) {
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
         node.wait_for_final_stats(timeout);
         recorder.close();
+        if (tap) tap->close();
         write_summary(scenario, recorder, node.timing(), wall);
         io.step_markers.wait_for_acknowledgments(timeout);
         io.command.wait_for_acknowledgments(timeout);
