@@ -189,11 +189,11 @@ TEST(DdsLayer, profiles_set_the_documented_qos) {
   EXPECT_EQ(sw.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
   EXPECT_EQ(sw.resource_limits().max_samples_per_instance, 5000);
   EXPECT_EQ(sw.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
-  EXPECT_EQ(sw.data_sharing().kind(), fdds::OFF);
+  EXPECT_EQ(sw.data_sharing().kind(), fdds::AUTO);
   const fdds::DataReaderQos sr = stream_r.native().get_qos();
   EXPECT_EQ(sr.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(sr.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
-  EXPECT_EQ(sr.data_sharing().kind(), fdds::OFF);
+  EXPECT_EQ(sr.data_sharing().kind(), fdds::AUTO);
 
   const fdds::DataWriterQos tw = state_w.native().get_qos();
   EXPECT_EQ(tw.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
@@ -207,6 +207,17 @@ TEST(DdsLayer, profiles_set_the_documented_qos) {
   EXPECT_EQ(ew.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(ew.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
   EXPECT_EQ(ew.publish_mode().kind, fdds::ASYNCHRONOUS_PUBLISH_MODE);
+}
+
+TEST(DdsLayer, the_udp_only_participant_never_uses_data_sharing) {
+  ParticipantOptions o = test_options("udp_only");
+  o.participant_profile = ddmr::dds::profile::kParticipantUdpOnly;
+  Participant p(o);
+  Inbox inbox;
+  Writer<ddmr::HeadingSamplePubSubType> w(p, topic::kHeadingRaw);
+  Reader<ddmr::HeadingSamplePubSubType> r(p, topic::kHeadingRaw, inbox);
+  EXPECT_EQ(w.native().get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
+  EXPECT_EQ(r.native().get_qos().data_sharing().kind(), eprosima::fastdds::dds::OFF);
 }
 
 TEST(DdsLayer, participant_profiles_choose_the_transports) {
