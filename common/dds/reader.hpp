@@ -46,9 +46,10 @@ class Reader {
     if (sub.get_datareader_qos_from_profile(spec.profile, qos) != ReturnCode_t::RETCODE_OK)
       throw DdsError("DDS: data_reader profile '" + std::string(spec.profile) + "' not found (topic " + topic_name_ +
                      ")");
-    // The UDP-only participant (containers, several hosts) must not hand samples over in
-    // shared memory either: data sharing is an endpoint QoS, so it is switched off here.
-    if (participant.options().participant_profile == profile::kParticipantUdpOnly) qos.data_sharing().off();
+    // Only the one-host participant may hand samples over in shared memory; the UDP ones
+    // (containers, several hosts) must not: data sharing is an endpoint QoS, so it is
+    // switched off here.
+    if (participant.options().participant_profile != profile::kParticipantDefault) qos.data_sharing().off();
     reader_ = sub.create_datareader(&participant.topic(spec), qos, &listener_);
     if (reader_ == nullptr)
       throw DdsError("DDS: create_datareader on topic " + topic_name_ + " with profile '" + spec.profile + "' failed");

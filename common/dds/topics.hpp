@@ -12,7 +12,8 @@ namespace ddmr::dds {
 
 // QoS profile names, as in deploy/dds/profiles.xml.
 namespace profile {
-inline constexpr const char* kParticipantDefault = "ddmr_default";  // UDPv4 + SHM
+inline constexpr const char* kParticipantDefault = "ddmr_default";  // one host: SHM + UDPv4 on loopback
+inline constexpr const char* kParticipantUdpLoopback = "ddmr_udp_loopback";  // UDPv4 on loopback (tests of the UDP path)
 inline constexpr const char* kParticipantUdpOnly = "ddmr_udp_only";  // UDPv4 only (containers, hosts)
 // Data writer and data reader profiles (each name exists once for writers, once for readers).
 inline constexpr const char* kStream = "stream";        // reliable, keep-all, volatile: loses nothing

@@ -35,9 +35,10 @@ class Writer {
     if (pub.get_datawriter_qos_from_profile(spec.profile, qos) != ReturnCode_t::RETCODE_OK)
       throw DdsError("DDS: data_writer profile '" + std::string(spec.profile) + "' not found (topic " + topic_name_ +
                      ")");
-    // The UDP-only participant (containers, several hosts) must not hand samples over in
-    // shared memory either: data sharing is an endpoint QoS, so it is switched off here.
-    if (participant.options().participant_profile == profile::kParticipantUdpOnly) qos.data_sharing().off();
+    // Only the one-host participant may hand samples over in shared memory; the UDP ones
+    // (containers, several hosts) must not: data sharing is an endpoint QoS, so it is
+    // switched off here.
+    if (participant.options().participant_profile != profile::kParticipantDefault) qos.data_sharing().off();
     writer_ = pub.create_datawriter(&participant.topic(spec), qos);
     if (writer_ == nullptr)
       throw DdsError("DDS: create_datawriter on topic " + topic_name_ + " with profile '" + spec.profile + "' failed");

@@ -6,9 +6,22 @@
   <profiles>
     <transport_descriptors>
       <transport_descriptor>
-        <!-- Plain UDPv4, for ddmr_udp_only. -->
+        <!-- Plain UDPv4 on every interface, for ddmr_udp_only (several hosts, containers). -->
         <transport_id>ddmr_udpv4</transport_id>
         <type>UDPv4</type>
+      </transport_descriptor>
+      <transport_descriptor>
+        <!-- UDPv4 on the loopback interface only: on one host nothing leaves the machine, discovery included. -->
+        <transport_id>ddmr_udpv4_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+      <transport_descriptor>
+        <!-- Shared memory between processes of one host (~18 us). -->
+        <transport_id>ddmr_shm</transport_id>
+        <type>SHM</type>
       </transport_descriptor>
     </transport_descriptors>
 
@@ -16,14 +29,47 @@
 
     <participant profile_name="ddmr_default">
       <rtps>
-        <!-- Builtin transports are UDPv4 + SHM: SHM between processes on one host (~18 us), UDP across hosts. -->
-        <useBuiltinTransports>true</useBuiltinTransports>
+        <!-- One host: SHM for data, UDPv4 on loopback only, so that no packet (not even multicast discovery) leaves the machine. -->
+        <userTransports>
+          <transport_id>ddmr_shm</transport_id>
+          <transport_id>ddmr_udpv4_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <!-- Discovery by unicast to 127.0.0.1: the loopback interface carries no multicast. -->
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="ddmr_udp_loopback">
+      <rtps>
+        <!-- UDPv4 only, on loopback: the UDP path of ddmr_udp_only, tested on one host without leaving it. -->
+        <userTransports>
+          <transport_id>ddmr_udpv4_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
       </rtps>
     </participant>
 
     <participant profile_name="ddmr_udp_only">
       <rtps>
-        <!-- UDPv4 only, no SHM: containers and separate hosts do not share /dev/shm (data sharing is off in every endpoint profile below). -->
+        <!-- UDPv4 only, no SHM: containers and separate hosts do not share /dev/shm (the DDS layer also switches data sharing off). -->
         <userTransports>
           <transport_id>ddmr_udpv4</transport_id>
         </userTransports>

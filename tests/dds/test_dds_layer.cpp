@@ -110,7 +110,7 @@ TEST_P(StreamOverParticipantProfile, delivers_1000_samples_at_2khz_in_order_with
 
 INSTANTIATE_TEST_SUITE_P(DdsLayer, StreamOverParticipantProfile,
                          ::testing::Values(ddmr::dds::profile::kParticipantDefault,
-                                           ddmr::dds::profile::kParticipantUdpOnly),
+                                           ddmr::dds::profile::kParticipantUdpLoopback),
                          [](const ::testing::TestParamInfo<const char*>& param) { return std::string(param.param); });
 
 TEST(DdsLayer, state_topic_reaches_a_reader_that_joins_after_the_write) {
@@ -209,9 +209,9 @@ TEST(DdsLayer, profiles_set_the_documented_qos) {
   EXPECT_EQ(ew.publish_mode().kind, fdds::ASYNCHRONOUS_PUBLISH_MODE);
 }
 
-TEST(DdsLayer, the_udp_only_participant_never_uses_data_sharing) {
+TEST(DdsLayer, a_udp_participant_never_uses_data_sharing) {
   ParticipantOptions o = test_options("udp_only");
-  o.participant_profile = ddmr::dds::profile::kParticipantUdpOnly;
+  o.participant_profile = ddmr::dds::profile::kParticipantUdpLoopback;
   Participant p(o);
   Inbox inbox;
   Writer<ddmr::HeadingSamplePubSubType> w(p, topic::kHeadingRaw);
@@ -222,10 +222,17 @@ TEST(DdsLayer, the_udp_only_participant_never_uses_data_sharing) {
 
 TEST(DdsLayer, participant_profiles_choose_the_transports) {
   Participant both(test_options("default"));
-  EXPECT_TRUE(both.native().get_qos().transport().use_builtin_transports);  // UDPv4 + SHM
+  const auto& local = both.native().get_qos().transport();
+  EXPECT_FALSE(local.use_builtin_transports);  // SHM + UDPv4 on loopback only
+  ASSERT_EQ(local.user_transports.size(), 2u);
+  const auto* loopback =
+      dynamic_cast<const eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(local.user_transports[1].get());
+  ASSERT_NE(loopback, nullptr);
+  ASSERT_EQ(loopback->interfaceWhiteList.size(), 1u);
+  EXPECT_EQ(loopback->interfaceWhiteList[0], "127.0.0.1");
 
   ParticipantOptions o = test_options("udp_only");
-  o.participant_profile = ddmr::dds::profile::kParticipantUdpOnly;
+  o.participant_profile = ddmr::dds::profile::kParticipantUdpLoopback;
   Participant udp(o);
   const auto& transport = udp.native().get_qos().transport();
   EXPECT_FALSE(transport.use_builtin_transports);
