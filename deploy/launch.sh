@@ -66,5 +66,5 @@ while [ ${#live[@]} -gt 0 ]; do
   fi
 done
 cat "$output/logs/operator.log" "$output/logs/netem.log" | grep -v '^\[' || true
-grep -h 'loop timing\|heading samples sent' "$output/logs/robot.log" || true
+grep -h '^robot:' "$output/logs/robot.log" || true
 exit $status

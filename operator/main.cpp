@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
@@ -116,7 +117,8 @@ class OperatorNode {
         station_(s),
         id_(s.run.robot_id),
         end_(core::seconds_to_ns(s.duration, "duration")),
-        timing_(station_.period()) {}
+        timing_(station_.period()),
+        uplink_screen_(s.safety.screen, core::seconds_to_ns(s.links.tau_up, "links.tau_up")) {}
 
   void run_lockstep() {
     const TimeNs period = station_.period();
@@ -140,6 +142,7 @@ class OperatorNode {
   }
 
   void run_realtime(TimeNs epoch) {
+    epoch_ = epoch;
     const TimeNs period = station_.period();
     for (TimeNs t = 0; t < end_ && !app::stop_requested(); t += period) {
       app::sleep_until(epoch + t);
@@ -183,6 +186,7 @@ class OperatorNode {
   }
 
   core::LoopTiming::Report timing() const { return timing_.report(); }
+  const core::ScreenCounts& screened() const { return uplink_screen_.counts(); }
 
  private:
   void send_marker(const core::StepPromise& p) {
@@ -205,12 +209,25 @@ class OperatorNode {
   }
 
   void drain() {
+    // Lockstep has no clock to judge "from the future" or "stale" by (see SampleScreen).
+    const std::optional<TimeNs> now = epoch_ ? std::optional<TimeNs>(app::steady_now() - *epoch_) : std::nullopt;
     io_.uplink.take(headings_);
     std::uint64_t mine = 0;
     for (const auto& w : headings_) {
       if (w.robot_id() != id_) continue;
       ++mine;
-      station_.receive_heading(w.stamp_ns(), dds::from_wire(w));
+      const core::HeadingSample sample = dds::from_wire(w);
+      const core::Rejection r = uplink_screen_.check(w.stamp_ns(), sample, now);
+      if (r == core::Rejection::kNone) {
+        station_.receive_heading(w.stamp_ns(), sample);
+        continue;
+      }
+      const std::uint64_t n = uplink_screen_.counts().rejected();
+      if (n == 1 || n % 1000 == 0) {  // the first, then every 1000th: a flood must not flood the log
+        dds::publish_event(io_.events, id_, w.stamp_ns(), "operator", dds::Severity::kWarning, "sample_rejected",
+                           "uplink heading stamped " + std::to_string(core::to_seconds(w.stamp_ns())) +
+                               " s rejected (" + core::to_string(r) + "); " + std::to_string(n) + " rejected so far");
+      }
     }
     uplink_.on_samples(mine);
     io_.markers.take(markers_);
@@ -246,6 +263,8 @@ class OperatorNode {
   std::uint32_t id_;
   TimeNs end_;
   core::LoopTiming timing_;
+  core::SampleScreen uplink_screen_;
+  std::optional<TimeNs> epoch_;  // real time only
   core::Upstream uplink_;
   std::uint64_t command_seq_ = 0;
   static constexpr TimeNs kMarkerInterval = 50'000'000;  // [ns] of simulated time between markers
@@ -368,6 +387,13 @@ int operator_main(int argc, char** argv) {
         recorder.close();
         if (tap) tap->close();
         write_summary(scenario, recorder, node.timing(), wall);
+        const core::ScreenCounts& c = node.screened();
+        std::printf("  uplink headings accepted %llu, rejected %llu (non-finite %llu, out of range %llu, future %llu, "
+                    "stale %llu, duplicate %llu)\n",
+                    static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.rejected()),
+                    static_cast<unsigned long long>(c.non_finite), static_cast<unsigned long long>(c.out_of_range),
+                    static_cast<unsigned long long>(c.future), static_cast<unsigned long long>(c.stale),
+                    static_cast<unsigned long long>(c.duplicate));
         io.step_markers.wait_for_acknowledgments(timeout);
         io.command.wait_for_acknowledgments(timeout);
         return app::stop_requested() ? 130 : 0;

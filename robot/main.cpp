@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "app/node_app.hpp"
@@ -21,6 +22,7 @@
 #include "core/lockstep.hpp"
 #include "core/loop_timing.hpp"
 #include "core/run_recorder.hpp"
+#include "core/sample_screen.hpp"
 #include "core/stations.hpp"
 #include "dds/conversions.hpp"
 #include "dds/node_support.hpp"
@@ -105,7 +107,9 @@ class RobotNode {
         sensor_period_(core::period_from_rate(s.rates.sensor, "rates.sensor")),
         record_period_(core::period_from_rate(s.rates.record, "rates.record")),
         end_(core::seconds_to_ns(s.duration, "duration")),
-        timing_(sensor_period_) {}
+        timing_(sensor_period_),
+        loopback_screen_(s.safety.screen, core::seconds_to_ns(s.links.total(), "links.tau_up")),
+        downlink_screen_(s.safety.screen, core::seconds_to_ns(s.links.tau_down, "links.tau_down")) {}
 
   void run_lockstep() {
     const TimeNs h = robot_.inner_period();
@@ -138,6 +142,7 @@ class RobotNode {
   // burst. Their inputs are gated by stamp + tau, and the netem releases every sample
   // run.release_lead (>= one sensor period) before that, so they are all in hand.
   void run_realtime(TimeNs epoch) {
+    epoch_ = epoch;
     const TimeNs h = robot_.inner_period();
     for (TimeNs t0 = 0; t0 < end_ && !app::stop_requested(); t0 += sensor_period_) {
       app::sleep_until(epoch + t0);
@@ -174,9 +179,22 @@ class RobotNode {
     std::printf("robot: %llu heading samples sent, %llu telemetry rows, %llu non-finite steps, %llu lockstep waits\n",
                 static_cast<unsigned long long>(heading_seq_), static_cast<unsigned long long>(telemetry_rows_),
                 static_cast<unsigned long long>(non_finite_), static_cast<unsigned long long>(waits_));
+    std::printf("robot: %llu inner steps with saturated voltages (limit %.3g V)\n",
+                static_cast<unsigned long long>(robot_.station().saturated_steps()), s_.safety.voltage_limit);
+    print_screen("loop-back headings", loopback_screen_.counts());
+    print_screen("commands", downlink_screen_.counts());
   }
 
  private:
+  static void print_screen(const char* what, const core::ScreenCounts& c) {
+    std::printf("robot: %s accepted %llu, rejected %llu (non-finite %llu, out of range %llu, future %llu, stale %llu, "
+                "duplicate %llu)\n",
+                what, static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.rejected()),
+                static_cast<unsigned long long>(c.non_finite), static_cast<unsigned long long>(c.out_of_range),
+                static_cast<unsigned long long>(c.future), static_cast<unsigned long long>(c.stale),
+                static_cast<unsigned long long>(c.duplicate));
+  }
+
   void send_marker(const core::StepPromise& p) {
     io_.step_markers.write(dds::to_wire(id_, dds::MarkerSource::kRobot, p));
     last_marker_ = p.time;
@@ -197,20 +215,43 @@ class RobotNode {
     }
   }
 
+  // True for a sample the control law may use; a rejected one is counted by the screen
+  // and reported, the first of each screen, then every 1000th (a flood must not flood the log).
+  bool screened(const core::SampleScreen& screen, const char* what, TimeNs stamp, core::Rejection r) {
+    if (r == core::Rejection::kNone) return true;
+    const std::uint64_t n = screen.counts().rejected();
+    if (n == 1 || n % 1000 == 0) {
+      dds::publish_event(io_.events, id_, stamp, "robot", dds::Severity::kWarning, "sample_rejected",
+                         std::string(what) + " stamped " + std::to_string(core::to_seconds(stamp)) + " s rejected (" +
+                             core::to_string(r) + "); " + std::to_string(n) + " rejected so far");
+    }
+    return false;
+  }
+
   bool anything_received() const {
     return io_.loopback.available() + io_.downlink.available() + io_.markers.available() > 0;
   }
 
   // Everything received so far into the station's holds and the lockstep promises.
   void drain() {
+    // Lockstep has no clock to judge "from the future" or "stale" by (see SampleScreen).
+    const std::optional<TimeNs> now = epoch_ ? std::optional<TimeNs>(app::steady_now() - *epoch_) : std::nullopt;
     io_.loopback.take(headings_);
     for (const auto& w : headings_) {
-      if (w.robot_id() == id_) robot_.station().receive_heading(w.stamp_ns(), dds::from_wire(w));
+      if (w.robot_id() != id_) continue;
+      const core::HeadingSample sample = dds::from_wire(w);
+      if (screened(loopback_screen_, "loop-back heading", w.stamp_ns(), loopback_screen_.check(w.stamp_ns(), sample, now))) {
+        robot_.station().receive_heading(w.stamp_ns(), sample);
+      }
     }
     loopback_.on_samples(count_mine(headings_));
     io_.downlink.take(commands_);
     for (const auto& w : commands_) {
-      if (w.robot_id() == id_) robot_.station().receive_command(w.stamp_ns(), dds::from_wire(w));
+      if (w.robot_id() != id_) continue;
+      const core::CommandSample command = dds::from_wire(w);
+      if (screened(downlink_screen_, "command", w.stamp_ns(), downlink_screen_.check(w.stamp_ns(), command, now))) {
+        robot_.station().receive_command(w.stamp_ns(), command);
+      }
     }
     downlink_.on_samples(count_mine(commands_));
     io_.markers.take(markers_);
@@ -234,6 +275,8 @@ class RobotNode {
   std::uint32_t id_;
   TimeNs sensor_period_, record_period_, end_;
   core::LoopTiming timing_;
+  core::SampleScreen loopback_screen_, downlink_screen_;
+  std::optional<TimeNs> epoch_;  // real time only
   core::Upstream loopback_, downlink_;
   std::uint64_t heading_seq_ = 0, telemetry_rows_ = 0, non_finite_ = 0, waits_ = 0;
   static constexpr TimeNs kMarkerInterval = 50'000'000;  // [ns] of simulated time between markers

@@ -9,6 +9,7 @@ add_library(ddmr_core STATIC
   signals.cpp
   stations.cpp
   run_recorder.cpp
+  sample_screen.cpp
   netem_links.cpp
   linear_model.cpp
   design.cpp

@@ -1,5 +1,6 @@
 #include "core/onboard_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/config_error.hpp"
@@ -46,8 +47,13 @@ Voltages OnboardController::decoupling_layer(const WheelMeasurement& m, double w
 }
 
 InnerLoop::InnerLoop(const Plant& model, const OnboardController& controller, InnerLoopScheme scheme,
-                     TimeNs period, Voltages initial)
-    : model_(model), controller_(controller), scheme_(scheme), period_(period), last_(initial) {
+                     TimeNs period, Voltages initial, double voltage_limit)
+    : model_(model),
+      controller_(controller),
+      scheme_(scheme),
+      period_(period),
+      last_(initial),
+      voltage_limit_(voltage_limit) {
   if (period <= 0 || (scheme == InnerLoopScheme::kMidpointPrediction && period % 2 != 0)) {
     throw ConfigError("rates.inner", "the inner period must be a positive, even number of nanoseconds");
   }
@@ -59,7 +65,7 @@ TimeNs InnerLoop::evaluation_time(TimeNs t) const {
 
 Voltages InnerLoop::step(const PlantState& measured, double w1, double w2) {
   if (scheme_ == InnerLoopScheme::kSampleInstant) {
-    last_ = controller_.decoupling_layer(model_.measure_wheels(measured, WheelTorques{}), w1, w2);
+    last_ = saturate(controller_.decoupling_layer(model_.measure_wheels(measured, WheelTorques{}), w1, w2));
     return last_;
   }
   // With voltages held over the period, the law evaluated at the period's midpoint
@@ -74,8 +80,17 @@ Voltages InnerLoop::step(const PlantState& measured, double w1, double w2) {
     const PlantState midpoint = model_.predict_dynamics(measured, u, half);
     u = controller_.decoupling_layer(model_.measure_wheels(midpoint, WheelTorques{}), w1, w2);
   }
-  last_ = u;
+  last_ = saturate(u);
   return last_;
+}
+
+Voltages InnerLoop::saturate(Voltages u) {
+  const double lim = voltage_limit_;
+  // A non-finite law output (it cannot arise from screened inputs) is held at zero volts.
+  const auto clip = [lim](double v) { return std::isfinite(v) ? std::clamp(v, -lim, lim) : 0.0; };
+  const Voltages clipped{clip(u.left), clip(u.right)};
+  if (clipped.left != u.left || clipped.right != u.right) ++saturated_;
+  return clipped;
 }
 
 }  // namespace ddmr::core

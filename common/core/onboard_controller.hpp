@@ -1,6 +1,8 @@
 #pragma once
 // The robot's pre-installed two-layer controller (control-spec §4) and its timing:
 // voltages computed at the inner rate and held constant over each inner period.
+#include <cstdint>
+
 #include "core/design.hpp"
 #include "core/plant.hpp"
 #include "core/signals.hpp"
@@ -47,8 +49,9 @@ enum class InnerLoopScheme {
 class InnerLoop {
  public:
   // `model` is the robot's own nominal model, used only to predict half a period ahead.
+  // The drives saturate at +-voltage_limit [V]; the law's voltages are clipped there.
   InnerLoop(const Plant& model, const OnboardController& controller, InnerLoopScheme scheme,
-            TimeNs period, Voltages initial);
+            TimeNs period, Voltages initial, double voltage_limit);
 
   TimeNs period() const { return period_; }
   // The instant at which the layer inputs (w1, w2) must be evaluated for step(t).
@@ -59,14 +62,18 @@ class InnerLoop {
   Voltages step(const PlantState& measured, double w1, double w2);
 
   const Voltages& last_voltages() const { return last_; }
+  std::uint64_t saturated_steps() const { return saturated_; }  // steps with a clipped voltage
 
  private:
   static constexpr int kMidpointPasses = 2;
+  Voltages saturate(Voltages u);
   const Plant& model_;
   const OnboardController& controller_;
   InnerLoopScheme scheme_;
   TimeNs period_;
   Voltages last_;
+  double voltage_limit_;
+  std::uint64_t saturated_ = 0;
 };
 
 }  // namespace ddmr::core

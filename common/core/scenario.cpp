@@ -157,6 +157,12 @@ void validate_for_realtime(const Scenario& s) {
           "must cover a sensor and an operator period (" + show(longest_period) + " s) in real time", lead);
 }
 
+void SafetyParams::validate() const {
+  require(std::isfinite(voltage_limit) && voltage_limit > 0.0, "voltage_limit", "must be a finite voltage > 0 V",
+          voltage_limit);
+  validate_within("screen", [&] { screen.validate(); });
+}
+
 void Scenario::validate() const {
   require(!name.empty(), "name", "must not be empty", "\"\"");
   validate_within("robot", [&] { robot.validate(); });
@@ -171,6 +177,7 @@ void Scenario::validate() const {
   validate_within("disturbance", [&] { disturbance.validate(); });
   validate_within("noise", [&] { noise.validate(); });
   validate_within("run", [&] { run.validate(); });
+  validate_within("safety", [&] { safety.validate(); });
   require(std::isfinite(duration) && duration > 0.0, "duration", "must be a finite time > 0 s", duration);
   const TimeNs inner_ns = period_from_rate(rates.inner, "rates.inner");  // valid: checked above
   require(seconds_to_ns(duration, "duration") >= inner_ns, "duration",
@@ -711,6 +718,28 @@ const Table<RunParams>& run_table() {
   return t;
 }
 
+const Table<ScreenParams>& screen_table() {
+  using P = ScreenParams;
+  static const Table<P> t = {
+      number("max_abs_heading", &P::max_abs_heading),
+      number("max_abs_heading_rate", &P::max_abs_heading_rate),
+      number("max_abs_speed_command", &P::max_abs_speed_command),
+      number("max_abs_heading_command", &P::max_abs_heading_command),
+      number("max_abs_command_rate", &P::max_abs_command_rate),
+      number("future_tolerance", &P::future_tolerance),
+      number("stale_after", &P::stale_after),
+  };
+  return t;
+}
+
+const Table<SafetyParams>& safety_table() {
+  static const Table<SafetyParams> t = {
+      number("voltage_limit", &SafetyParams::voltage_limit),
+      section("screen", &SafetyParams::screen, screen_table()),
+  };
+  return t;
+}
+
 const Table<Scenario>& scenario_table() {
   using Sc = Scenario;
   static const Table<Sc> t = [] {
@@ -728,6 +757,7 @@ const Table<Scenario>& scenario_table() {
         section("disturbance", &Sc::disturbance, disturbance_table()),
         section("noise", &Sc::noise, noise_table()),
         section("run", &Sc::run, run_table()),
+        section("safety", &Sc::safety, safety_table()),
         number("duration", &Sc::duration, Need::kRequired),
         text("output", &Sc::output),
     };

@@ -11,6 +11,7 @@
 #include "core/netem.hpp"
 #include "core/onboard_controller.hpp"
 #include "core/reference_model.hpp"
+#include "core/sample_screen.hpp"
 #include "core/robot_params.hpp"
 #include "core/time.hpp"
 
@@ -91,6 +92,13 @@ struct Noise {
   void validate() const;          // finite, >= 0
 };
 
+// What keeps the robot safe when data or drives misbehave (issue: faults and bad input).
+struct SafetyParams {
+  double voltage_limit = 24.0;  // [V] the drives saturate at +-this (the paper has none; real drives do)
+  ScreenParams screen;          // which received samples never reach the control law
+  void validate() const;
+};
+
 // How the three processes run a scenario (ignored by the in-process simulator).
 enum class ClockMode {
   kRealTime,  // steady clock, absolute deadlines: what a deployment runs
@@ -121,6 +129,7 @@ struct Scenario {
   Disturbances disturbance;              // optional section
   Noise noise;                           // optional section
   RunParams run;                         // optional section
+  SafetyParams safety;                   // optional section
   double duration = 4.0;                 // [s] required, > 0, at least one inner period
   std::string output = "out/scenario";   // optional; default "out/<name>"
 

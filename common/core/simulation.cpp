@@ -98,6 +98,7 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
   summary.inner_steps = inner_steps;
   summary.duration = to_seconds(inner_steps * h);
   summary.all_finite = summary.all_finite && all_finite;
+  summary.saturated_steps = static_cast<std::int64_t>(robot.station().saturated_steps());
   summary.stability = analyse_stability(scenario.design, scenario.links.total());
   summary.uplink = links.uplink().stats();
   summary.loopback = links.loopback().stats();

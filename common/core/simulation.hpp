@@ -47,6 +47,7 @@ struct SimulationSummary {
   double peak_current = 0;      // [A]
   double peak_wheel_speed = 0;  // [rad/s]
   bool all_finite = true;       // false if any state or voltage became NaN/Inf
+  std::int64_t saturated_steps = 0;  // inner steps whose voltage hit safety.voltage_limit
   StabilityReport stability;    // tau vs tau_max, delay margin, rightmost root
   LinkStats uplink, loopback, downlink;  // what the emulated network did
 };

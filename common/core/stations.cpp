@@ -84,7 +84,7 @@ RobotStation::RobotStation(const Scenario& scenario)
       model_(scenario.robot),
       controller_(scenario.robot, scenario.inner, gains_.layer2),
       inner_(model_, controller_, scenario.schemes.inner_loop, period_from_rate(scenario.rates.inner, "rates.inner"),
-             model_.operating_voltages(scenario.operating_point.linear_velocity)),
+             model_.operating_voltages(scenario.operating_point.linear_velocity), scenario.safety.voltage_limit),
       loopback_(link_ns(scenario.links.total(), "links.tau_up"), resting_heading(scenario)),
       downlink_(link_ns(scenario.links.tau_down, "links.tau_down"), resting_command(scenario, gains_)) {}
 

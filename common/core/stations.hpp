@@ -36,6 +36,7 @@ class RobotStation {
   Control control(TimeNs t, const PlantState& measured);
 
   TimeNs inner_period() const { return inner_.period(); }
+  std::uint64_t saturated_steps() const { return inner_.saturated_steps(); }
   const Plant& model() const { return model_; }
   const HeadingLayerGains& layer2_gains() const { return gains_.layer2; }
 

@@ -131,6 +131,28 @@ TEST(ClosedLoop, runs_are_deterministic_and_noise_follows_its_seed) {
   EXPECT_NE(record_values(a.back()), record_values(c.back()));
 }
 
+// The paper has no voltage limit; real drives do. At +-4 V (the paper scenario peaks at
+// 4.77 V) the step saturates the drives: model matching is lost while they are clipped,
+// the loop stays bounded, and it returns to the model once they are not.
+TEST(ClosedLoop, voltage_saturation_is_counted_and_costs_model_matching_only_while_it_lasts) {
+  SimulationSummary free_run, clipped;
+  run(paper(), &free_run);
+  Scenario s = paper();
+  s.safety.voltage_limit = 4.0;
+  s.duration = 8.0;
+  const auto rows = run(s, &clipped);
+  EXPECT_EQ(free_run.saturated_steps, 0);
+  EXPECT_GT(clipped.saturated_steps, 0);
+  EXPECT_TRUE(clipped.all_finite);
+  EXPECT_LE(clipped.peak_voltage, 4.0);
+  EXPECT_GT(clipped.max_abs_err_y2, 100.0 * free_run.max_abs_err_y2);
+  double late = 0.0;
+  for (const RecordRow& r : rows) {
+    if (r.time >= 7.0) late = std::max(late, std::abs(r.err_y2));
+  }
+  EXPECT_LT(late, 0.05 * clipped.max_abs_err_y2);
+}
+
 TEST(ClosedLoop, a_torque_pulse_is_rejected_and_the_loop_returns_to_the_model) {
   Scenario s = paper();
   s.disturbance.torque_pulses.push_back(TorquePulse{2.0, 0.05, 0.3, -0.3});

@@ -1,0 +1,71 @@
+// The gate between the network and the control law: broken or malicious samples are
+// rejected and counted by reason; good ones pass.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/config_error.hpp"
+#include "core/sample_screen.hpp"
+
+namespace ddmr::core {
+namespace {
+
+constexpr TimeNs kMs = 1'000'000;
+constexpr TimeNs kHold = 300 * kMs;
+
+TEST(SampleScreen, rejects_non_finite_and_out_of_range_headings) {
+  SampleScreen screen(ScreenParams{}, kHold);
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(screen.check(1 * kMs, HeadingSample{NAN, 0.0}, 400 * kMs), Rejection::kNonFinite);
+  EXPECT_EQ(screen.check(2 * kMs, HeadingSample{1.0, inf}, 400 * kMs), Rejection::kNonFinite);
+  EXPECT_EQ(screen.check(3 * kMs, HeadingSample{-inf, 0.0}, 400 * kMs), Rejection::kNonFinite);
+  EXPECT_EQ(screen.check(4 * kMs, HeadingSample{1e308, 0.0}, 400 * kMs), Rejection::kOutOfRange);
+  EXPECT_EQ(screen.check(5 * kMs, HeadingSample{1.0, 1e3}, 400 * kMs), Rejection::kOutOfRange);
+  EXPECT_EQ(screen.check(6 * kMs, HeadingSample{1.0, 0.5}, 400 * kMs), Rejection::kNone);
+  const ScreenCounts& c = screen.counts();
+  EXPECT_EQ(c.non_finite, 3u);
+  EXPECT_EQ(c.out_of_range, 2u);
+  EXPECT_EQ(c.accepted, 1u);
+  EXPECT_EQ(c.rejected(), 5u);
+}
+
+TEST(SampleScreen, rejects_commands_from_the_future_stale_ones_and_duplicates) {
+  SampleScreen screen(ScreenParams{}, 5 * kMs);  // future tolerance 10 ms, stale after hold + 1 s
+  const CommandSample good{0.5, 1.0, 0.0, 0.0};
+  const TimeNs now = 2'000 * kMs;
+  EXPECT_EQ(screen.check(now + 11 * kMs, good, now), Rejection::kFuture);
+  EXPECT_EQ(screen.check(now + 10 * kMs, good, now), Rejection::kNone);  // at the tolerance: accepted
+  EXPECT_EQ(screen.check(now + 10 * kMs, good, now), Rejection::kDuplicate);
+  EXPECT_EQ(screen.check(now - 1'006 * kMs, good, now), Rejection::kStale);
+  EXPECT_EQ(screen.check(now - 1'005 * kMs, good, now), Rejection::kNone);  // reordered, not stale
+  EXPECT_EQ(screen.check(now, CommandSample{99.0, 1.0, 0.0, 0.0}, now), Rejection::kOutOfRange);
+  EXPECT_EQ(screen.check(now, CommandSample{0.5, NAN, 0.0, 0.0}, now), Rejection::kNonFinite);
+  EXPECT_EQ(screen.counts().future, 1u);
+  EXPECT_EQ(screen.counts().stale, 1u);
+  EXPECT_EQ(screen.counts().duplicate, 1u);
+}
+
+TEST(SampleScreen, without_a_clock_skips_the_timing_rules_but_not_the_duplicates) {
+  SampleScreen screen(ScreenParams{}, kHold);
+  const HeadingSample good{1.0, 0.0};
+  EXPECT_EQ(screen.check(10'000 * kMs, good, std::nullopt), Rejection::kNone);  // far ahead: fine in lockstep
+  EXPECT_EQ(screen.check(10'000 * kMs, good, std::nullopt), Rejection::kDuplicate);
+}
+
+TEST(ScreenParams, each_rule_names_its_field) {
+  ScreenParams p;
+  p.max_abs_heading_rate = 0.0;
+  try {
+    p.validate();
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "max_abs_heading_rate");
+  }
+  p = ScreenParams{};
+  p.future_tolerance = -1.0;
+  EXPECT_THROW(p.validate(), ConfigError);
+}
+
+}  // namespace
+}  // namespace ddmr::core
