@@ -706,3 +706,28 @@ TEST(Scenario, run_rules_each_name_their_key) {
 
 }  // namespace
 }  // namespace ddmr::core
+
+namespace ddmr::core {
+namespace {
+
+TEST(Scenario, the_safety_section_sets_the_voltage_limit_and_the_screen) {
+  const Scenario s = parse_scenario(
+      with_extra("safety: {voltage_limit: 12, screen: {max_abs_heading_rate: 5, future_tolerance: 0.002}}\n"), "t.yaml");
+  EXPECT_EQ(s.safety.voltage_limit, 12.0);
+  EXPECT_EQ(s.safety.screen.max_abs_heading_rate, 5.0);
+  EXPECT_EQ(s.safety.screen.future_tolerance, 0.002);
+  EXPECT_EQ(parse_scenario(kMinimal, "t.yaml").safety.voltage_limit, 24.0);
+}
+
+TEST(Scenario, safety_rules_each_name_their_key) {
+  EXPECT_CONFIG_ERROR(error_of(with_extra("safety: {voltage_limit: 0}\n")), "safety.voltage_limit", "> 0 V");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("safety: {screen: {max_abs_speed_command: -1}}\n")),
+                      "safety.screen.max_abs_speed_command", "> 0");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("safety: {screen: {stale_after: -0.5}}\n")), "safety.screen.stale_after",
+                      ">= 0 s");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("safety: {screen: {max_abs_heading_rat: 5}}\n")),
+                      "safety.screen.max_abs_heading_rat", "did you mean 'max_abs_heading_rate'");
+}
+
+}  // namespace
+}  // namespace ddmr::core
