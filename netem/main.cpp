@@ -111,10 +111,10 @@ class NetemNode {
 
   void run_realtime(TimeNs epoch) {
     epoch_ = epoch;
-    const TimeNs end = core::seconds_to_ns(s_.duration, "duration") +
-                       std::max(links_.loopback_hold(), links_.downlink_hold()) + 200'000'000;
-    TimeNs next_stats = core::kNsPerSecond;
     const TimeNs run_end = core::seconds_to_ns(s_.duration, "duration");
+    // Samples taken just before the end are still held: serve them, with a margin.
+    const TimeNs end = run_end + std::max(links_.loopback_hold(), links_.downlink_hold()) + 200'000'000;
+    TimeNs next_stats = core::kNsPerSecond;
     while (!app::stop_requested()) {
       const TimeNs now = app::steady_now() - epoch;
       if (now >= end) break;
