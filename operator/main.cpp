@@ -217,16 +217,9 @@ class OperatorNode {
       if (w.robot_id() != id_) continue;
       ++mine;
       const core::HeadingSample sample = dds::from_wire(w);
-      const core::Rejection r = uplink_screen_.check(w.stamp_ns(), sample, now);
-      if (r == core::Rejection::kNone) {
+      if (dds::admitted(uplink_screen_, uplink_screen_.check(w.stamp_ns(), sample, now), io_.events, id_,
+                        w.stamp_ns(), "operator", "uplink heading")) {
         station_.receive_heading(w.stamp_ns(), sample);
-        continue;
-      }
-      const std::uint64_t n = uplink_screen_.counts().rejected();
-      if (n == 1 || n % 1000 == 0) {  // the first, then every 1000th: a flood must not flood the log
-        dds::publish_event(io_.events, id_, w.stamp_ns(), "operator", dds::Severity::kWarning, "sample_rejected",
-                           "uplink heading stamped " + std::to_string(core::to_seconds(w.stamp_ns())) +
-                               " s rejected (" + core::to_string(r) + "); " + std::to_string(n) + " rejected so far");
       }
     }
     uplink_.on_samples(mine);
@@ -387,13 +380,7 @@ int operator_main(int argc, char** argv) {
         recorder.close();
         if (tap) tap->close();
         write_summary(scenario, recorder, node.timing(), wall);
-        const core::ScreenCounts& c = node.screened();
-        std::printf("  uplink headings accepted %llu, rejected %llu (non-finite %llu, out of range %llu, future %llu, "
-                    "stale %llu, duplicate %llu)\n",
-                    static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.rejected()),
-                    static_cast<unsigned long long>(c.non_finite), static_cast<unsigned long long>(c.out_of_range),
-                    static_cast<unsigned long long>(c.future), static_cast<unsigned long long>(c.stale),
-                    static_cast<unsigned long long>(c.duplicate));
+        std::printf("  uplink headings %s\n", core::describe(node.screened()).c_str());
         io.step_markers.wait_for_acknowledgments(timeout);
         io.command.wait_for_acknowledgments(timeout);
         return app::stop_requested() ? 130 : 0;

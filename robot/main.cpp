@@ -181,20 +181,11 @@ class RobotNode {
                 static_cast<unsigned long long>(non_finite_), static_cast<unsigned long long>(waits_));
     std::printf("robot: %llu inner steps with saturated voltages (limit %.3g V)\n",
                 static_cast<unsigned long long>(robot_.station().saturated_steps()), s_.safety.voltage_limit);
-    print_screen("loop-back headings", loopback_screen_.counts());
-    print_screen("commands", downlink_screen_.counts());
+    std::printf("robot: loop-back headings %s\n", core::describe(loopback_screen_.counts()).c_str());
+    std::printf("robot: commands %s\n", core::describe(downlink_screen_.counts()).c_str());
   }
 
  private:
-  static void print_screen(const char* what, const core::ScreenCounts& c) {
-    std::printf("robot: %s accepted %llu, rejected %llu (non-finite %llu, out of range %llu, future %llu, stale %llu, "
-                "duplicate %llu)\n",
-                what, static_cast<unsigned long long>(c.accepted), static_cast<unsigned long long>(c.rejected()),
-                static_cast<unsigned long long>(c.non_finite), static_cast<unsigned long long>(c.out_of_range),
-                static_cast<unsigned long long>(c.future), static_cast<unsigned long long>(c.stale),
-                static_cast<unsigned long long>(c.duplicate));
-  }
-
   void send_marker(const core::StepPromise& p) {
     io_.step_markers.write(dds::to_wire(id_, dds::MarkerSource::kRobot, p));
     last_marker_ = p.time;
@@ -215,19 +206,6 @@ class RobotNode {
     }
   }
 
-  // True for a sample the control law may use; a rejected one is counted by the screen
-  // and reported, the first of each screen, then every 1000th (a flood must not flood the log).
-  bool screened(const core::SampleScreen& screen, const char* what, TimeNs stamp, core::Rejection r) {
-    if (r == core::Rejection::kNone) return true;
-    const std::uint64_t n = screen.counts().rejected();
-    if (n == 1 || n % 1000 == 0) {
-      dds::publish_event(io_.events, id_, stamp, "robot", dds::Severity::kWarning, "sample_rejected",
-                         std::string(what) + " stamped " + std::to_string(core::to_seconds(stamp)) + " s rejected (" +
-                             core::to_string(r) + "); " + std::to_string(n) + " rejected so far");
-    }
-    return false;
-  }
-
   bool anything_received() const {
     return io_.loopback.available() + io_.downlink.available() + io_.markers.available() > 0;
   }
@@ -240,7 +218,8 @@ class RobotNode {
     for (const auto& w : headings_) {
       if (w.robot_id() != id_) continue;
       const core::HeadingSample sample = dds::from_wire(w);
-      if (screened(loopback_screen_, "loop-back heading", w.stamp_ns(), loopback_screen_.check(w.stamp_ns(), sample, now))) {
+      if (dds::admitted(loopback_screen_, loopback_screen_.check(w.stamp_ns(), sample, now), io_.events, id_,
+                        w.stamp_ns(), "robot", "loop-back heading")) {
         robot_.station().receive_heading(w.stamp_ns(), sample);
       }
     }
@@ -249,7 +228,8 @@ class RobotNode {
     for (const auto& w : commands_) {
       if (w.robot_id() != id_) continue;
       const core::CommandSample command = dds::from_wire(w);
-      if (screened(downlink_screen_, "command", w.stamp_ns(), downlink_screen_.check(w.stamp_ns(), command, now))) {
+      if (dds::admitted(downlink_screen_, downlink_screen_.check(w.stamp_ns(), command, now), io_.events, id_,
+                        w.stamp_ns(), "robot", "command")) {
         robot_.station().receive_command(w.stamp_ns(), command);
       }
     }

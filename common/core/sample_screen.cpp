@@ -37,6 +37,13 @@ const char* to_string(Rejection r) {
   return "unknown";
 }
 
+std::string describe(const ScreenCounts& c) {
+  return "accepted " + std::to_string(c.accepted) + ", rejected " + std::to_string(c.rejected()) + " (non-finite " +
+         std::to_string(c.non_finite) + ", out of range " + std::to_string(c.out_of_range) + ", future " +
+         std::to_string(c.future) + ", stale " + std::to_string(c.stale) + ", duplicate " +
+         std::to_string(c.duplicate) + ")";
+}
+
 SampleScreen::SampleScreen(const ScreenParams& params, TimeNs hold)
     : p_(params),
       hold_(hold),
@@ -78,17 +85,21 @@ Rejection SampleScreen::timing(TimeNs stamp, std::optional<TimeNs> now) {
   return Rejection::kNone;
 }
 
-Rejection SampleScreen::check(TimeNs stamp, const HeadingSample& s, std::optional<TimeNs> now) {
-  if (!std::isfinite(s.phi) || !std::isfinite(s.phi_rate)) return count(Rejection::kNonFinite);
-  if (std::abs(s.phi) > p_.max_abs_heading || std::abs(s.phi_rate) > p_.max_abs_heading_rate) {
-    return count(Rejection::kOutOfRange);
-  }
+Rejection SampleScreen::admit(TimeNs stamp, std::optional<TimeNs> now) {
   const Rejection t = timing(stamp, now);
   if (t == Rejection::kNone && (!any_ || stamp > newest_)) {
     newest_ = stamp;
     any_ = true;
   }
   return count(t);
+}
+
+Rejection SampleScreen::check(TimeNs stamp, const HeadingSample& s, std::optional<TimeNs> now) {
+  if (!std::isfinite(s.phi) || !std::isfinite(s.phi_rate)) return count(Rejection::kNonFinite);
+  if (std::abs(s.phi) > p_.max_abs_heading || std::abs(s.phi_rate) > p_.max_abs_heading_rate) {
+    return count(Rejection::kOutOfRange);
+  }
+  return admit(stamp, now);
 }
 
 Rejection SampleScreen::check(TimeNs stamp, const CommandSample& c, std::optional<TimeNs> now) {
@@ -100,12 +111,7 @@ Rejection SampleScreen::check(TimeNs stamp, const CommandSample& c, std::optiona
       std::abs(c.w2_tilde_rate) > p_.max_abs_command_rate || std::abs(c.w2_tilde_acc) > p_.max_abs_command_rate) {
     return count(Rejection::kOutOfRange);
   }
-  const Rejection t = timing(stamp, now);
-  if (t == Rejection::kNone && (!any_ || stamp > newest_)) {
-    newest_ = stamp;
-    any_ = true;
-  }
-  return count(t);
+  return admit(stamp, now);
 }
 
 }  // namespace ddmr::core

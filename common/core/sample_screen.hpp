@@ -30,6 +30,8 @@ struct ScreenCounts {
   std::uint64_t accepted = 0, non_finite = 0, out_of_range = 0, future = 0, stale = 0, duplicate = 0;
   std::uint64_t rejected() const { return non_finite + out_of_range + future + stale + duplicate; }
 };
+// "accepted N, rejected N (non-finite N, out of range N, future N, stale N, duplicate N)"
+std::string describe(const ScreenCounts& c);
 
 class SampleScreen {
  public:
@@ -46,6 +48,7 @@ class SampleScreen {
 
  private:
   Rejection timing(TimeNs stamp, std::optional<TimeNs> now);
+  Rejection admit(TimeNs stamp, std::optional<TimeNs> now);  // the timing rules, for a sample whose values passed
   Rejection count(Rejection r);
 
   ScreenParams p_;

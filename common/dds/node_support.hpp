@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "app/node_app.hpp"
+#include "core/sample_screen.hpp"
 #include "dds/inbox.hpp"
 #include "dds/participant.hpp"
 #include "dds/reader.hpp"
@@ -89,6 +90,21 @@ inline void publish_event(Writer<EventPubSubType>& writer, std::uint32_t robot_i
   e.kind(kind);
   e.message(message);
   writer.write(e);
+}
+
+// True for a sample the control law may use. A rejected one is already counted by its
+// screen; it is reported as an event, the first one and then every 1000th, so that a
+// flood of bad samples does not flood the log.
+inline bool admitted(const core::SampleScreen& screen, core::Rejection verdict, Writer<EventPubSubType>& events,
+                     std::uint32_t robot_id, core::TimeNs stamp, const char* source, const char* what) {
+  if (verdict == core::Rejection::kNone) return true;
+  const std::uint64_t n = screen.counts().rejected();
+  if (n == 1 || n % 1000 == 0) {
+    publish_event(events, robot_id, stamp, source, Severity::kWarning, "sample_rejected",
+                  std::string(what) + " stamped " + std::to_string(core::to_seconds(stamp)) + " s rejected (" +
+                      core::to_string(verdict) + "); " + std::to_string(n) + " rejected so far");
+  }
+  return false;
 }
 
 }  // namespace ddmr::dds
