@@ -25,6 +25,7 @@ ddmr_unit_test(test_growth_fit unit/test_growth_fit.cpp)
 ddmr_unit_test(test_netem unit/test_netem.cpp)
 ddmr_unit_test(test_loop_timing unit/test_loop_timing.cpp)
 ddmr_unit_test(test_sample_screen unit/test_sample_screen.cpp)
+ddmr_unit_test(test_watchdog unit/test_watchdog.cpp)
 ddmr_sim_test(test_closed_loop unit/test_closed_loop.cpp)
 target_compile_definitions(test_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -10,6 +10,7 @@ add_library(ddmr_core STATIC
   stations.cpp
   run_recorder.cpp
   sample_screen.cpp
+  watchdog.cpp
   netem_links.cpp
   linear_model.cpp
   design.cpp
