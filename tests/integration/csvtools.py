@@ -180,6 +180,34 @@ def cmd_heading_delay(operator_csv, robot_csv, tau):
     return 0 if np.count_nonzero(d5) == 0 and np.count_nonzero(d6) == 0 and np.count_nonzero(d1) > 0 else 1
 
 
+def cmd_never_early(operator_csv, robot_csv, tau, min_on_time):
+    """never_early operator.csv robot.csv TAU_UP MIN_FRACTION (real time): the operator's
+    psi5 at tick t never equals the robot's phi at a stamp after t - tau (it never used a
+    sample before stamp + tau), and it equals phi(t - tau) exactly (the sample was in
+    hand in time, extrapolation age 0) in at least MIN_FRACTION of the ticks."""
+    shift = int(round(float(tau) * 1000.0))
+    ho, do = read_csv(operator_csv)
+    hr, dr = read_csv(robot_csv)
+    to = ticks(column(ho, do, "time"))
+    tr = ticks(column(hr, dr, "time"))
+    phi = dict(zip(tr.tolist(), column(hr, dr, "phi").tolist()))
+    psi5 = column(ho, do, "psi5")
+    on_time = early = counted = 0
+    for k, t in enumerate(to.tolist()):
+        if t < shift or (t - shift) not in phi:
+            continue
+        counted += 1
+        if psi5[k] == phi[t - shift]:
+            on_time += 1
+        # Newer samples: up to 50 ms beyond what was due.
+        if any(phi.get(t - shift + j) == psi5[k] and phi.get(t - shift + j) != phi[t - shift] for j in range(1, 51)):
+            early += 1
+    fraction = on_time / counted if counted else 0.0
+    print("%d ticks: %d used phi(t - tau) exactly (%.1f %%), %d used a sample before it was due"
+          % (counted, on_time, 100.0 * fraction, early))
+    return 0 if counted > 0 and early == 0 and fraction >= float(min_on_time) else 1
+
+
 def cmd_late_rows(samples_csv, link, hold):
     """late_rows netem_samples.csv LINK HOLD: prints the number of offers of LINK whose
     network delay exceeds HOLD [s] (integer ns), and of those with fate late (2)."""

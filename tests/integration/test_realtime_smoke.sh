@@ -5,7 +5,8 @@
 #   tests/integration/test_realtime_smoke.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
-launch "$tmp/rt" "$paper" realtime --duration 3 --set links.tau_up=0.295 --set links.tau_down=0.005 --timeout 60
+launch "$tmp/rt" "$paper" realtime --duration 3 --set links.tau_up=0.295 --set links.tau_down=0.005 --timeout 60 \
+  --record-all
 out="$tmp/rt"
 check "real time: all three exit 0 (${launch_wall} s wall for 3 s)" test "$launch_rc" -eq 0
 rows=$(($(wc -l < "$out/run.csv") - 1))
@@ -15,6 +16,16 @@ err=$("$py" "$tools" json "$out/summary.json" max_abs_err_y2)
 err1=$("$py" "$tools" json "$out/summary.json" max_abs_err_y1)
 echo "  measured: max |err_y2| = $err rad, max |err_y1| = $err1 m/s"
 check "real time: max |err_y2| = $err rad < 1e-3 rad" le "$err" 1e-3
+
+# The consumer is never early: the operator never used a heading sample before stamp + tau_up
+# (and, with the 2 ms release lead, nearly always had it exactly in time).
+check "real time: the operator never used a sample before stamp + tau_up" \
+  tool never_early "$out/operator.csv" "$out/robot.csv" 0.295 0.9
+# --record-all: every topic is in the run's folder.
+for f in heading_raw heading_uplink heading_loopback command_raw command_downlink link_config design run_start \
+  markers robot operator netem_stats netem_samples events; do
+  check "real time --record-all: $f.csv recorded" test -s "$out/$f.csv"
+done
 
 # The netem's release error per link: min / mean / p99 / max.
 num='[0-9.]+'

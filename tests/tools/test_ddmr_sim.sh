@@ -29,6 +29,11 @@ check "summary reports tau_max = 0.5 s" awk -v t="$(json_value "$tmp/paper/summa
 check "the summary is printed" grep -q 'max |y2 - y_m|' "$tmp/paper.out"
 check "the resolved scenario is saved" grep -q 'tau_up: 0.3' "$tmp/paper/scenario.yaml"
 
+# Long runs show their progress.
+"$sim" --scenario "$root/deploy/scenarios/paper.yaml" --duration 25 --progress --output "$tmp/long" \
+  > /dev/null 2> "$tmp/long.err"
+check "a long run shows its progress up to 100 %" grep -q 'simulating 100 %' "$tmp/long.err"
+
 # 2. Overrides and the resolved scenario.
 "$sim" --scenario "$root/deploy/scenarios/paper.yaml" --set links.tau_up=0.45 --print-scenario > "$tmp/resolved.yaml"
 check "--set overrides a value" grep -q 'tau_up: 0.45' "$tmp/resolved.yaml"

@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
   std::string sweep;
   bool print_scenario = false;
   bool quiet = false;
+  bool progress = false;
   ddmr::sim::SweepOptions sweep_options;
   app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
   app.add_option("--set", overrides, "override one value, KEY=VALUE (dotted key, e.g. links.tau_up=0.45)");
@@ -99,6 +100,7 @@ int main(int argc, char** argv) {
   app.add_option("--fit-floor", sweep_options.fit_floor, "sweep: ignore |y2 - y_m| below this [rad]");
   app.add_flag("--print-scenario", print_scenario, "print the resolved scenario and exit");
   app.add_flag("--quiet", quiet, "no progress output");
+  app.add_flag("--progress", progress, "show progress even when stderr is not a terminal");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -147,7 +149,7 @@ int main(int argc, char** argv) {
     core::SimulationHooks hooks;
     hooks.on_record = [&csv](const core::RecordRow& row) { csv.row(core::record_values(row)); };
     // Progress on stderr for long runs, only where someone watches it.
-    if (!quiet && scenario.duration > 20.0 && isatty(STDERR_FILENO)) {
+    if (!quiet && scenario.duration > 20.0 && (progress || isatty(STDERR_FILENO))) {
       hooks.on_progress = [](double f) { std::fprintf(stderr, "\r  simulating %3.0f %%", 100.0 * f); };
     }
     const auto start = std::chrono::steady_clock::now();
