@@ -223,7 +223,9 @@ class OperatorNode {
       }
     }
     uplink_.on_samples(mine);
+    if (tap_ != nullptr) tap_->record_uplink(headings_);
     io_.markers.take(markers_);
+    if (tap_ != nullptr) tap_->record_markers(markers_);
     for (const auto& m : markers_) {
       if (m.robot_id() == id_ && m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kUplink)) {
         uplink_.on_promise(dds::from_wire(m));
@@ -363,7 +365,10 @@ int operator_main(int argc, char** argv) {
         { std::ofstream(scenario.output + "/scenario.yaml") << core::to_yaml(scenario); }
         op::Recorder recorder(scenario, scenario.output);
         std::unique_ptr<op::SampleTap> tap;
-        if (record_all) tap = std::make_unique<op::SampleTap>(participant, scenario.output, id);
+        if (record_all) {
+          tap = std::make_unique<op::SampleTap>(participant, scenario.output, id);
+          tap->record(*link);
+        }
         OperatorNode node(scenario, io, recorder, tap.get());
 
         const auto wall_start = std::chrono::steady_clock::now();
@@ -372,6 +377,7 @@ int operator_main(int argc, char** argv) {
         } else {
           const auto start = dds::wait_for_state(io.run_start, io.inbox, id, timeout, app::stop_flag());
           if (!start) throw std::runtime_error("no run start from the robot within run.discovery_timeout");
+          if (tap) tap->record(*start);
           node.run_realtime(start->epoch_ns());
         }
         node.wait_for_robot(timeout);

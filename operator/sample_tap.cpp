@@ -22,14 +22,10 @@ std::vector<double> command_row(const ::ddmr::Command& w) {
 SampleTap::SampleTap(dds::Participant& p, const std::string& folder, std::uint32_t robot_id)
     : robot_id_(robot_id),
       heading_raw_(p, dds::topic::kHeadingRaw, inbox_),
-      heading_uplink_(p, dds::topic::kHeadingUplink, inbox_),
       heading_loopback_(p, dds::topic::kHeadingLoopback, inbox_),
       command_raw_(p, dds::topic::kCommandRaw, inbox_),
       command_downlink_(p, dds::topic::kCommandDownlink, inbox_),
-      link_config_(p, dds::topic::kLinkConfig, inbox_),
       design_(p, dds::topic::kDesign, inbox_),
-      run_start_(p, dds::topic::kRunStart, inbox_),
-      markers_(p, dds::topic::kStepMarkers, inbox_),
       heading_raw_csv_(folder + "/heading_raw.csv", kHeadingColumns),
       heading_uplink_csv_(folder + "/heading_uplink.csv", kHeadingColumns),
       heading_loopback_csv_(folder + "/heading_loopback.csv", kHeadingColumns),
@@ -42,36 +38,51 @@ SampleTap::SampleTap(dds::Participant& p, const std::string& folder, std::uint32
       run_start_csv_(folder + "/run_start.csv", {"epoch", "duration"}),
       markers_csv_(folder + "/markers.csv", {"time", "source", "sent", "final"}) {}
 
-template <class Reader, class Batch, class ToRow>
-void SampleTap::drain_one(Reader& reader, Batch& batch, core::CsvWriter& csv, ToRow to_row) {
-  reader.take(batch);
+template <class Batch, class ToRow>
+void SampleTap::write_mine(const Batch& batch, core::CsvWriter& csv, ToRow to_row) {
   for (const auto& w : batch) {
     if (w.robot_id() == robot_id_) csv.row(to_row(w));
   }
 }
 
+template <class Reader, class Batch, class ToRow>
+void SampleTap::drain_one(Reader& reader, Batch& batch, core::CsvWriter& csv, ToRow to_row) {
+  reader.take(batch);
+  write_mine(batch, csv, to_row);
+}
+
 void SampleTap::drain() {
   drain_one(heading_raw_, headings_, heading_raw_csv_, heading_row);
-  drain_one(heading_uplink_, headings_, heading_uplink_csv_, heading_row);
   drain_one(heading_loopback_, headings_, heading_loopback_csv_, heading_row);
   drain_one(command_raw_, commands_, command_raw_csv_, command_row);
   drain_one(command_downlink_, commands_, command_downlink_csv_, command_row);
-  drain_one(link_config_, link_configs_, link_config_csv_, [](const ::ddmr::LinkConfig& c) {
-    return std::vector<double>{core::to_seconds(c.tau_up_ns()),          core::to_seconds(c.tau_down_ns()),
-                               core::to_seconds(c.release_lead_ns()),    core::to_seconds(c.sensor_period_ns()),
-                               core::to_seconds(c.operator_period_ns()), static_cast<double>(c.config_version())};
-  });
   drain_one(design_, designs_, design_csv_, [](const ::ddmr::DesignParameters& d) {
     return std::vector<double>{d.chi1(), d.chi2(), d.chi3(), d.k2(), d.lambda02(), d.lambda12(),
                                d.rho0(), d.rho1(), d.kappa(), d.k1(), d.tau_max()};
   });
-  drain_one(run_start_, run_starts_, run_start_csv_, [](const ::ddmr::RunStart& r) {
-    return std::vector<double>{core::to_seconds(r.epoch_ns()), core::to_seconds(r.duration_ns())};
-  });
-  drain_one(markers_, step_markers_, markers_csv_, [](const ::ddmr::StepMarker& m) {
+}
+
+void SampleTap::record_uplink(const std::vector<::ddmr::HeadingSample>& batch) {
+  write_mine(batch, heading_uplink_csv_, heading_row);
+}
+
+void SampleTap::record_markers(const std::vector<::ddmr::StepMarker>& batch) {
+  write_mine(batch, markers_csv_, [](const ::ddmr::StepMarker& m) {
     return std::vector<double>{core::to_seconds(m.time_ns()), static_cast<double>(m.source()),
                                static_cast<double>(m.sent()), m.final() ? 1.0 : 0.0};
   });
+}
+
+void SampleTap::record(const ::ddmr::LinkConfig& c) {
+  link_config_csv_.row(std::vector<double>{core::to_seconds(c.tau_up_ns()), core::to_seconds(c.tau_down_ns()),
+                                           core::to_seconds(c.release_lead_ns()),
+                                           core::to_seconds(c.sensor_period_ns()),
+                                           core::to_seconds(c.operator_period_ns()),
+                                           static_cast<double>(c.config_version())});
+}
+
+void SampleTap::record(const ::ddmr::RunStart& r) {
+  run_start_csv_.row(std::vector<double>{core::to_seconds(r.epoch_ns()), core::to_seconds(r.duration_ns())});
 }
 
 void SampleTap::close() {
