@@ -16,16 +16,11 @@ StateSpace velocity_model(const InnerTuning& inner) {
   return m;
 }
 
-namespace {
-double resting_command(const Scenario& s, const ReferenceModel& model) {
-  return s.operating_point.heading / model.dc_gain();
-}
-}  // namespace
-
 RunRecorder::RunRecorder(const Scenario& scenario)
     : tau_down_(seconds_to_ns(scenario.links.tau_down, "links.tau_down")),
-      resting_r_(resting_command(scenario, ReferenceModel(scenario.reference_model))),
-      heading_model_(ReferenceModel(scenario.reference_model).realization(), resting_r_),
+      reference_(scenario.reference_model),
+      resting_r_(resting_reference(scenario, reference_)),
+      heading_model_(reference_.realization(), resting_r_),
       velocity_model_(velocity_model(scenario.inner), scenario.operating_point.linear_velocity) {
   summary_.duration = 0.0;
 }

@@ -50,6 +50,7 @@ class RunRecorder {
 
  private:
   TimeNs tau_down_;
+  ReferenceModel reference_;
   double resting_r_;
   SampledTrajectory heading_model_;   // H_m driven by r
   SampledTrajectory velocity_model_;  // lambda01 / (s^2 + lambda11 s + lambda01) driven by w1

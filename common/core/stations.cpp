@@ -9,6 +9,10 @@ HeadingSample resting_heading(const Scenario& scenario) {
   return HeadingSample{scenario.operating_point.heading + scenario.disturbance.heading_history_offset, 0.0};
 }
 
+double resting_reference(const Scenario& scenario, const ReferenceModel& model) {
+  return scenario.operating_point.heading / model.dc_gain();
+}
+
 CommandSample resting_command(const Scenario& scenario, const DesignGains& gains) {
   // At rest w2 = 0 (no turning), so kappa w2_tilde = rho0 phi_bar.
   CommandSample c;
@@ -119,7 +123,7 @@ RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured
 OperatorStation::OperatorStation(const Scenario& scenario)
     : scenario_(scenario),
       model_(scenario.reference_model),
-      resting_r_(scenario.operating_point.heading / model_.dc_gain()),
+      resting_r_(resting_reference(scenario, model_)),
       outer_(scenario.design, model_, link_ns(scenario.links.total(), "links.tau_up"), resting_r_),
       uplink_(link_ns(scenario.links.tau_up, "links.tau_up"), resting_heading(scenario)),
       period_(period_from_rate(scenario.rates.outer, "rates.operator")) {}

@@ -128,6 +128,8 @@ class SimulatedRobot {
 
 // The states, samples and commands of a system resting at the operating point.
 HeadingSample resting_heading(const Scenario& scenario);
+// The orientation command r that holds the reference model at the operating heading.
+double resting_reference(const Scenario& scenario, const ReferenceModel& model);
 CommandSample resting_command(const Scenario& scenario, const DesignGains& gains);
 
 }  // namespace ddmr::core
