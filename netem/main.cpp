@@ -70,6 +70,8 @@ struct NetemEndpoints {
   c.impairment_loopback(core::NetemLinks::describe(s.links.loopback, links.loopback_hold()));
   c.impairment_down(core::NetemLinks::describe(s.links.downlink, links.downlink_hold()));
   c.config_version(1);
+  c.run_epoch_ns(-1);  // until the robot announces the run
+  c.run_duration_ns(0);
   return c;
 }
 

@@ -33,8 +33,6 @@ namespace {
 
 using core::TimeNs;
 
-constexpr std::uint8_t kModeClosedLoop = 1;
-
 // Every DDS endpoint of the robot, in one place.
 struct RobotEndpoints {
   explicit RobotEndpoints(dds::Participant& p)
@@ -200,8 +198,7 @@ class RobotNode {
     if (!step.state.allFinite()) ++non_finite_;
     if (t % record_period_ == 0) {
       io_.telemetry.write(
-          dds::to_wire(id_, core::robot_report(t, robot_.plant(), step.state, step.control), step.control.psi,
-                       kModeClosedLoop));
+          dds::to_wire(id_, core::robot_report(t, robot_.plant(), step.state, step.control), step.control.psi));
       ++telemetry_rows_;
     }
   }

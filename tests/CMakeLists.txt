@@ -26,8 +26,11 @@ ddmr_unit_test(test_netem unit/test_netem.cpp)
 ddmr_unit_test(test_loop_timing unit/test_loop_timing.cpp)
 ddmr_unit_test(test_sample_screen unit/test_sample_screen.cpp)
 ddmr_unit_test(test_watchdog unit/test_watchdog.cpp)
+ddmr_unit_test(test_safe_mode unit/test_safe_mode.cpp)
 ddmr_sim_test(test_closed_loop unit/test_closed_loop.cpp)
 target_compile_definitions(test_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ddmr_sim_test(test_faults_closed_loop unit/test_faults_closed_loop.cpp)
+target_compile_definitions(test_faults_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The core must stay free of middleware: no Fast DDS / Fast CDR header in common/core.
 add_test(NAME core_has_no_middleware

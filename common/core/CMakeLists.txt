@@ -11,6 +11,7 @@ add_library(ddmr_core STATIC
   run_recorder.cpp
   sample_screen.cpp
   watchdog.cpp
+  safe_mode.cpp
   netem_links.cpp
   linear_model.cpp
   design.cpp

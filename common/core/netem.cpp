@@ -144,7 +144,24 @@ void ImpairmentParams::validate() const {
   require_probability(reorder, "reorder");
   require_correlation(reorder_correlation, "reorder_correlation");
   require_seconds(reorder_delay, "reorder_delay");
+
+  for (std::size_t i = 0; i < episodes.size(); ++i) {
+    const LinkEpisode& e = episodes[i];
+    const std::string item = "episodes[" + std::to_string(i) + "]";
+    require(std::isfinite(e.start) && e.start >= 0.0 && e.start <= 1e6, item + ".start",
+            "must be a time in [0, 1e6] s", e.start);
+    require(std::isfinite(e.duration) && e.duration > 0.0 && e.duration <= 1e6, item + ".duration",
+            "must be a time in (0, 1e6] s", e.duration);
+    if (e.kind == LinkEpisode::Kind::kDelay) {
+      require(std::isfinite(e.extra_delay) && e.extra_delay > 0.0 && e.extra_delay <= 3600.0, item + ".extra_delay",
+              "must be a time in (0, 3600] s for kind delay", e.extra_delay);
+    } else {
+      require(e.extra_delay == 0.0, item + ".extra_delay", "must be 0 (or absent) for kind outage", e.extra_delay);
+    }
+  }
 }
+
+const char* to_string(LinkEpisode::Kind k) { return k == LinkEpisode::Kind::kOutage ? "outage" : "delay"; }
 
 void LinkParams::validate() const {
   require(hold >= 0, "hold", "must be >= 0 ns", hold);
@@ -158,6 +175,11 @@ Impairment::Impairment(const ImpairmentParams& params, std::uint64_t seed)
       delay_mean_ns_(params.delay * 1e9),
       jitter_ns_(params.jitter * 1e9),
       reorder_delay_ns_(seconds_to_ns(params.reorder_delay, "reorder_delay")) {
+  for (const LinkEpisode& e : params_.episodes) {
+    const TimeNs start = seconds_to_ns(e.start, "episodes.start");
+    episodes_.push_back({e.kind, start, start + seconds_to_ns(e.duration, "episodes.duration"),
+                         seconds_to_ns(e.extra_delay, "episodes.extra_delay")});
+  }
   // Start every correlated stream from a fresh draw (as tc does), in a fixed order.
   last_u_ = std::clamp((static_cast<double>(rng_() >> 12) + 0.5) * 0x1.0p-52, kUMin, kUMax);
   last_loss_ = uniform() < params_.loss;
@@ -246,17 +268,27 @@ TimeNs Impairment::draw_delay(bool& truncated) {
   return static_cast<TimeNs>(std::llround(std::min(d, kMaxDrawnDelayNs)));
 }
 
-Decision Impairment::offer() {
+Decision Impairment::offer(TimeNs stamp) {
   Decision d;
   if (loss_event()) {
     d.lost = true;
-    return d;
+  } else {
+    d.copies = event(params_.duplicate, params_.duplicate_correlation, last_duplicate_) ? 2 : 1;
+    for (int i = 0; i < d.copies; ++i) {
+      Decision::Copy& c = d.copy[static_cast<std::size_t>(i)];
+      c.reordered = event(params_.reorder, params_.reorder_correlation, last_reorder_);
+      c.delay = c.reordered ? reorder_delay_ns_ : draw_delay(c.truncated);
+    }
   }
-  d.copies = event(params_.duplicate, params_.duplicate_correlation, last_duplicate_) ? 2 : 1;
-  for (int i = 0; i < d.copies; ++i) {
-    Decision::Copy& c = d.copy[static_cast<std::size_t>(i)];
-    c.reordered = event(params_.reorder, params_.reorder_correlation, last_reorder_);
-    c.delay = c.reordered ? reorder_delay_ns_ : draw_delay(c.truncated);
+  // Episodes act on the drawn decision, so the stream itself does not depend on them.
+  for (const Episode& e : episodes_) {
+    if (stamp < e.start || stamp >= e.end) continue;
+    if (e.kind == LinkEpisode::Kind::kOutage) {
+      d = Decision{};
+      d.lost = true;
+    } else {
+      for (int i = 0; i < d.copies; ++i) d.copy[static_cast<std::size_t>(i)].delay += e.extra_delay;
+    }
   }
   return d;
 }

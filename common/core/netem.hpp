@@ -53,6 +53,19 @@ enum class LossModel {
 const char* to_string(DelayDistribution d);  // the YAML name, e.g. "paretonormal"
 const char* to_string(LossModel m);          // the YAML name, e.g. "gilbert_elliott"
 
+// A scheduled fault of one link (YAML: links.<link>.episodes): every sample stamped in
+// [start, start + duration) is lost (kind "outage") or gets extra_delay more network
+// delay (kind "delay": a late burst when the delay passes the hold). The random stream
+// is drawn as without episodes, so the decisions outside them do not change.
+struct LinkEpisode {
+  enum class Kind { kOutage, kDelay };
+  Kind kind = Kind::kOutage;
+  double start = 0.0;        // [s] >= 0
+  double duration = 0.0;     // [s] > 0
+  double extra_delay = 0.0;  // [s] kind delay: > 0, in (0, 3600]; kind outage: 0
+};
+const char* to_string(LinkEpisode::Kind k);  // the YAML name: "outage" | "delay"
+
 // The impairment of one link (YAML: links.<link>.impairment.*). Probabilities are
 // in [0, 1], correlations in [0, 1). Times are in seconds here (as written in the
 // scenario) and in ns everywhere else.
@@ -124,6 +137,9 @@ struct ImpairmentParams {
   double reorder_correlation = 0.0;  // [-] in [0, 1)
   double reorder_delay = 0.0;        // [s] delay of a reordered copy, in [0, 3600]
 
+  // Scheduled faults (fault injection), by sample stamp.
+  std::vector<LinkEpisode> episodes;
+
   // Throws ConfigError naming the field and the rule. Parameters of a loss model other
   // than the selected one must keep their defaults (catches "loss: 0.1" with no model).
   void validate() const;
@@ -149,7 +165,8 @@ class Impairment {
   // Validates `params` (throws ConfigError).
   Impairment(const ImpairmentParams& params, std::uint64_t seed);
 
-  Decision offer();
+  // The decision for the sample stamped `stamp` (episodes are scheduled by stamp).
+  Decision offer(TimeNs stamp);
   const ImpairmentParams& params() const { return params_; }
 
  private:
@@ -163,6 +180,11 @@ class Impairment {
   double delay_mean_ns_;
   double jitter_ns_;
   TimeNs reorder_delay_ns_;
+  struct Episode {
+    LinkEpisode::Kind kind;
+    TimeNs start, end, extra_delay;  // [ns]
+  };
+  std::vector<Episode> episodes_;
   double last_u_;              // previous underlying delay variate (correlation)
   bool last_loss_ = false;     // previous Bernoulli loss (correlation)
   bool last_duplicate_ = false;
@@ -252,7 +274,7 @@ class PlayoutBuffer {
       return {Fate::kDuplicateOffer, 0};
     }
 
-    const Decision d = impairment_.offer();
+    const Decision d = impairment_.offer(stamp);
     if (d.lost) {
       ++stats_.lost;
       record_seen(pos, stamp, kNoArrival);  // a transport duplicate of it stays lost

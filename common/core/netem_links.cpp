@@ -73,6 +73,15 @@ std::string NetemLinks::describe(const ImpairmentParams& p, TimeNs hold) {
     std::snprintf(buffer, sizeof buffer, "; reorder %.4g %%", 100.0 * p.reorder);
     out += buffer;
   }
+  for (const LinkEpisode& e : p.episodes) {
+    if (e.kind == LinkEpisode::Kind::kOutage) {
+      std::snprintf(buffer, sizeof buffer, "; outage %.6g-%.6g s", e.start, e.start + e.duration);
+    } else {
+      std::snprintf(buffer, sizeof buffer, "; +%.6g s delay %.6g-%.6g s", e.extra_delay, e.start,
+                    e.start + e.duration);
+    }
+    out += buffer;
+  }
   return out;
 }
 

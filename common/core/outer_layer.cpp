@@ -52,6 +52,7 @@ OuterLayerOutput OuterLayer::step(TimeNs t, double r, double w1, const DelayedHe
   // d/dt of w2_tilde with psi5' = psi6 and psi6' = phi''; phi''' is not known here.
   out.command.w2_tilde_rate = k1 * psi.psi6 + k2 * psi.phi_ddot + out.g_rate;
   out.command.w2_tilde_acc = k1 * psi.phi_ddot + out.g_acc;
+  out.command.heading_stamp = psi.stamp;
   return out;
 }
 

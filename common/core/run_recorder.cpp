@@ -68,6 +68,7 @@ void RunRecorder::take_rows(std::vector<RecordRow>& out) {
     row.g = tick_known ? ticks_.front().g : 0.0;
     row.pos_x = x.pos_x;
     row.pos_y = x.pos_y;
+    row.mode = static_cast<double>(x.mode);
     out.push_back(row);
 
     summary_.max_abs_err_y1 = std::max(summary_.max_abs_err_y1, std::abs(row.err_y1));
@@ -102,6 +103,7 @@ RobotReport robot_report(TimeNs t, const Plant& plant, const PlantState& x, cons
   r.w1 = c.w1;
   r.w2 = c.w2;
   r.w2_tilde = c.w2_tilde;
+  r.mode = c.mode;
   return r;
 }
 

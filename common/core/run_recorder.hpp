@@ -21,6 +21,7 @@ struct RobotReport {
   double omega_l = 0, omega_r = 0, phi = 0, current_l = 0, current_r = 0, pos_x = 0, pos_y = 0;
   double v = 0, phi_rate = 0;
   double voltage_l = 0, voltage_r = 0, w1 = 0, w2 = 0, w2_tilde = 0;
+  RobotMode mode = RobotMode::kClosedLoop;
 };
 
 // The report of one inner step (what robot telemetry carries).

@@ -111,6 +111,8 @@ Rejection SampleScreen::check(TimeNs stamp, const CommandSample& c, std::optiona
       std::abs(c.w2_tilde_rate) > p_.max_abs_command_rate || std::abs(c.w2_tilde_acc) > p_.max_abs_command_rate) {
     return count(Rejection::kOutOfRange);
   }
+  // A command cannot have been computed from a heading taken after it.
+  if (c.heading_stamp && *c.heading_stamp > stamp) return count(Rejection::kOutOfRange);
   return admit(stamp, now);
 }
 

@@ -157,12 +157,6 @@ void validate_for_realtime(const Scenario& s) {
           "must cover a sensor and an operator period (" + show(longest_period) + " s) in real time", lead);
 }
 
-void SafetyParams::validate() const {
-  require(std::isfinite(voltage_limit) && voltage_limit > 0.0, "voltage_limit", "must be a finite voltage > 0 V",
-          voltage_limit);
-  validate_within("screen", [&] { screen.validate(); });
-}
-
 void Scenario::validate() const {
   require(!name.empty(), "name", "must not be empty", "\"\"");
   validate_within("robot", [&] { robot.validate(); });
@@ -182,7 +176,12 @@ void Scenario::validate() const {
   const TimeNs inner_ns = period_from_rate(rates.inner, "rates.inner");  // valid: checked above
   require(seconds_to_ns(duration, "duration") >= inner_ns, "duration",
           "must be at least one inner period (" + show(to_seconds(inner_ns)) + " s)", duration);
+  require(schemes.inner_loop != InnerLoopScheme::kMidpointPrediction || inner_ns % 2 == 0, "rates.inner",
+          "must give an even number of nanoseconds per period for schemes.inner_loop midpoint_prediction (it "
+          "evaluates at half a period)",
+          rates.inner);
   require(!output.empty(), "output", "must not be empty", "\"\"");
+  hold_gains(safety, derive_gains(design).layer2);  // the safe mode's heading loop exists for this design
 }
 
 // ---------------------------------------------------------------------------
@@ -568,6 +567,17 @@ const Table<ReferenceModelParams>& reference_model_table() {
   return t;
 }
 
+const Table<LinkEpisode>& episode_table() {
+  using E = LinkEpisode;
+  static const Table<E> t = {
+      word("kind", &E::kind, {{"outage", E::Kind::kOutage}, {"delay", E::Kind::kDelay}}, Need::kRequired),
+      number("start", &E::start, Need::kRequired),
+      number("duration", &E::duration, Need::kRequired),
+      number("extra_delay", &E::extra_delay),
+  };
+  return t;
+}
+
 const Table<ImpairmentParams>& impairment_table() {
   using I = ImpairmentParams;
   static const Table<I> t = {
@@ -600,6 +610,7 @@ const Table<ImpairmentParams>& impairment_table() {
       number("reorder", &I::reorder),
       number("reorder_correlation", &I::reorder_correlation),
       number("reorder_delay", &I::reorder_delay),
+      items("episodes", &I::episodes, episode_table()),
   };
   return t;
 }
@@ -732,10 +743,22 @@ const Table<ScreenParams>& screen_table() {
   return t;
 }
 
+const Table<WatchdogParams>& watchdog_table() {
+  static const Table<WatchdogParams> t = {
+      number("overdue_after", &WatchdogParams::overdue_after),
+      number("grace", &WatchdogParams::grace),
+      number("recover_after", &WatchdogParams::recover_after),
+  };
+  return t;
+}
+
 const Table<SafetyParams>& safety_table() {
   static const Table<SafetyParams> t = {
       number("voltage_limit", &SafetyParams::voltage_limit),
       section("screen", &SafetyParams::screen, screen_table()),
+      section("watchdog", &SafetyParams::watchdog, watchdog_table()),
+      number("stop_deceleration", &SafetyParams::stop_deceleration),
+      number("reengage_time", &SafetyParams::reengage_time),
   };
   return t;
 }

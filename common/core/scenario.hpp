@@ -11,7 +11,7 @@
 #include "core/netem.hpp"
 #include "core/onboard_controller.hpp"
 #include "core/reference_model.hpp"
-#include "core/sample_screen.hpp"
+#include "core/safe_mode.hpp"
 #include "core/robot_params.hpp"
 #include "core/time.hpp"
 
@@ -90,13 +90,6 @@ struct Noise {
   double heading_rate_std = 0.0;  // psi_n6 [rad/s]
   std::uint64_t seed = 1;         // the run is reproducible for a given seed
   void validate() const;          // finite, >= 0
-};
-
-// What keeps the robot safe when data or drives misbehave (issue: faults and bad input).
-struct SafetyParams {
-  double voltage_limit = 24.0;  // [V] the drives saturate at +-this (the paper has none; real drives do)
-  ScreenParams screen;          // which received samples never reach the control law
-  void validate() const;
 };
 
 // How the three processes run a scenario (ignored by the in-process simulator).

@@ -7,7 +7,7 @@ DelayedHeading delayed_heading(const HeadingHistory& history, TimeNs now, HoldOr
   const HeadingHistory::Entry* latest = history.latest_usable(now, &previous);
   if (latest == nullptr) {
     const HeadingSample& rest = history.before_first();
-    return DelayedHeading{rest.phi, rest.phi_rate, 0.0};
+    return DelayedHeading{rest.phi, rest.phi_rate, 0.0, std::nullopt};
   }
   double phi_ddot = 0.0;
   if (previous != nullptr) {
@@ -15,7 +15,7 @@ DelayedHeading delayed_heading(const HeadingHistory& history, TimeNs now, HoldOr
   }
   const double age = to_seconds(now - history.delay() - latest->stamp);
   const Extrapolated e = extrapolate(latest->payload.phi, latest->payload.phi_rate, phi_ddot, age, order);
-  return DelayedHeading{e.value, e.rate, phi_ddot};
+  return DelayedHeading{e.value, e.rate, phi_ddot, latest->stamp};
 }
 
 HeldCommand held_command(const CommandHistory& history, TimeNs now, HoldOrder order) {

@@ -1,6 +1,8 @@
 #pragma once
 // What crosses the network, as plain structs (the DDS layer converts to and from
 // its IDL types). Each carries what its consumer's hold needs.
+#include <optional>
+
 #include "core/delay_history.hpp"
 #include "core/time.hpp"
 
@@ -20,6 +22,9 @@ struct CommandSample {
   double w2_tilde = 0.0;       // [rad] heading command of the outer layer
   double w2_tilde_rate = 0.0;  // [rad/s]
   double w2_tilde_acc = 0.0;   // [rad/s^2]
+  // The stamp of the uplink heading sample the operator computed it from (none before
+  // the first): lets the robot see that the operator is flying blind.
+  std::optional<TimeNs> heading_stamp;
 };
 
 // A consumer's view of the delayed heading: psi5 = phi(t - tau), psi6 = phi'(t - tau),
@@ -28,6 +33,7 @@ struct DelayedHeading {
   double psi5 = 0.0;       // [rad]
   double psi6 = 0.0;       // [rad/s]
   double phi_ddot = 0.0;   // [rad/s^2], from the two latest samples (0 if fewer)
+  std::optional<TimeNs> stamp;  // of the sample extrapolated from (none: the value before the first)
 };
 
 using HeadingHistory = DelayHistory<HeadingSample>;

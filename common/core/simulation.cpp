@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/netem_links.hpp"
 #include "core/run_recorder.hpp"
@@ -13,14 +14,14 @@ const std::array<const char*, kRecordColumns>& record_columns() {
   static const std::array<const char*, kRecordColumns> names = {
       "time",     "w1",        "r",         "y1",        "y1_model",  "y2",      "y_m",
       "err_y1",   "err_y2",    "omega_l",   "omega_r",   "phi_rate",  "current_l", "current_r",
-      "voltage_l", "voltage_r", "w2",       "w2_tilde",  "g",         "pos_x",   "pos_y"};
+      "voltage_l", "voltage_r", "w2",       "w2_tilde",  "g",         "pos_x",   "pos_y",   "mode"};
   return names;
 }
 
 std::array<double, kRecordColumns> record_values(const RecordRow& r) {
   return {r.time,      r.w1,        r.r,  r.y1,       r.y1_model, r.y2,    r.y_m,
           r.err_y1,    r.err_y2,    r.omega_l, r.omega_r, r.phi_rate, r.current_l, r.current_r,
-          r.voltage_l, r.voltage_r, r.w2, r.w2_tilde, r.g,        r.pos_x, r.pos_y};
+          r.voltage_l, r.voltage_r, r.w2, r.w2_tilde, r.g,        r.pos_x, r.pos_y, r.mode};
 }
 
 namespace {
@@ -50,6 +51,12 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
   std::vector<RecordRow> rows;
   std::int64_t inner_steps = 0;
   bool all_finite = true;
+  SimulationSummary safety;  // the safe-mode fields only
+  Voltages previous_voltages = robot.station().control_voltages();
+  // The bumpless transfer is over, to 0.7 %, after 5 of its time constants.
+  constexpr std::int64_t kTransferSpan = 5;
+  const TimeNs reengage_time = seconds_to_ns(scenario.safety.reengage_time, "safety.reengage_time");
+  TimeNs transfer_end = std::numeric_limits<TimeNs>::min();
 
   for (std::int64_t k = 0; k * h < end; ++k) {
     const TimeNs t = k * h;
@@ -79,6 +86,21 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
     }
     const SimulatedRobot::Step step = robot.step(t);
     ++inner_steps;
+    const double voltage_step = std::max(std::abs(step.control.voltages.left - previous_voltages.left),
+                                         std::abs(step.control.voltages.right - previous_voltages.right));
+    previous_voltages = step.control.voltages;
+    safety.max_voltage_step = std::max(safety.max_voltage_step, voltage_step);
+    if (const auto& change = step.control.transition) {
+      ++safety.mode_changes;
+      if (change->to == RobotMode::kClosedLoop && change->from != RobotMode::kGrace) {
+        ++safety.reengagements;
+        transfer_end = t + kTransferSpan * reengage_time;
+      }
+      if (hooks.on_mode_change) hooks.on_mode_change(t, *change);
+    }
+    if (t < transfer_end) {
+      safety.max_reengage_voltage_step = std::max(safety.max_reengage_voltage_step, voltage_step);
+    }
     if (t % record_period == 0) recorder.on_robot(robot_report(t, plant, step.state, step.control));
 
     rows.clear();
@@ -99,6 +121,11 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
   summary.duration = to_seconds(inner_steps * h);
   summary.all_finite = summary.all_finite && all_finite;
   summary.saturated_steps = static_cast<std::int64_t>(robot.station().saturated_steps());
+  summary.mode_changes = safety.mode_changes;
+  summary.reengagements = safety.reengagements;
+  summary.final_mode = robot.station().mode();
+  summary.max_voltage_step = safety.max_voltage_step;
+  summary.max_reengage_voltage_step = safety.max_reengage_voltage_step;
   summary.stability = analyse_stability(scenario.design, scenario.links.total());
   summary.uplink = links.uplink().stats();
   summary.loopback = links.loopback().stats();

@@ -11,6 +11,7 @@
 #include "core/growth_fit.hpp"
 #include "core/netem.hpp"
 #include "core/scenario.hpp"
+#include "core/watchdog.hpp"
 
 namespace ddmr::core {
 
@@ -33,8 +34,9 @@ struct RecordRow {
   double w2_tilde;              // [rad] outer-layer command as held on the robot
   double g;                     // [rad] precompensator output at the latest operator tick
   double pos_x, pos_y;          // [m]
+  double mode;                  // the robot's RobotMode: 1 closed_loop, 2 grace, 3 stopping, 4 stopped
 };
-constexpr std::size_t kRecordColumns = 21;
+constexpr std::size_t kRecordColumns = 22;
 const std::array<const char*, kRecordColumns>& record_columns();
 std::array<double, kRecordColumns> record_values(const RecordRow& row);
 
@@ -50,10 +52,17 @@ struct SimulationSummary {
   std::int64_t saturated_steps = 0;  // inner steps whose voltage hit safety.voltage_limit
   StabilityReport stability;    // tau vs tau_max, delay margin, rightmost root
   LinkStats uplink, loopback, downlink;  // what the emulated network did
+  // The safe mode (issue: faults).
+  std::int64_t mode_changes = 0;       // watchdog transitions
+  std::int64_t reengagements = 0;      // transitions from the stop back to closed loop
+  RobotMode final_mode = RobotMode::kClosedLoop;
+  double max_voltage_step = 0;         // [V] max |V(k) - V(k-1)| over the inner steps, either motor
+  double max_reengage_voltage_step = 0;  // [V] the same over each re-engagement's transfer (5 reengage_time)
 };
 
 struct SimulationHooks {
   std::function<void(const RecordRow&)> on_record;  // every record period (optional)
+  std::function<void(TimeNs, const Watchdog::Transition&)> on_mode_change;  // (optional)
   std::function<void(double fraction)> on_progress; // about every 1 % (optional)
 };
 

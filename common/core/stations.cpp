@@ -81,7 +81,7 @@ SimulatedRobot::Step SimulatedRobot::step(TimeNs t) {
   return s;
 }
 
-RobotStation::RobotStation(const Scenario& scenario)
+RobotStation::RobotStation(const Scenario& scenario, TimeNs join)
     : schemes_(scenario.schemes),
       noise_(scenario.noise),
       gains_(derive_gains(scenario.design)),
@@ -90,9 +90,16 @@ RobotStation::RobotStation(const Scenario& scenario)
       inner_(model_, controller_, scenario.schemes.inner_loop, period_from_rate(scenario.rates.inner, "rates.inner"),
              model_.operating_voltages(scenario.operating_point.linear_velocity), scenario.safety.voltage_limit),
       loopback_(link_ns(scenario.links.total(), "links.tau_up"), resting_heading(scenario)),
-      downlink_(link_ns(scenario.links.tau_down, "links.tau_down"), resting_command(scenario, gains_)) {}
+      downlink_(link_ns(scenario.links.tau_down, "links.tau_down"), resting_command(scenario, gains_)),
+      tau_up_(link_ns(scenario.links.tau_up, "links.tau_up")),
+      join_(join),
+      safe_mode_(scenario.safety, gains_.layer2, join > 0 ? RobotMode::kStopping : RobotMode::kClosedLoop, join) {}
 
 void RobotStation::receive_heading(TimeNs stamp, const HeadingSample& sample) {
+  if (stamp < join_) {
+    ++ignored_before_join_;
+    return;
+  }
   HeadingSample noisy = sample;
   if (noise_.heading_std > 0.0 || noise_.heading_rate_std > 0.0) {
     const HeadingNoise n = heading_noise(noise_, stamp);
@@ -113,7 +120,28 @@ RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured
   const HeldCommand command = held_command(downlink_, at, schemes_.command_hold);
   c.w1 = command.w1;
   c.w2_tilde = command.w2_tilde;
-  c.w2 = controller_.heading_layer(c.psi, HeadingNoise{}, c.w2_tilde);
+  const double closed_loop_w2 = controller_.heading_layer(c.psi, HeadingNoise{}, c.w2_tilde);
+
+  // How late each input of the remote loop is: the watchdog's view.
+  // A robot that joined a run has nothing to go on before its first sample of its own.
+  const auto late_by = [&](std::optional<TimeNs> newest, TimeNs hold) {
+    return !newest && join_ > 0 ? kNoSampleSinceJoining : lateness(at, newest, hold);
+  };
+  Lateness late;
+  late.heading = late_by(c.psi.stamp, loopback_.delay());
+  const CommandHistory::Entry* newest_command = downlink_.latest_usable(at);
+  late.command = late_by(newest_command ? std::optional<TimeNs>(newest_command->stamp) : std::nullopt,
+                         downlink_.delay());
+  if (newest_command != nullptr) {
+    late.uplink = lateness(newest_command->stamp, newest_command->payload.heading_stamp, tau_up_);
+  }
+  SafeMode::Inputs in{c.w1, closed_loop_w2, model_.linear_velocity(measured), measured[kPhi],
+                      model_.heading_rate(measured), late};
+  const SafeMode::Output safe = safe_mode_.step(at, in);
+  c.w1 = safe.w1;
+  c.w2 = safe.w2;
+  c.mode = safe_mode_.mode();
+  c.transition = safe.transition;
   c.voltages = inner_.step(measured, c.w1, c.w2);
   loopback_.forget_before(at);
   downlink_.forget_before(at);

@@ -8,13 +8,17 @@
 #include "core/onboard_controller.hpp"
 #include "core/outer_layer.hpp"
 #include "core/plant.hpp"
+#include "core/safe_mode.hpp"
 #include "core/scenario.hpp"
 
 namespace ddmr::core {
 
 class RobotStation {
  public:
-  explicit RobotStation(const Scenario& scenario);
+  // `join` > 0: the robot (re)starts in a run in progress at that instant. It starts in
+  // the safe mode's stop and engages once its inputs are on time; loop-back headings
+  // stamped before `join` are a previous incarnation's and are ignored.
+  explicit RobotStation(const Scenario& scenario, TimeNs join = 0);
   RobotStation(const RobotStation&) = delete;
   RobotStation& operator=(const RobotStation&) = delete;
 
@@ -27,16 +31,21 @@ class RobotStation {
 
   struct Control {
     Voltages voltages;    // to hold over [t, t + inner period)
-    double w1;            // [m/s] as received
+    double w1;            // [m/s] in use (as received in closed loop, the stop ramp in the safe mode)
     double w2_tilde;      // [rad] as received and held
-    double w2;            // [rad] layer-2 output
+    double w2;            // [rad] layer-2 output in use
     DelayedHeading psi;   // loop-back heading at the evaluation instant
+    RobotMode mode;       // after this step's watchdog update
+    std::optional<Watchdog::Transition> transition;  // if the mode changed at this step
   };
   // One inner step at t from the state measured on board. Never throws.
   Control control(TimeNs t, const PlantState& measured);
 
   TimeNs inner_period() const { return inner_.period(); }
+  const Voltages& control_voltages() const { return inner_.last_voltages(); }  // the latest step's
   std::uint64_t saturated_steps() const { return inner_.saturated_steps(); }
+  std::uint64_t ignored_before_join() const { return ignored_before_join_; }
+  RobotMode mode() const { return safe_mode_.mode(); }
   const Plant& model() const { return model_; }
   const HeadingLayerGains& layer2_gains() const { return gains_.layer2; }
 
@@ -49,6 +58,10 @@ class RobotStation {
   InnerLoop inner_;
   HeadingHistory loopback_;
   CommandHistory downlink_;
+  TimeNs tau_up_;
+  TimeNs join_;
+  SafeMode safe_mode_;
+  std::uint64_t ignored_before_join_ = 0;
 };
 
 class OperatorStation {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "core/config_error.hpp"
 
@@ -11,7 +12,7 @@ namespace ddmr::core {
 void WatchdogParams::validate() const {
   for (const auto& [v, name] : {std::pair{overdue_after, "overdue_after"}, std::pair{grace, "grace"},
                                 std::pair{recover_after, "recover_after"}}) {
-    require(std::isfinite(v) && v > 0.0, name, "must be a finite time > 0 s", v);
+    require(std::isfinite(v) && v > 0.0 && v <= 60.0, name, "must be a time in (0, 60] s", v);
   }
 }
 
@@ -29,27 +30,27 @@ const char* to_string(RobotMode m) {
   return "unknown";
 }
 
-Watchdog::Watchdog(const WatchdogParams& params, TimeNs heading_hold, TimeNs command_hold)
-    : overdue_after_(seconds_to_ns(params.overdue_after, "overdue_after")),
+TimeNs lateness(TimeNs now, std::optional<TimeNs> newest, TimeNs hold) {
+  return now - ((newest ? *newest : 0) + hold);
+}
+
+namespace {
+const WatchdogParams& validated(const WatchdogParams& p) {
+  p.validate();
+  return p;
+}
+}  // namespace
+
+Watchdog::Watchdog(const WatchdogParams& params, RobotMode initial, TimeNs start)
+    : params_(validated(params)),
+      overdue_after_(seconds_to_ns(params.overdue_after, "overdue_after")),
       grace_(seconds_to_ns(params.grace, "grace")),
       recover_after_(seconds_to_ns(params.recover_after, "recover_after")),
-      heading_hold_(heading_hold),
-      command_hold_(command_hold) {
-  params.validate();
-}
+      mode_(initial),
+      since_(start) {}
 
-TimeNs Watchdog::overdue(TimeNs now, std::optional<TimeNs> newest, TimeNs hold) {
-  // Before any sample the consumer answers with the operating point: that is not a fault
-  // until the first sample (stamped at or after 0) is due, at `hold`.
-  const TimeNs due = newest ? *newest + hold : hold;
-  return now - due;
-}
-
-std::optional<Watchdog::Transition> Watchdog::update(TimeNs now, std::optional<TimeNs> newest_heading,
-                                                     std::optional<TimeNs> newest_command, bool stopped) {
-  const TimeNs heading_late = overdue(now, newest_heading, heading_hold_);
-  const TimeNs command_late = overdue(now, newest_command, command_hold_);
-  const TimeNs worst = std::max(heading_late, command_late);
+std::optional<Watchdog::Transition> Watchdog::update(TimeNs now, const Lateness& late, bool stopped) {
+  const TimeNs worst = std::max({late.heading, late.command, late.uplink});
   const bool fresh = worst <= overdue_after_;
   if (fresh) {
     if (!fresh_since_) fresh_since_ = now;
@@ -64,9 +65,11 @@ std::optional<Watchdog::Transition> Watchdog::update(TimeNs now, std::optional<T
     return std::optional<Transition>(std::move(t));
   };
   const auto why = [&] {
+    const char* what = late.heading == worst   ? "delayed heading"
+                       : late.command == worst ? "commands"
+                                               : "the operator's heading (uplink)";
     char text[96];
-    std::snprintf(text, sizeof text, "%s overdue by %.3f s", heading_late >= command_late ? "delayed heading" : "commands",
-                  to_seconds(worst));
+    std::snprintf(text, sizeof text, "%s %.3f s overdue", what, to_seconds(worst));
     return std::string(text);
   };
 
@@ -75,13 +78,15 @@ std::optional<Watchdog::Transition> Watchdog::update(TimeNs now, std::optional<T
       if (!fresh) return go(RobotMode::kGrace, why());
       break;
     case RobotMode::kGrace:
-      if (fresh) return go(RobotMode::kClosedLoop, "fresh data again within the grace period");
-      if (now - since_ >= grace_) return go(RobotMode::kStopping, why() + "; grace period over");
+      if (fresh) return go(RobotMode::kClosedLoop, "on time again within the grace period");
+      if (now - since_ >= grace_) return go(RobotMode::kStopping, why() + "; grace period over, stopping");
       break;
     case RobotMode::kStopping:
     case RobotMode::kStopped:
       if (fresh_since_ && now - *fresh_since_ >= recover_after_) {
-        return go(RobotMode::kClosedLoop, "fresh data for " + std::to_string(to_seconds(recover_after_)) + " s");
+        char text[64];
+        std::snprintf(text, sizeof text, "every input on time for %.3f s", to_seconds(recover_after_));
+        return go(RobotMode::kClosedLoop, text);
       }
       if (mode_ == RobotMode::kStopping && stopped) return go(RobotMode::kStopped, "speed ramped to zero");
       break;

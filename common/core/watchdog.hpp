@@ -1,15 +1,16 @@
 #pragma once
-// The robot's watchdog over its two network inputs (issue: faults). It watches the age
-// of the newest usable sample of each link: the delayed heading (loop-back, hold tau)
-// and the commands (downlink, hold tau_down). A sample stamped s is due at s + hold;
-// while the next one is not, the robot extrapolates (spec §5). The watchdog decides how
-// long that may go on:
+// The robot's watchdog over the data its closed loop lives on (issue: faults). Three
+// inputs can go stale: the delayed heading (loop-back, hold tau), the commands
+// (downlink, hold tau_down), and the heading the operator computed those commands from
+// (uplink, hold tau_up; each command carries the stamp of the heading it used). A sample
+// stamped s is due at s + hold; while the next one is not there, the consumer
+// extrapolates (spec §5). The watchdog decides how long that may go on:
 //
-//   closed_loop --(overdue > overdue_after)--> grace --(still overdue after grace)--> stopping
-//   grace --(fresh again)--> closed_loop          stopping --(speed ramped to 0)--> stopped
-//   stopping / stopped --(fresh for recover_after)--> closed_loop
+//   closed_loop --(late > overdue_after)--> grace --(still late after grace)--> stopping
+//   grace --(on time again)--> closed_loop        stopping --(speed ramped to 0)--> stopped
+//   stopping / stopped --(on time for recover_after)--> closed_loop
 //
-// Pure: the caller passes its clock reading and the newest stamps it holds.
+// Pure: the caller passes its clock reading and how late each input is.
 #include <optional>
 #include <string>
 
@@ -18,41 +19,51 @@
 namespace ddmr::core {
 
 struct WatchdogParams {
-  double overdue_after = 0.05;  // [s] data this much past due leaves closed loop (50 sample periods)
+  double overdue_after = 0.05;  // [s] an input this much past due leaves closed loop (50 sample periods)
   double grace = 0.2;           // [s] extrapolating on before the controlled stop
-  double recover_after = 0.1;   // [s] both links fresh this long before re-engaging
-  void validate() const;        // finite, > 0
+  double recover_after = 0.2;   // [s] every input on time this long before re-engaging
+  void validate() const;        // finite, in (0, 60]
 };
 
-enum class RobotMode { kClosedLoop, kGrace, kStopping, kStopped };
+enum class RobotMode { kClosedLoop = 1, kGrace = 2, kStopping = 3, kStopped = 4 };  // wire codes
 const char* to_string(RobotMode m);
+
+// How far past due the newest sample of each input is [ns] (<= 0: on time).
+struct Lateness {
+  TimeNs heading = 0;  // loop-back heading, at the robot
+  TimeNs command = 0;  // commands, at the robot
+  TimeNs uplink = 0;   // the heading the operator used, at the operator (from the newest command)
+};
+
+// Lateness of an input whose newest sample is stamped `newest` (nullopt: none yet) at
+// `now`. Stamps start at 0, so before the first sample nothing is late until hold.
+TimeNs lateness(TimeNs now, std::optional<TimeNs> newest, TimeNs hold);
+// The lateness of an input that a robot joining a run in progress has not seen yet.
+inline constexpr TimeNs kNoSampleSinceJoining = 3600 * kNsPerSecond;
 
 class Watchdog {
  public:
-  Watchdog(const WatchdogParams& params, TimeNs heading_hold, TimeNs command_hold);
+  // `initial` is kClosedLoop for a run from t = 0 and kStopping for a robot that joins
+  // a run in progress: it engages only once its inputs have been on time recover_after.
+  explicit Watchdog(const WatchdogParams& params, RobotMode initial = RobotMode::kClosedLoop, TimeNs start = 0);
 
   struct Transition {
     RobotMode from, to;
-    std::string cause;  // e.g. "delayed heading overdue by 0.051 s"
+    std::string cause;  // e.g. "delayed heading 0.051 s overdue"
   };
-  // At `now`, holding heading samples up to `newest_heading` and commands up to
-  // `newest_command` (nullopt: none yet, which counts as fresh before the first is
-  // due). `stopped` tells that the stop ramp has reached zero speed. Returns the
-  // transition, if any; the mode is mode() afterwards.
-  std::optional<Transition> update(TimeNs now, std::optional<TimeNs> newest_heading,
-                                   std::optional<TimeNs> newest_command, bool stopped);
+  // At `now` with the inputs' lateness. `stopped` tells that the stop ramp has reached
+  // zero speed. Returns the transition, if any; the mode is mode() afterwards.
+  std::optional<Transition> update(TimeNs now, const Lateness& late, bool stopped);
 
   RobotMode mode() const { return mode_; }
+  const WatchdogParams& params() const { return params_; }
 
  private:
-  // How far past due the newest sample of a link is (<= 0: fresh).
-  static TimeNs overdue(TimeNs now, std::optional<TimeNs> newest, TimeNs hold);
-
+  WatchdogParams params_;
   TimeNs overdue_after_, grace_, recover_after_;
-  TimeNs heading_hold_, command_hold_;
-  RobotMode mode_ = RobotMode::kClosedLoop;
-  TimeNs since_ = 0;                  // when the current mode was entered
-  std::optional<TimeNs> fresh_since_;  // when both links were last seen fresh again
+  RobotMode mode_;
+  TimeNs since_;                       // when the current mode was entered
+  std::optional<TimeNs> fresh_since_;  // since when every input has been on time
 };
 
 }  // namespace ddmr::core

@@ -39,15 +39,19 @@ inline ::ddmr::Command to_wire(std::uint32_t robot_id, std::uint64_t seq, core::
   w.r(o.r);
   w.y_m(o.y_m);
   w.g(o.g);
+  w.heading_stamp_ns(o.command.heading_stamp ? *o.command.heading_stamp : -1);
   return w;
 }
 inline core::CommandSample from_wire(const ::ddmr::Command& w) {
-  return core::CommandSample{w.w1(), w.w2_tilde(), w.w2_tilde_rate(), w.w2_tilde_acc()};
+  // Stamps of a run are >= 0; any negative one means "none yet".
+  return core::CommandSample{w.w1(), w.w2_tilde(), w.w2_tilde_rate(), w.w2_tilde_acc(),
+                             w.heading_stamp_ns() >= 0 ? std::optional<core::TimeNs>(w.heading_stamp_ns())
+                                                       : std::nullopt};
 }
 
 // Telemetry ---------------------------------------------------------------------------
-inline ::ddmr::RobotTelemetry to_wire(std::uint32_t robot_id, const core::RobotReport& r, const core::DelayedHeading& psi,
-                                      std::uint8_t mode) {
+inline ::ddmr::RobotTelemetry to_wire(std::uint32_t robot_id, const core::RobotReport& r,
+                                      const core::DelayedHeading& psi) {
   ::ddmr::RobotTelemetry w;
   w.robot_id(robot_id);
   w.stamp_ns(r.t);
@@ -67,7 +71,7 @@ inline ::ddmr::RobotTelemetry to_wire(std::uint32_t robot_id, const core::RobotR
   w.w2_tilde(r.w2_tilde);
   w.psi5(psi.psi5);
   w.psi6(psi.psi6);
-  w.mode(mode);
+  w.mode(static_cast<std::uint8_t>(r.mode));
   return w;
 }
 inline core::RobotReport from_wire(const ::ddmr::RobotTelemetry& w) {
@@ -87,6 +91,7 @@ inline core::RobotReport from_wire(const ::ddmr::RobotTelemetry& w) {
   r.w1 = w.w1();
   r.w2 = w.w2();
   r.w2_tilde = w.w2_tilde();
+  r.mode = static_cast<core::RobotMode>(w.mode());
   return r;
 }
 

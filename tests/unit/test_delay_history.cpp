@@ -84,8 +84,8 @@ TEST(DelayedHeading, extrapolates_a_parabola_exactly_at_second_order) {
 }
 
 TEST(HeldCommand, carries_w1_and_holds_w2_tilde_with_its_derivatives) {
-  CommandHistory h(0, CommandSample{0.5, 1.0, 0.0, 0.0});
-  h.insert(kMs, CommandSample{0.55, 2.0, 10.0, -100.0});
+  CommandHistory h(0, CommandSample{0.5, 1.0, 0.0, 0.0, std::nullopt});
+  h.insert(kMs, CommandSample{0.55, 2.0, 10.0, -100.0, std::nullopt});
   const HeldCommand c = held_command(h, kMs + 500'000, HoldOrder::kSecond);
   EXPECT_DOUBLE_EQ(c.w1, 0.55);
   EXPECT_NEAR(c.w2_tilde, 2.0 + 10.0 * 5e-4 - 50.0 * 25e-8, 1e-15);

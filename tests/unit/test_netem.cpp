@@ -53,7 +53,7 @@ std::vector<Buffer::Released> run(Buffer& b, int n, TimeNs period) {
 std::vector<Decision> replay(const ImpairmentParams& imp, std::uint64_t seed, int n) {
   Impairment i(imp, seed);
   std::vector<Decision> d;
-  for (int k = 0; k < n; ++k) d.push_back(i.offer());
+  for (int k = 0; k < n; ++k) d.push_back(i.offer(static_cast<TimeNs>(k) * 1'000'000));
   return d;
 }
 
@@ -421,7 +421,7 @@ TEST(NetemImpairment, four_state_loss_rate_matches_its_stationary_value) {
   double sum = 0.0, sum_sq = 0.0;
   for (int b = 0; b < kBatches; ++b) {
     int lost = 0;
-    for (int k = 0; k < kPerBatch; ++k) lost += i.offer().lost ? 1 : 0;
+    for (int k = 0; k < kPerBatch; ++k) lost += i.offer(0).lost ? 1 : 0;
     const double m = static_cast<double>(lost) / kPerBatch;
     sum += m;
     sum_sq += m * m;

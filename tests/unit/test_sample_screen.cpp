@@ -32,18 +32,21 @@ TEST(SampleScreen, rejects_non_finite_and_out_of_range_headings) {
 
 TEST(SampleScreen, rejects_commands_from_the_future_stale_ones_and_duplicates) {
   SampleScreen screen(ScreenParams{}, 5 * kMs);  // future tolerance 10 ms, stale after hold + 1 s
-  const CommandSample good{0.5, 1.0, 0.0, 0.0};
+  const CommandSample good{0.5, 1.0, 0.0, 0.0, std::nullopt};
   const TimeNs now = 2'000 * kMs;
   EXPECT_EQ(screen.check(now + 11 * kMs, good, now), Rejection::kFuture);
   EXPECT_EQ(screen.check(now + 10 * kMs, good, now), Rejection::kNone);  // at the tolerance: accepted
   EXPECT_EQ(screen.check(now + 10 * kMs, good, now), Rejection::kDuplicate);
   EXPECT_EQ(screen.check(now - 1'006 * kMs, good, now), Rejection::kStale);
   EXPECT_EQ(screen.check(now - 1'005 * kMs, good, now), Rejection::kNone);  // reordered, not stale
-  EXPECT_EQ(screen.check(now, CommandSample{99.0, 1.0, 0.0, 0.0}, now), Rejection::kOutOfRange);
-  EXPECT_EQ(screen.check(now, CommandSample{0.5, NAN, 0.0, 0.0}, now), Rejection::kNonFinite);
+  EXPECT_EQ(screen.check(now, CommandSample{99.0, 1.0, 0.0, 0.0, std::nullopt}, now), Rejection::kOutOfRange);
+  EXPECT_EQ(screen.check(now, CommandSample{0.5, NAN, 0.0, 0.0, std::nullopt}, now), Rejection::kNonFinite);
+  // Computed from a heading taken after the command itself: impossible.
+  EXPECT_EQ(screen.check(now + kMs, CommandSample{0.5, 1.0, 0.0, 0.0, now + 2 * kMs}, now), Rejection::kOutOfRange);
   EXPECT_EQ(screen.counts().future, 1u);
   EXPECT_EQ(screen.counts().stale, 1u);
   EXPECT_EQ(screen.counts().duplicate, 1u);
+  EXPECT_EQ(screen.counts().out_of_range, 2u);
 }
 
 TEST(SampleScreen, without_a_clock_skips_the_timing_rules_but_not_the_duplicates) {

@@ -270,10 +270,19 @@ TEST(Scenario, every_value_round_trips_exactly_through_to_yaml) {
   s.noise.heading_std = 1e-4;
   s.noise.heading_rate_std = 2.5e-3;
   s.noise.seed = std::numeric_limits<std::uint64_t>::max();
+  s.links.uplink.episodes = {{LinkEpisode::Kind::kOutage, 1.0, 0.5, 0.0}, {LinkEpisode::Kind::kDelay, 2.0, 0.25, 0.4}};
+  s.safety.watchdog.overdue_after = 0.07;
+  s.safety.stop_deceleration = 2.5;
+  s.safety.reengage_time = 0.3;
+  s.safety.heading_hold_rate = 1.5;
   s.duration = 2.5;
   s.validate();
 
   const std::string yaml = to_yaml(s);
+  // The nested lists and sections the struct comparison below does not cover.
+  EXPECT_NE(yaml.find("kind: delay"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("extra_delay: 0.4"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("overdue_after: 0.07"), std::string::npos) << yaml;
   const Scenario back = parse_scenario(yaml, "to_yaml");
   expect_same(s, back);
   EXPECT_EQ(to_yaml(back), yaml);

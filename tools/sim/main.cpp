@@ -48,7 +48,13 @@ void write_summary_json(const std::string& path, const core::Scenario& s, const 
       << "  \"peak_voltage\": " << r.peak_voltage << ",\n"
       << "  \"peak_current\": " << r.peak_current << ",\n"
       << "  \"peak_wheel_speed\": " << r.peak_wheel_speed << ",\n"
-      << "  \"all_finite\": " << (r.all_finite ? "true" : "false") << ",\n";
+      << "  \"all_finite\": " << (r.all_finite ? "true" : "false") << ",\n"
+      << "  \"saturated_steps\": " << r.saturated_steps << ",\n"
+      << "  \"mode_changes\": " << r.mode_changes << ",\n"
+      << "  \"reengagements\": " << r.reengagements << ",\n"
+      << "  \"final_mode\": \"" << core::to_string(r.final_mode) << "\",\n"
+      << "  \"max_voltage_step\": " << r.max_voltage_step << ",\n"
+      << "  \"max_reengage_voltage_step\": " << r.max_reengage_voltage_step << ",\n";
   const std::pair<const char*, const core::LinkStats*> links[] = {
       {"uplink", &r.uplink}, {"loopback", &r.loopback}, {"downlink", &r.downlink}};
   for (const auto& [name, link] : links) {
@@ -76,6 +82,11 @@ void print_summary(const core::Scenario& s, const core::SimulationSummary& r, do
   std::printf("  max |y1 - y1_model| = %.3e m/s\n", r.max_abs_err_y1);
   std::printf("  peak |V| = %.3f V   peak |i| = %.3f A   peak |omega| = %.3f rad/s%s\n", r.peak_voltage,
               r.peak_current, r.peak_wheel_speed, r.all_finite ? "" : "   DIVERGED (non-finite state)");
+  std::printf("  largest voltage step between inner periods %.4f V", r.max_voltage_step);
+  if (r.reengagements > 0) std::printf(", at re-engagement %.4f V", r.max_reengage_voltage_step);
+  std::printf("\n  safe mode: %lld mode changes, %lld re-engagements, final mode %s\n",
+              static_cast<long long>(r.mode_changes), static_cast<long long>(r.reengagements),
+              core::to_string(r.final_mode));
 }
 
 }  // namespace
@@ -148,6 +159,12 @@ int main(int argc, char** argv) {
     core::CsvWriter csv(scenario.output + "/run.csv", columns);
     core::SimulationHooks hooks;
     hooks.on_record = [&csv](const core::RecordRow& row) { csv.row(core::record_values(row)); };
+    hooks.on_mode_change = [quiet](core::TimeNs t, const core::Watchdog::Transition& change) {
+      if (!quiet) {
+        std::printf("  t = %.4f s: %s -> %s (%s)\n", core::to_seconds(t), core::to_string(change.from),
+                    core::to_string(change.to), change.cause.c_str());
+      }
+    };
     // Progress on stderr for long runs, only where someone watches it.
     if (!quiet && scenario.duration > 20.0 && (progress || isatty(STDERR_FILENO))) {
       hooks.on_progress = [](double f) { std::fprintf(stderr, "\r  simulating %3.0f %%", 100.0 * f); };
