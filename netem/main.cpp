@@ -16,6 +16,8 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <set>
+#include <string>
 
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
@@ -77,12 +79,9 @@ struct NetemEndpoints {
 
 class NetemNode {
  public:
-  NetemNode(const core::Scenario& s, NetemEndpoints& io)
-      : s_(s),
-        io_(io),
-        links_(s),
-        id_(s.run.robot_id),
-        samples_(s.output + "/netem_samples.csv", {"time", "link", "fate", "network_delay"}) {}
+  // `samples_csv`: where each offer's fate goes (a netem restarted mid-run keeps the first's).
+  NetemNode(const core::Scenario& s, NetemEndpoints& io, const std::string& samples_csv)
+      : s_(s), io_(io), links_(s), id_(s.run.robot_id), samples_(samples_csv, {"time", "link", "fate", "network_delay"}) {}
 
   void run_lockstep() {
     const auto stall = app::discovery_timeout(s_);
@@ -278,24 +277,46 @@ int netem_main(int argc, char** argv) {
         dds::Participant participant(dds::node_participant(options, scenario, "netem"));
         NetemEndpoints io(participant);
         const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
-        NetemNode node(scenario, io);
 
-        io.link_config.write(link_config(scenario, core::NetemLinks(scenario)));
+        ::ddmr::LinkConfig config = link_config(scenario, core::NetemLinks(scenario));
+        io.link_config.write(config);
         if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.raw_heading, io.raw_command, io.uplink, io.loopback,
                                  io.downlink) ||
             !dds::wait_for_peers(timeout, app::stop_flag(), 2, io.step_markers)) {
           throw std::runtime_error("robot and operator did not match the netem's topics within run.discovery_timeout");
         }
         TimeNs end_time = core::seconds_to_ns(scenario.duration, "duration");
+        const std::string samples_csv = scenario.output + "/netem_samples.csv";
         if (scenario.run.clock == core::ClockMode::kLockstep) {
+          NetemNode node(scenario, io, samples_csv);
           node.run_lockstep();
+          node.finish(end_time);
         } else {
-          const auto start = dds::wait_for_state(io.run_start, io.inbox, id, timeout, app::stop_flag());
-          if (!start) throw std::runtime_error("no run start from the robot within run.discovery_timeout");
+          std::set<std::uint32_t> others;
+          const auto start = dds::wait_for_state(io.run_start, io.inbox, id, timeout, app::stop_flag(), &others);
+          if (!start && !app::stop_requested()) {
+            throw std::runtime_error(dds::unserved("run start", "robot", id, static_cast<int>(participant.domain_id()),
+                                                   timeout, others));
+          }
+          if (!start) return 130;
+          // Announce the run, so that a robot restarted during it joins it instead of starting anew.
+          config.run_epoch_ns(start->epoch_ns());
+          config.run_duration_ns(start->duration_ns());
+          config.config_version(2);
+          io.link_config.write(config);
+          const TimeNs now = app::steady_now() - start->epoch_ns();
+          const bool joined = now > 0;  // t = 0 is start_delay after the robot's announcement
+          if (joined) {
+            dds::publish_event(io.events, id, now, "netem", dds::Severity::kWarning, "joined",
+                               "netem joined the run in progress at t = " + std::to_string(core::to_seconds(now)) + " s");
+          }
+          NetemNode node(scenario, io,
+                         joined ? scenario.output + "/netem_samples.joined-" + std::to_string(now / 1'000'000) + "ms.csv"
+                                : samples_csv);
           node.run_realtime(start->epoch_ns());
           end_time = app::steady_now() - start->epoch_ns();
+          node.finish(end_time);
         }
-        node.finish(end_time);
         io.stats.wait_for_acknowledgments(timeout);
         io.step_markers.wait_for_acknowledgments(timeout);
         io.uplink.wait_for_acknowledgments(timeout);

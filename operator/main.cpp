@@ -4,6 +4,10 @@
 //   command schedule (w1, r) of the scenario ─┘                                   └──► ddmr/telemetry/operator
 //   ddmr/link_config (netem) ──► tau adopted; tau >= tau_max refused unless --force ──► ddmr/design
 //   recorder: ddmr/telemetry/*, ddmr/netem/stats, ddmr/events, ddmr/timing ──► CSV files, run.csv, summary
+// Restarted during a real-time run, it joins it: its model is brought to the run's time
+// from the schedule, and its records go to <output>/joined-<ms>/. A link configuration
+// that changes during the run is refused: the operator withholds its commands (the robot
+// then stops) until the one it engaged with is back.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -12,6 +16,8 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <set>
+#include <string>
 
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
@@ -141,10 +147,14 @@ class OperatorNode {
     }
   }
 
-  void run_realtime(TimeNs epoch) {
+  // `join` > 0: the run is in progress; the ticks before it only bring the model (and the
+  // recorder's references) to the run's time, nothing is sent.
+  void run_realtime(TimeNs epoch, TimeNs join) {
     epoch_ = epoch;
     const TimeNs period = station_.period();
-    for (TimeNs t = 0; t < end_ && !app::stop_requested(); t += period) {
+    for (TimeNs t = 0; t < join; t += period) recorder_.on_operator_model(station_.tick(t), t);
+    join_ = join;
+    for (TimeNs t = join; t < end_ && !app::stop_requested(); t += period) {
       app::sleep_until(epoch + t);
       timing_.record(app::steady_now() - (epoch + t));
       drain();
@@ -155,7 +165,7 @@ class OperatorNode {
   // Keeps recording until the robot's telemetry is complete (or the timeout).
   void wait_for_robot(std::chrono::nanoseconds timeout) {
     const TimeNs record = core::period_from_rate(s_.rates.record, "rates.record");
-    const std::uint64_t expected = static_cast<std::uint64_t>((end_ + record - 1) / record);
+    const std::uint64_t expected = static_cast<std::uint64_t>((end_ + record - 1) / record - (join_ + record - 1) / record);
     const auto deadline = dds::Inbox::Clock::now() + timeout;
     while (recorder_.robot_rows() < expected && !app::stop_requested()) {
       if (!io_.inbox.wait_until(deadline, [&] { return anything_received() || app::stop_requested(); })) break;
@@ -187,6 +197,8 @@ class OperatorNode {
 
   core::LoopTiming::Report timing() const { return timing_.report(); }
   const core::ScreenCounts& screened() const { return uplink_screen_.counts(); }
+  std::uint64_t foreign_headings() const { return foreign_headings_; }
+  std::uint64_t withheld() const { return withheld_; }
 
  private:
   void send_marker(const core::StepPromise& p) {
@@ -196,10 +208,37 @@ class OperatorNode {
 
   void tick(TimeNs t) {
     const core::OuterLayerOutput out = station_.tick(t);
-    io_.command.write(dds::to_wire(id_, ++command_seq_, t, out));
+    if (refusal_) {
+      ++withheld_;
+    } else {
+      io_.command.write(dds::to_wire(id_, ++command_seq_, t, out));
+    }
     const ::ddmr::OperatorTelemetry telemetry = dds::to_wire(id_, t, out, station_.last_heading());
     io_.telemetry.write(telemetry);
     recorder_.on_operator(telemetry);
+  }
+
+  // A netem restarted with other delays would break the loop the design was checked for.
+  void check_link_config(TimeNs t) {
+    io_.link_config.take(configs_);
+    for (const auto& c : configs_) {
+      if (c.robot_id() != id_) continue;
+      const bool same = c.tau_up_ns() == core::seconds_to_ns(s_.links.tau_up, "links.tau_up") &&
+                        c.tau_down_ns() == core::seconds_to_ns(s_.links.tau_down, "links.tau_down");
+      if (!same) {
+        refusal_ = "the netem's link configuration changed during the run: tau_up " +
+                   std::to_string(core::to_seconds(c.tau_up_ns())) + " s, tau_down " +
+                   std::to_string(core::to_seconds(c.tau_down_ns())) + " s (new) vs tau_up " +
+                   std::to_string(s_.links.tau_up) + " s, tau_down " + std::to_string(s_.links.tau_down) +
+                   " s (engaged with)";
+        dds::publish_event(io_.events, id_, t, "operator", dds::Severity::kError, "config_mismatch",
+                           *refusal_ + "; withholding commands");
+      } else if (refusal_) {
+        refusal_.reset();
+        dds::publish_event(io_.events, id_, t, "operator", dds::Severity::kInfo, "config_mismatch",
+                           "the netem's delays are the engaged ones again; sending commands");
+      }
+    }
   }
 
   bool anything_received() const {
@@ -211,10 +250,14 @@ class OperatorNode {
   void drain() {
     // Lockstep has no clock to judge "from the future" or "stale" by (see SampleScreen).
     const std::optional<TimeNs> now = epoch_ ? std::optional<TimeNs>(app::steady_now() - *epoch_) : std::nullopt;
+    check_link_config(now ? *now : 0);
     io_.uplink.take(headings_);
     std::uint64_t mine = 0;
     for (const auto& w : headings_) {
-      if (w.robot_id() != id_) continue;
+      if (w.robot_id() != id_) {
+        ++foreign_headings_;
+        continue;
+      }
       ++mine;
       const core::HeadingSample sample = dds::from_wire(w);
       if (dds::admitted(uplink_screen_, uplink_screen_.check(w.stamp_ns(), sample, now), io_.events, id_,
@@ -261,7 +304,10 @@ class OperatorNode {
   core::SampleScreen uplink_screen_;
   std::optional<TimeNs> epoch_;  // real time only
   core::Upstream uplink_;
-  std::uint64_t command_seq_ = 0;
+  std::uint64_t command_seq_ = 0, foreign_headings_ = 0, withheld_ = 0;
+  TimeNs join_ = 0;
+  std::optional<std::string> refusal_;
+  std::vector<::ddmr::LinkConfig> configs_;
   static constexpr TimeNs kMarkerInterval = 50'000'000;  // [ns] of simulated time between markers
   TimeNs last_marker_ = std::numeric_limits<TimeNs>::min() / 2;
   std::vector<::ddmr::HeadingSample> headings_;
@@ -340,6 +386,8 @@ int operator_main(int argc, char** argv) {
       },
       [&] {
         core::Scenario scenario = app::resolve_scenario(options);
+        const bool realtime = scenario.run.clock == core::ClockMode::kRealTime;
+        if (realtime) core::validate_for_realtime(scenario);  // our own delays now, the adopted ones below
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
         const std::uint32_t id = scenario.run.robot_id;
         const auto timeout = app::discovery_timeout(scenario);
@@ -347,9 +395,14 @@ int operator_main(int argc, char** argv) {
         dds::Participant participant(dds::node_participant(options, scenario, "operator"));
         OperatorEndpoints io(participant);
         const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
+        const int domain = static_cast<int>(participant.domain_id());
 
-        const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());
-        if (!link) throw std::runtime_error("no link configuration from the netem within run.discovery_timeout");
+        std::set<std::uint32_t> others;
+        const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag(), &others);
+        if (!link && !app::stop_requested()) {
+          throw std::runtime_error(dds::unserved("link configuration", "netem", id, domain, timeout, others));
+        }
+        if (!link) return 130;
         adopt_link_config(scenario, *link, force);
         if (scenario.links.total() >= core::tau_max(scenario.design)) {
           dds::publish_event(io.events, id, 0, "operator", dds::Severity::kWarning, "forced_beyond_tau_max",
@@ -360,6 +413,34 @@ int operator_main(int argc, char** argv) {
         io.design.write(design_parameters(scenario));
         if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.command, io.step_markers, io.uplink)) {
           throw std::runtime_error("the netem did not match the operator's topics within run.discovery_timeout");
+        }
+        // Real time: the robot's announcement of the run, checked against what we adopted;
+        // a run already under way is joined at the next tick.
+        std::optional<::ddmr::RunStart> start;
+        TimeNs join = 0;
+        if (realtime) {
+          others.clear();
+          start = dds::wait_for_state(io.run_start, io.inbox, id, timeout, app::stop_flag(), &others);
+          if (!start && !app::stop_requested()) {
+            throw std::runtime_error(dds::unserved("run start", "robot", id, domain, timeout, others));
+          }
+          if (!start) return 130;
+          if (start->tau_up_ns() != link->tau_up_ns() || start->tau_down_ns() != link->tau_down_ns()) {
+            throw core::ConfigError(
+                "links", "the robot runs with tau_up " + std::to_string(core::to_seconds(start->tau_up_ns())) +
+                             " s, tau_down " + std::to_string(core::to_seconds(start->tau_down_ns())) +
+                             " s, the operator adopted tau_up " + std::to_string(scenario.links.tau_up) +
+                             " s, tau_down " + std::to_string(scenario.links.tau_down) + " s: refusing to engage");
+          }
+          const TimeNs period = core::period_from_rate(scenario.rates.outer, "rates.operator");
+          const TimeNs now = app::steady_now() - start->epoch_ns();
+          if (now > 0) {
+            join = (now + 10'000'000 + period - 1) / period * period;
+            scenario.output += "/joined-" + std::to_string(join / 1'000'000) + "ms";
+            dds::publish_event(io.events, id, join, "operator", dds::Severity::kWarning, "joined",
+                               "operator joined the run in progress at t = " + std::to_string(core::to_seconds(join)) +
+                                   " s; its records are in " + scenario.output);
+          }
         }
         std::filesystem::create_directories(scenario.output);
         { std::ofstream(scenario.output + "/scenario.yaml") << core::to_yaml(scenario); }
@@ -372,13 +453,11 @@ int operator_main(int argc, char** argv) {
         OperatorNode node(scenario, io, recorder, tap.get());
 
         const auto wall_start = std::chrono::steady_clock::now();
-        if (scenario.run.clock == core::ClockMode::kLockstep) {
+        if (!realtime) {
           node.run_lockstep();
         } else {
-          const auto start = dds::wait_for_state(io.run_start, io.inbox, id, timeout, app::stop_flag());
-          if (!start) throw std::runtime_error("no run start from the robot within run.discovery_timeout");
           if (tap) tap->record(*start);
-          node.run_realtime(start->epoch_ns());
+          node.run_realtime(start->epoch_ns(), join);
         }
         node.wait_for_robot(timeout);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -387,6 +466,12 @@ int operator_main(int argc, char** argv) {
         if (tap) tap->close();
         write_summary(scenario, recorder, node.timing(), wall);
         std::printf("  uplink headings %s\n", core::describe(node.screened()).c_str());
+        std::printf("  ignored %llu uplink headings for other robot ids\n",
+                    static_cast<unsigned long long>(node.foreign_headings()));
+        if (node.withheld() > 0) {
+          std::printf("  withheld %llu commands (link configuration refused)\n",
+                      static_cast<unsigned long long>(node.withheld()));
+        }
         io.step_markers.wait_for_acknowledgments(timeout);
         io.command.wait_for_acknowledgments(timeout);
         return app::stop_requested() ? 130 : 0;

@@ -43,6 +43,10 @@ void Recorder::on_operator(const ::ddmr::OperatorTelemetry& t) {
   take_rows();
 }
 
+void Recorder::on_operator_model(const core::OuterLayerOutput& out, core::TimeNs t) {
+  recorder_.on_operator(core::OperatorReport{t, out.r, out.command.w1, out.g});
+}
+
 void Recorder::on_robot(const ::ddmr::RobotTelemetry& t) {
   robot_.row(std::vector<double>{core::to_seconds(t.stamp_ns()), t.omega_l(), t.omega_r(), t.phi(), t.current_l(),
                                  t.current_r(), t.pos_x(), t.pos_y(), t.v(), t.phi_rate(), t.voltage_l(),

@@ -5,20 +5,28 @@
 //                                                                   plant ─► sensor (1 kHz) ─► ddmr/heading/raw
 //                                                                   plant ─► ddmr/telemetry/robot
 // Before it engages: tau from the netem's ddmr/link_config; the operator's ddmr/design
-// must equal the design the robot derives itself, or it refuses.
+// must equal the design the robot derives itself, or it refuses. Both are watched during
+// the run too: a change is refused (the robot stops until it is undone).
+// Safety (core::SafeMode): when its inputs are overdue the robot stops under its own
+// control and re-engages bumplessly when they are back; every mode change is an event.
+// A robot (re)started while a real-time run is in progress joins it (stopped at first).
 // Clocks: real time (absolute deadlines from the announced ddmr/run_start epoch) or
 // lockstep (each sensor period is run once the netem's markers cover it).
 #include <CLI/CLI.hpp>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
 #include "core/config_error.hpp"
+#include "core/csv_writer.hpp"
 #include "core/lockstep.hpp"
 #include "core/loop_timing.hpp"
 #include "core/run_recorder.hpp"
@@ -35,9 +43,10 @@ using core::TimeNs;
 
 // Every DDS endpoint of the robot, in one place.
 struct RobotEndpoints {
-  explicit RobotEndpoints(dds::Participant& p)
-      : loopback(p, dds::topic::kHeadingLoopback, inbox),
-        downlink(p, dds::topic::kCommandDownlink, inbox),
+  // `deadline`: what DDS should report as overdue on the two streams the loop lives on.
+  RobotEndpoints(dds::Participant& p, std::optional<std::chrono::nanoseconds> deadline)
+      : loopback(p, dds::topic::kHeadingLoopback, inbox, deadline),
+        downlink(p, dds::topic::kCommandDownlink, inbox, deadline),
         link_config(p, dds::topic::kLinkConfig, inbox),
         design(p, dds::topic::kDesign, inbox),
         markers(p, dds::topic::kStepMarkers, inbox),
@@ -73,8 +82,9 @@ void adopt_link_config(core::Scenario& s, const ::ddmr::LinkConfig& c) {
   s.links.tau_down = core::to_seconds(c.tau_down_ns());
 }
 
-// The robot engages only if the operator's design is the one it derives itself.
-void check_design(const core::Scenario& s, const ::ddmr::DesignParameters& d) {
+// The robot engages only if the operator's design is the one it derives itself: the
+// field that differs, with both values, or nullopt.
+std::optional<core::ConfigError> design_mismatch(const core::Scenario& s, const ::ddmr::DesignParameters& d) {
   const core::DesignGains mine = core::derive_gains(s.design);
   const struct {
     const char* name;
@@ -90,17 +100,42 @@ void check_design(const core::Scenario& s, const ::ddmr::DesignParameters& d) {
       msg.precision(17);
       msg << "the operator's design differs from the robot's: " << f.name << " = " << f.op << " (operator) vs "
           << f.robot << " (robot); refusing to engage";
-      throw core::ConfigError(std::string("design.") + f.name, msg.str());
+      return core::ConfigError(std::string("design.") + f.name, msg.str());
     }
   }
+  return std::nullopt;
+}
+
+// A link configuration that changed during the run: which delay, with both values.
+std::optional<std::string> link_change(const core::Scenario& s, const ::ddmr::LinkConfig& c) {
+  const core::TimeNs up = core::seconds_to_ns(s.links.tau_up, "links.tau_up");
+  const core::TimeNs down = core::seconds_to_ns(s.links.tau_down, "links.tau_down");
+  if (c.tau_up_ns() == up && c.tau_down_ns() == down) return std::nullopt;
+  return "the netem's link configuration changed during the run: tau_up " + std::to_string(core::to_seconds(c.tau_up_ns())) +
+         " s, tau_down " + std::to_string(core::to_seconds(c.tau_down_ns())) + " s (new) vs tau_up " +
+         std::to_string(s.links.tau_up) + " s, tau_down " + std::to_string(s.links.tau_down) + " s (in use)";
+}
+
+// The robot's own record, written whatever happens to the network or the operator (the
+// operator's recorder only has what reached it): the signals of a fault, at rates.record.
+const std::vector<std::string> kLogColumns = {"time",      "mode",      "v",         "phi",      "phi_rate",
+                                               "voltage_l", "voltage_r", "current_l", "current_r", "w1",
+                                               "w2",        "w2_tilde",  "psi5"};
+
+std::string log_path(const core::Scenario& s, TimeNs join) {
+  if (join == 0) return s.output + "/robot_log.csv";
+  return s.output + "/robot_log.joined-" + std::to_string(join / 1'000'000) + "ms.csv";  // a restart keeps the first
 }
 
 class RobotNode {
  public:
-  RobotNode(const core::Scenario& s, RobotEndpoints& io)
+  // `join` > 0: a run in progress is joined at that instant (real time).
+  RobotNode(const core::Scenario& s, RobotEndpoints& io, TimeNs join)
       : s_(s),
         io_(io),
-        robot_(s),
+        robot_(s, join),
+        join_(join),
+        log_(log_path(s, join), kLogColumns),
         id_(s.run.robot_id),
         sensor_period_(core::period_from_rate(s.rates.sensor, "rates.sensor")),
         record_period_(core::period_from_rate(s.rates.record, "rates.record")),
@@ -142,7 +177,7 @@ class RobotNode {
   void run_realtime(TimeNs epoch) {
     epoch_ = epoch;
     const TimeNs h = robot_.inner_period();
-    for (TimeNs t0 = 0; t0 < end_ && !app::stop_requested(); t0 += sensor_period_) {
+    for (TimeNs t0 = join_; t0 < end_ && !app::stop_requested(); t0 += sensor_period_) {
       app::sleep_until(epoch + t0);
       timing_.record(app::steady_now() - (epoch + t0));
       drain();
@@ -181,6 +216,20 @@ class RobotNode {
                 static_cast<unsigned long long>(robot_.station().saturated_steps()), s_.safety.voltage_limit);
     std::printf("robot: loop-back headings %s\n", core::describe(loopback_screen_.counts()).c_str());
     std::printf("robot: commands %s\n", core::describe(downlink_screen_.counts()).c_str());
+    std::printf("robot: ignored %llu loop-back headings and %llu commands for other robot ids\n",
+                static_cast<unsigned long long>(foreign_headings_), static_cast<unsigned long long>(foreign_commands_));
+    if (join_ > 0) {
+      std::printf("robot: joined at t = %.3f s; ignored %llu loop-back headings of the previous robot\n",
+                  core::to_seconds(join_), static_cast<unsigned long long>(robot_.station().ignored_before_join()));
+    }
+    std::printf("robot: %llu mode changes (%llu stops, %llu re-engagements), final mode %s\n",
+                static_cast<unsigned long long>(mode_changes_), static_cast<unsigned long long>(stops_),
+                static_cast<unsigned long long>(reengagements_), core::to_string(robot_.station().mode()));
+    std::printf("robot: DDS reported %llu missed deadlines and %llu lost writers on the loop-back and command "
+                "streams\n",
+                static_cast<unsigned long long>(io_.loopback.deadlines_missed() + io_.downlink.deadlines_missed()),
+                static_cast<unsigned long long>(io_.loopback.liveliness_lost() + io_.downlink.liveliness_lost()));
+    log_.close();
   }
 
  private:
@@ -196,10 +245,69 @@ class RobotNode {
   void inner_step(TimeNs t) {
     const core::SimulatedRobot::Step step = robot_.step(t);
     if (!step.state.allFinite()) ++non_finite_;
+    if (step.control.transition) report(t, *step.control.transition);
     if (t % record_period_ == 0) {
+      const core::RobotReport r = core::robot_report(t, robot_.plant(), step.state, step.control);
+      log_.row(std::array<double, 13>{core::to_seconds(t), static_cast<double>(r.mode), r.v, r.phi, r.phi_rate,
+                                      r.voltage_l, r.voltage_r, r.current_l, r.current_r, r.w1, r.w2, r.w2_tilde,
+                                      step.control.psi.psi5});
       io_.telemetry.write(
           dds::to_wire(id_, core::robot_report(t, robot_.plant(), step.state, step.control), step.control.psi));
       ++telemetry_rows_;
+    }
+  }
+
+  // Every mode change is logged and published, with its cause.
+  void report(TimeNs t, const core::Watchdog::Transition& change) {
+    ++mode_changes_;
+    const bool to_stop = change.to == core::RobotMode::kStopping;
+    const bool back = change.to == core::RobotMode::kClosedLoop && change.from != core::RobotMode::kGrace;
+    stops_ += to_stop ? 1 : 0;
+    reengagements_ += back ? 1 : 0;
+    const dds::Severity severity = change.to == core::RobotMode::kClosedLoop ? dds::Severity::kInfo
+                                   : to_stop                                 ? dds::Severity::kError
+                                                                             : dds::Severity::kWarning;
+    dds::publish_event(io_.events, id_, t, "robot", severity, "mode_change",
+                       std::string(core::to_string(change.from)) + " -> " + core::to_string(change.to) + " at t = " +
+                           std::to_string(core::to_seconds(t)) + " s: " + change.cause);
+  }
+
+  // During the run the netem and the operator may be restarted: their state topics are
+  // checked again, and a change is refused (the robot stops) until it is undone.
+  void check_peers(TimeNs t) {
+    io_.link_config.take(configs_);
+    for (const auto& c : configs_) {
+      if (c.robot_id() != id_) continue;
+      link_refusal_ = link_change(s_, c);
+      if (link_refusal_) {
+        dds::publish_event(io_.events, id_, t, "robot", dds::Severity::kError, "config_mismatch",
+                           *link_refusal_ + "; refusing it: stopping");
+      }
+    }
+    io_.design.take(designs_);
+    for (const auto& d : designs_) {
+      if (d.robot_id() != id_) continue;
+      const auto mismatch = design_mismatch(s_, d);
+      design_refusal_ = mismatch ? std::optional<std::string>(mismatch->what()) : std::nullopt;
+      if (design_refusal_) {
+        dds::publish_event(io_.events, id_, t, "robot", dds::Severity::kError, "config_mismatch",
+                           *design_refusal_ + "; stopping");
+      }
+    }
+    if (link_refusal_ || design_refusal_) {
+      robot_.station().refuse(link_refusal_ ? *link_refusal_ : *design_refusal_);
+    } else if (robot_.station().refused()) {
+      robot_.station().lift_refusal();
+      dds::publish_event(io_.events, id_, t, "robot", dds::Severity::kInfo, "config_mismatch",
+                         "the configuration in force matches again");
+    }
+    // DDS's own view of the streams, next to the watchdog's (which acts on the stamps).
+    const std::uint64_t lost = io_.loopback.liveliness_lost() + io_.downlink.liveliness_lost();
+    if (lost > reported_lost_) {
+      dds::publish_event(io_.events, id_, t, "robot", dds::Severity::kWarning, "writer_lost",
+                         "DDS: " + std::to_string(lost - reported_lost_) +
+                             " writer(s) of the loop-back or command stream lost their liveliness (process gone?)");
+      reported_lost_ = lost;
     }
   }
 
@@ -211,9 +319,13 @@ class RobotNode {
   void drain() {
     // Lockstep has no clock to judge "from the future" or "stale" by (see SampleScreen).
     const std::optional<TimeNs> now = epoch_ ? std::optional<TimeNs>(app::steady_now() - *epoch_) : std::nullopt;
+    check_peers(now ? *now : 0);
     io_.loopback.take(headings_);
     for (const auto& w : headings_) {
-      if (w.robot_id() != id_) continue;
+      if (w.robot_id() != id_) {
+        ++foreign_headings_;
+        continue;
+      }
       const core::HeadingSample sample = dds::from_wire(w);
       if (dds::admitted(loopback_screen_, loopback_screen_.check(w.stamp_ns(), sample, now), io_.events, id_,
                         w.stamp_ns(), "robot", "loop-back heading")) {
@@ -223,7 +335,10 @@ class RobotNode {
     loopback_.on_samples(count_mine(headings_));
     io_.downlink.take(commands_);
     for (const auto& w : commands_) {
-      if (w.robot_id() != id_) continue;
+      if (w.robot_id() != id_) {
+        ++foreign_commands_;
+        continue;
+      }
       const core::CommandSample command = dds::from_wire(w);
       if (dds::admitted(downlink_screen_, downlink_screen_.check(w.stamp_ns(), command, now), io_.events, id_,
                         w.stamp_ns(), "robot", "command")) {
@@ -249,6 +364,8 @@ class RobotNode {
   const core::Scenario& s_;
   RobotEndpoints& io_;
   core::SimulatedRobot robot_;
+  TimeNs join_;
+  core::CsvWriter log_;
   std::uint32_t id_;
   TimeNs sensor_period_, record_period_, end_;
   core::LoopTiming timing_;
@@ -256,6 +373,11 @@ class RobotNode {
   std::optional<TimeNs> epoch_;  // real time only
   core::Upstream loopback_, downlink_;
   std::uint64_t heading_seq_ = 0, telemetry_rows_ = 0, non_finite_ = 0, waits_ = 0;
+  std::uint64_t foreign_headings_ = 0, foreign_commands_ = 0;
+  std::uint64_t mode_changes_ = 0, stops_ = 0, reengagements_ = 0, reported_lost_ = 0;
+  std::optional<std::string> link_refusal_, design_refusal_;
+  std::vector<::ddmr::LinkConfig> configs_;
+  std::vector<::ddmr::DesignParameters> designs_;
   static constexpr TimeNs kMarkerInterval = 50'000'000;  // [ns] of simulated time between markers
   TimeNs last_marker_ = std::numeric_limits<TimeNs>::min() / 2;
   std::vector<::ddmr::HeadingSample> headings_;
@@ -269,42 +391,87 @@ int robot_main(int argc, char** argv) {
       "robot", argc, argv, "ddmr-robot: the simulated robot and its on-board controller",
       [&](CLI::App& cli) { app::add_node_options(cli, options); },
       [&] {
-        // Configuration.
+        // Configuration (the real-time rules on our own delays now, again once adopted).
         core::Scenario scenario = app::resolve_scenario(options);
+        const bool realtime = scenario.run.clock == core::ClockMode::kRealTime;
+        if (realtime) core::validate_for_realtime(scenario);
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
         const std::uint32_t id = scenario.run.robot_id;
         const auto timeout = app::discovery_timeout(scenario);
+        std::filesystem::create_directories(scenario.output);
 
-        // DDS.
+        // DDS. Deadlines only mean something on the steady clock.
         dds::Participant participant(dds::node_participant(options, scenario, "robot"));
-        RobotEndpoints io(participant);
+        RobotEndpoints io(participant, realtime ? std::optional<std::chrono::nanoseconds>(core::seconds_to_ns(
+                                                      scenario.safety.watchdog.overdue_after, "overdue_after"))
+                                                : std::nullopt);
         const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
 
         // Peers: the netem's link configuration, then the operator's design.
-        const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());
-        if (!link) throw std::runtime_error("no link configuration from the netem within run.discovery_timeout");
+        std::set<std::uint32_t> others;
+        const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag(), &others);
+        if (!link && !app::stop_requested()) {
+          throw std::runtime_error(
+              dds::unserved("link configuration", "netem", id, static_cast<int>(participant.domain_id()), timeout, others));
+        }
+        if (!link) return 130;
         adopt_link_config(scenario, *link);
-        if (scenario.run.clock == core::ClockMode::kRealTime) core::validate_for_realtime(scenario);
-        const auto design = dds::wait_for_state(io.design, io.inbox, id, timeout, app::stop_flag());
-        if (!design) throw std::runtime_error("no design parameters from the operator within run.discovery_timeout");
-        check_design(scenario, *design);
+        if (realtime) core::validate_for_realtime(scenario);
+        others.clear();
+        const auto design = dds::wait_for_state(io.design, io.inbox, id, timeout, app::stop_flag(), &others);
+        if (!design && !app::stop_requested()) {
+          throw std::runtime_error(dds::unserved("design parameters", "operator", id,
+                                                 static_cast<int>(participant.domain_id()), timeout, others));
+        }
+        if (!design) return 130;
+        if (const auto mismatch = design_mismatch(scenario, *design)) throw *mismatch;
         if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.heading, io.step_markers, io.telemetry, io.loopback,
                                  io.downlink)) {
           throw std::runtime_error("netem and operator did not match the robot's topics within run.discovery_timeout");
         }
 
-        RobotNode node(scenario, io);
-        dds::publish_event(io.events, id, 0, "robot", dds::Severity::kInfo, "engaged",
-                           "tau_up " + std::to_string(scenario.links.tau_up) + " s, tau_down " +
-                               std::to_string(scenario.links.tau_down) + " s, design matches the operator's");
-        if (scenario.run.clock == core::ClockMode::kLockstep) {
+        // A real-time run in progress (the netem announces it) is joined, not restarted.
+        const TimeNs duration = core::seconds_to_ns(scenario.duration, "duration");
+        const TimeNs sensor = core::period_from_rate(scenario.rates.sensor, "rates.sensor");
+        TimeNs epoch = 0, join = 0;
+        if (realtime && link->run_epoch_ns() >= 0) {
+          epoch = link->run_epoch_ns();
+          if (link->run_duration_ns() != duration) {
+            throw core::ConfigError("duration", "the run in progress lasts " +
+                                                    std::to_string(core::to_seconds(link->run_duration_ns())) +
+                                                    " s, this robot's scenario " + std::to_string(scenario.duration) +
+                                                    " s");
+          }
+          // The next sensor period at least 10 ms ahead: time to build the node.
+          const TimeNs now = app::steady_now() - epoch + 10'000'000;
+          join = std::max<TimeNs>(sensor, (now + sensor - 1) / sensor * sensor);
+          if (join >= duration) {
+            throw std::runtime_error("the run in progress ends at t = " + std::to_string(scenario.duration) +
+                                     " s: nothing left to join");
+          }
+        } else if (realtime) {
+          epoch = app::steady_now() + core::seconds_to_ns(scenario.run.start_delay, "run.start_delay");
+        }
+
+        RobotNode node(scenario, io, join);
+        const std::string delays = "tau_up " + std::to_string(scenario.links.tau_up) + " s, tau_down " +
+                                   std::to_string(scenario.links.tau_down) + " s, design matches the operator's";
+        if (join > 0) {
+          dds::publish_event(io.events, id, join, "robot", dds::Severity::kWarning, "joined",
+                             "joined the run in progress at t = " + std::to_string(core::to_seconds(join)) +
+                                 " s, stopped until its inputs are on time; " + delays);
+        } else {
+          dds::publish_event(io.events, id, 0, "robot", dds::Severity::kInfo, "engaged", delays);
+        }
+        if (!realtime) {
           node.run_lockstep();
         } else {
-          const TimeNs epoch = app::steady_now() + core::seconds_to_ns(scenario.run.start_delay, "run.start_delay");
           ::ddmr::RunStart start;
           start.robot_id(id);
           start.epoch_ns(epoch);
-          start.duration_ns(core::seconds_to_ns(scenario.duration, "duration"));
+          start.duration_ns(duration);
+          start.tau_up_ns(link->tau_up_ns());
+          start.tau_down_ns(link->tau_down_ns());
           io.run_start.write(start);
           node.run_realtime(epoch);
         }

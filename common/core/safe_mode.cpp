@@ -58,7 +58,7 @@ SafeMode::Output SafeMode::step(TimeNs t, const Inputs& in) {
   last_t_ = t;
 
   const bool in_stop = mode() == RobotMode::kStopping || mode() == RobotMode::kStopped;
-  Output out{0.0, 0.0, watchdog_.update(t, in.late, in_stop && stop_w1_ == 0.0)};
+  Output out{0.0, 0.0, watchdog_.update(t, in.late, in_stop && stop_w1_ == 0.0, in.refusal)};
   if (out.transition) {
     const RobotMode from = out.transition->from, to = out.transition->to;
     if (to == RobotMode::kStopping) enter_stop(in);

@@ -59,6 +59,7 @@ class SafeMode {
     double phi;       // [rad] on-board odometry: heading now
     double phi_rate;  // [rad/s]
     Lateness late;    // of the loop's inputs
+    const std::string* refusal = nullptr;  // see Watchdog::update
   };
   struct Output {
     double w1, w2;  // the layer-1 inputs to use

@@ -66,9 +66,9 @@ WheelTorques SimulatedRobot::TorqueSchedule::at(TimeNs t) const {
   return sum;
 }
 
-SimulatedRobot::SimulatedRobot(const Scenario& scenario)
+SimulatedRobot::SimulatedRobot(const Scenario& scenario, TimeNs join)
     : plant_(scenario.robot),
-      station_(scenario),
+      station_(scenario, join),
       torques_(scenario.disturbance),
       substeps_(scenario.rates.plant_substeps),
       x_(plant_.operating_point(scenario.operating_point.linear_velocity, scenario.operating_point.heading)) {}
@@ -135,8 +135,8 @@ RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured
   if (newest_command != nullptr) {
     late.uplink = lateness(newest_command->stamp, newest_command->payload.heading_stamp, tau_up_);
   }
-  SafeMode::Inputs in{c.w1, closed_loop_w2, model_.linear_velocity(measured), measured[kPhi],
-                      model_.heading_rate(measured), late};
+  SafeMode::Inputs in{c.w1,  closed_loop_w2, model_.linear_velocity(measured), measured[kPhi],
+                      model_.heading_rate(measured), late, refusal_ ? &*refusal_ : nullptr};
   const SafeMode::Output safe = safe_mode_.step(at, in);
   c.w1 = safe.w1;
   c.w2 = safe.w2;

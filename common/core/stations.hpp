@@ -5,6 +5,9 @@
 //   robot:    heading samples -> [loop-back hold tau] -> layer 2 -+
 //             commands        -> [downlink hold tau_down] --------+-> layer 1 -> voltages
 //   operator: heading samples -> [uplink hold tau_up] -> outer layer + precompensator -> commands
+#include <optional>
+#include <string>
+
 #include "core/onboard_controller.hpp"
 #include "core/outer_layer.hpp"
 #include "core/plant.hpp"
@@ -45,6 +48,10 @@ class RobotStation {
   const Voltages& control_voltages() const { return inner_.last_voltages(); }  // the latest step's
   std::uint64_t saturated_steps() const { return inner_.saturated_steps(); }
   std::uint64_t ignored_before_join() const { return ignored_before_join_; }
+  // While refused (a reason is set), the robot stops and stays stopped whatever the data.
+  void refuse(std::string reason) { refusal_ = std::move(reason); }
+  void lift_refusal() { refusal_.reset(); }
+  bool refused() const { return refusal_.has_value(); }
   RobotMode mode() const { return safe_mode_.mode(); }
   const Plant& model() const { return model_; }
   const HeadingLayerGains& layer2_gains() const { return gains_.layer2; }
@@ -62,6 +69,7 @@ class RobotStation {
   TimeNs join_;
   SafeMode safe_mode_;
   std::uint64_t ignored_before_join_ = 0;
+  std::optional<std::string> refusal_;
 };
 
 class OperatorStation {
@@ -101,7 +109,8 @@ HeadingNoise heading_noise(const Noise& noise, TimeNs stamp);
 // on-board station. One inner step at a time.
 class SimulatedRobot {
  public:
-  explicit SimulatedRobot(const Scenario& scenario);
+  // `join`: as for RobotStation; the plant starts at the operating point then.
+  explicit SimulatedRobot(const Scenario& scenario, TimeNs join = 0);
 
   // The remote orientation sensor: phi and phi' at the current instant.
   HeadingSample sense() const;

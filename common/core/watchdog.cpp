@@ -49,9 +49,10 @@ Watchdog::Watchdog(const WatchdogParams& params, RobotMode initial, TimeNs start
       mode_(initial),
       since_(start) {}
 
-std::optional<Watchdog::Transition> Watchdog::update(TimeNs now, const Lateness& late, bool stopped) {
+std::optional<Watchdog::Transition> Watchdog::update(TimeNs now, const Lateness& late, bool stopped,
+                                                     const std::string* refusal) {
   const TimeNs worst = std::max({late.heading, late.command, late.uplink});
-  const bool fresh = worst <= overdue_after_;
+  const bool fresh = worst <= overdue_after_ && refusal == nullptr;
   if (fresh) {
     if (!fresh_since_) fresh_since_ = now;
   } else {
@@ -75,9 +76,11 @@ std::optional<Watchdog::Transition> Watchdog::update(TimeNs now, const Lateness&
 
   switch (mode_) {
     case RobotMode::kClosedLoop:
+      if (refusal != nullptr) return go(RobotMode::kStopping, "refused: " + *refusal);
       if (!fresh) return go(RobotMode::kGrace, why());
       break;
     case RobotMode::kGrace:
+      if (refusal != nullptr) return go(RobotMode::kStopping, "refused: " + *refusal);
       if (fresh) return go(RobotMode::kClosedLoop, "on time again within the grace period");
       if (now - since_ >= grace_) return go(RobotMode::kStopping, why() + "; grace period over, stopping");
       break;

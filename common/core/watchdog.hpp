@@ -9,6 +9,7 @@
 //   closed_loop --(late > overdue_after)--> grace --(still late after grace)--> stopping
 //   grace --(on time again)--> closed_loop        stopping --(speed ramped to 0)--> stopped
 //   stopping / stopped --(on time for recover_after)--> closed_loop
+//   closed_loop / grace --(refused)--> stopping     (no way back while refused)
 //
 // Pure: the caller passes its clock reading and how late each input is.
 #include <optional>
@@ -52,8 +53,12 @@ class Watchdog {
     std::string cause;  // e.g. "delayed heading 0.051 s overdue"
   };
   // At `now` with the inputs' lateness. `stopped` tells that the stop ramp has reached
-  // zero speed. Returns the transition, if any; the mode is mode() afterwards.
-  std::optional<Transition> update(TimeNs now, const Lateness& late, bool stopped);
+  // zero speed. `refusal`, when given, is why the robot must not run the closed loop
+  // whatever the data (e.g. a configuration that changed at run time): it stops at once
+  // and stays stopped until the refusal is lifted. Returns the transition, if any; the
+  // mode is mode() afterwards.
+  std::optional<Transition> update(TimeNs now, const Lateness& late, bool stopped,
+                                   const std::string* refusal = nullptr);
 
   RobotMode mode() const { return mode_; }
   const WatchdogParams& params() const { return params_; }

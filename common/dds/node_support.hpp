@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -46,11 +47,12 @@ bool wait_for_peers(std::chrono::nanoseconds timeout, const std::atomic<bool>& s
 }
 
 // The newest sample for `robot_id` on a state topic, waiting up to `timeout`; nullopt on
-// timeout or stop. Samples of other robots are skipped.
+// timeout or stop. Samples of other robots are skipped; their ids go to `other_ids`.
 template <class PubSubType>
 std::optional<typename PubSubType::type> wait_for_state(Reader<PubSubType>& reader, Inbox& inbox,
                                                         std::uint32_t robot_id, std::chrono::nanoseconds timeout,
-                                                        const std::atomic<bool>& stop) {
+                                                        const std::atomic<bool>& stop,
+                                                        std::set<std::uint32_t>* other_ids = nullptr) {
   using Sample = typename PubSubType::type;
   std::optional<Sample> found;
   std::vector<Sample> batch;
@@ -59,11 +61,32 @@ std::optional<typename PubSubType::type> wait_for_state(Reader<PubSubType>& read
     inbox.wait_until(deadline, [&] { return reader.available() > 0 || stop.load(); });
     reader.take(batch);
     for (const Sample& s : batch) {
-      if (s.robot_id() == robot_id) found = s;
+      if (s.robot_id() == robot_id) {
+        found = s;
+      } else if (other_ids != nullptr) {
+        other_ids->insert(s.robot_id());
+      }
     }
     if (Inbox::Clock::now() >= deadline) break;
   }
   return found;
+}
+
+// Why nobody answered for our robot: "no <what> for robot_id 7 within run.discovery_timeout
+// (4 s); on domain 5 the <who> serves robot_id 1, 2" (or "... no <who> answered at all").
+inline std::string unserved(const char* what, const char* who, std::uint32_t robot_id, int domain,
+                            std::chrono::nanoseconds timeout, const std::set<std::uint32_t>& others) {
+  std::string text = std::string("no ") + what + " for robot_id " + std::to_string(robot_id) +
+                     " within run.discovery_timeout (" +
+                     std::to_string(std::chrono::duration<double>(timeout).count()) + " s); ";
+  if (others.empty()) return text + "no " + who + " answered on domain " + std::to_string(domain) + " at all";
+  text += "on domain " + std::to_string(domain) + " the " + who + " serves robot_id ";
+  bool first = true;
+  for (std::uint32_t id : others) {
+    text += (first ? "" : ", ") + std::to_string(id);
+    first = false;
+  }
+  return text + ", not " + std::to_string(robot_id);
 }
 
 enum class Severity : std::uint8_t { kInfo = 0, kWarning = 1, kError = 2 };

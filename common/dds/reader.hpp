@@ -7,10 +7,12 @@
 //   std::vector<ddmr::Command> batch;
 //   inbox.wait_until(deadline, [&] { return commands.available() > 0; });
 //   commands.take(batch);
+#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,8 +38,10 @@ class Reader {
 
   // Throws DdsError if the profile is missing or the reader cannot be created. Samples
   // may arrive (and `inbox` be notified) before the constructor returns: transient-local
-  // history is delivered on matching.
-  Reader(Participant& participant, const TopicSpec<PubSubType>& spec, Inbox& inbox)
+  // history is delivered on matching. `deadline`: the DDS deadline this reader requests
+  // (a writer must offer one at least as short; the stream profile offers 10 ms).
+  Reader(Participant& participant, const TopicSpec<PubSubType>& spec, Inbox& inbox,
+         std::optional<std::chrono::nanoseconds> deadline = std::nullopt)
       : participant_(participant), topic_name_(participant.topic_name(spec)), listener_(*this), inbox_(inbox) {
     namespace fdds = eprosima::fastdds::dds;
     using eprosima::fastrtps::types::ReturnCode_t;
@@ -50,6 +54,11 @@ class Reader {
     // (containers, several hosts) must not: data sharing is an endpoint QoS, so it is
     // switched off here.
     if (participant.options().participant_profile != profile::kParticipantDefault) qos.data_sharing().off();
+    if (deadline) {
+      const auto s = std::chrono::duration_cast<std::chrono::seconds>(*deadline);
+      qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(s.count()),
+                                                             static_cast<std::uint32_t>((*deadline - s).count()));
+    }
     reader_ = sub.create_datareader(&participant.topic(spec), qos, &listener_);
     if (reader_ == nullptr)
       throw DdsError("DDS: create_datareader on topic " + topic_name_ + " with profile '" + spec.profile + "' failed");
@@ -85,6 +94,12 @@ class Reader {
     return received_;
   }
 
+  // What DDS itself reports about the writers (a second opinion next to the stamps):
+  // deadlines missed (per instance, cumulative) and writers that lost their liveliness
+  // (e.g. their process was killed), cumulative.
+  std::uint64_t deadlines_missed() const { return deadlines_missed_.load(); }
+  std::uint64_t liveliness_lost() const { return liveliness_lost_.load(); }
+
   // Writers currently matched with this reader.
   std::size_t matched() const {
     eprosima::fastdds::dds::SubscriptionMatchedStatus status;
@@ -105,6 +120,21 @@ class Reader {
    public:
     explicit Listener(Reader& owner) : owner_(owner) {}
     void on_data_available(eprosima::fastdds::dds::DataReader* reader) override { owner_.drain(*reader); }
+    void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
+                                      const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& s) override {
+      owner_.deadlines_missed_.store(static_cast<std::uint64_t>(s.total_count));
+      owner_.inbox_.notify();
+    }
+    void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::LivelinessChangedStatus& s) override {
+      // A writer that stops asserting goes not-alive; one whose participant's lease ran out
+      // (process killed) is removed: either way it is lost.
+      if (s.not_alive_count_change > 0) owner_.liveliness_lost_ += static_cast<std::uint64_t>(s.not_alive_count_change);
+      if (s.alive_count_change < 0 && s.not_alive_count_change <= 0) {
+        owner_.liveliness_lost_ += static_cast<std::uint64_t>(-s.alive_count_change);
+      }
+      owner_.inbox_.notify();
+    }
 
    private:
     Reader& owner_;
@@ -138,6 +168,7 @@ class Reader {
   mutable std::mutex mutex_;
   std::vector<Sample> queue_;
   std::uint64_t received_ = 0;
+  std::atomic<std::uint64_t> deadlines_missed_{0}, liveliness_lost_{0};
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
 };
 

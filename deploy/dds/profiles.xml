@@ -36,6 +36,16 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
+          <!-- Lease 2 s (default 20 s): a killed peer is dropped within 2 s, so that no reliable writer keeps a dead reader's history and blocks the loop (measured: 15 s stalls with the default). -->
+          <discovery_config>
+            <leaseDuration>
+              <sec>2</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>500000000</nanosec>
+            </leaseAnnouncement>
+          </discovery_config>
           <!-- Discovery by unicast to 127.0.0.1: the loopback interface carries no multicast. -->
           <initialPeersList>
             <locator>
@@ -56,6 +66,16 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
+          <!-- Lease 2 s (default 20 s): a killed peer is dropped within 2 s, so that no reliable writer keeps a dead reader's history and blocks the loop (measured: 15 s stalls with the default). -->
+          <discovery_config>
+            <leaseDuration>
+              <sec>2</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>500000000</nanosec>
+            </leaseAnnouncement>
+          </discovery_config>
           <initialPeersList>
             <locator>
               <udpv4>
@@ -74,6 +94,18 @@
           <transport_id>ddmr_udpv4</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <!-- Lease 2 s (default 20 s): a killed peer is dropped within 2 s, so that no reliable writer keeps a dead reader's history and blocks the loop (measured: 15 s stalls with the default). -->
+          <discovery_config>
+            <leaseDuration>
+              <sec>2</sec>
+            </leaseDuration>
+            <leaseAnnouncement>
+              <sec>0</sec>
+              <nanosec>500000000</nanosec>
+            </leaseAnnouncement>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
 
@@ -106,6 +138,24 @@
         <durability>
           <kind>VOLATILE</kind>
         </durability>
+        <!-- Liveliness AUTOMATIC, lease 1 s: a reader learns within 1 s that a writer's process died (the robot logs it). -->
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>1</sec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>250000000</nanosec>
+          </announcement_period>
+        </liveliness>
+        <!-- Deadline 10 ms offered (a sample per instance at least every 10 ms; they come every 1 ms): the robot requests its watchdog's overdue_after (>= 10 ms) on the streams it lives on and counts the misses DDS reports. -->
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>10000000</nanosec>
+          </period>
+        </deadline>
         <!-- SYNCHRONOUS: sent in write() itself, no queueing thread between the loop and the wire (lowest latency). -->
         <publishMode>
           <kind>SYNCHRONOUS</kind>
