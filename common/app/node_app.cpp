@@ -81,7 +81,13 @@ int run_node(const char* name, int argc, char** argv, const std::string& descrip
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);  // prints help, or the parse error
+    // --help (exit code 0) prints the help; a bad command line one line, without CLI11's
+    // "Run with --help for more information." (every error of ours is one line).
+    if (e.get_exit_code() == 0) {
+      app.exit(e);
+    } else {
+      std::fprintf(stderr, "%s: %s\n", name, e.what());
+    }
     return e.get_exit_code() == 0 ? 0 : 2;
   }
   install_stop_handlers();

@@ -759,6 +759,7 @@ const Table<SafetyParams>& safety_table() {
       section("watchdog", &SafetyParams::watchdog, watchdog_table()),
       number("stop_deceleration", &SafetyParams::stop_deceleration),
       number("reengage_time", &SafetyParams::reengage_time),
+      number("heading_hold_rate", &SafetyParams::heading_hold_rate),
   };
   return t;
 }
@@ -824,6 +825,23 @@ Scenario from_root(const YAML::Node& root, const std::string& source, const std:
   if (!root["output"]) s.output = "out/" + s.name;
   s.validate();
   return s;
+}
+
+// A value as one line of an error message: control characters shown as escapes.
+std::string one_line(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += '?';
+    } else {
+      out += c;
+    }
+  }
+  return out;
 }
 
 // One YAML document; syntax errors become ConfigError(`field`) with line and column.
@@ -935,7 +953,7 @@ void apply_override(Scenario& scenario, const std::string& key, const std::strin
   const std::vector<KeyPart> parts = split_key(key);
   // The value is YAML too, so "0.45", "[0.04, 0.05, 0.06]" and "{tau_up: 0.1, tau_down: 0}"
   // all work and meet the same type checks as in a file.
-  const YAML::Node parsed = load_document(value, key, "the value '" + value + "'");
+  const YAML::Node parsed = load_document(value, key, "the value '" + one_line(value) + "'");
   YAML::Node root = YAML::Load(to_yaml(scenario));
   set_at(root, parts, parsed);
   // Assign only on success: a rejected override leaves the scenario as it was.

@@ -116,7 +116,13 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help exits 0; every bad command line exits 2, like a bad scenario.
-    app.exit(e);
+    // --help (exit code 0) prints the help; a bad command line one line, without CLI11's
+    // "Run with --help for more information." (every error of ours is one line).
+    if (e.get_exit_code() == 0) {
+      app.exit(e);
+    } else {
+      std::fprintf(stderr, "%s: %s\n", "ddmr-sim", e.what());
+    }
     return e.get_exit_code() == 0 ? 0 : 2;
   }
 
