@@ -51,3 +51,4 @@ gtest_discover_tests(test_dds_layer PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_T
 
 # The three processes together (label integration): tests/integration/.
 add_subdirectory(integration)
+add_subdirectory(inject)

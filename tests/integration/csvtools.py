@@ -347,6 +347,164 @@ def cmd_complete(csv):
     return 0
 
 
+def soak_errors(run_csv):
+    """time, |y2 - y_m|, |y1 - y1_model|, seconds since the latest change of r (run.csv)."""
+    with open(run_csv) as f:
+        header = f.readline().strip().split(",")
+    cols = [header.index(n) for n in ("time", "y2", "y_m", "y1", "y1_model", "r")]
+    d = np.loadtxt(run_csv, delimiter=",", skiprows=1, usecols=cols, ndmin=2)
+    t = d[:, 0]
+    e2 = np.abs(d[:, 1] - d[:, 2])
+    e1 = np.abs(d[:, 3] - d[:, 4])
+    e2[~np.isfinite(e2)] = np.inf
+    e1[~np.isfinite(e1)] = np.inf
+    changes = np.r_[0, np.nonzero(np.diff(d[:, 5]))[0] + 1] if len(t) else np.zeros(0, dtype=int)
+    since = t - t[changes][np.searchsorted(t[changes], t, side="right") - 1] if len(t) else t
+    return t, e2, e1, since
+
+
+def windows_check(t, e, window, bound, ratio, label, extra=None):
+    """Per WINDOW [s]: max of e (rows selected by extra, if given); every max < bound and
+    the last window's max <= ratio x the second's. Prints one line per window."""
+    n = int(math.ceil(round(t[-1] / window, 6))) if len(t) else 0
+    maxima = []
+    for k in range(n):
+        lo, hi = k * window, (k + 1) * window
+        sel = (t >= lo) & (t < hi)
+        if extra is not None:
+            sel &= extra
+        if not np.any(sel):
+            print("window %2d [%5g, %5g) s: no rows" % (k + 1, lo, hi))
+            return 1
+        i = np.argmax(e[sel])
+        maxima.append(e[sel][i])
+        print("window %2d [%5g, %5g) s, %6d rows: %s = %.3e rad (at %.3f s)"
+              % (k + 1, lo, hi, int(np.sum(sel)), label, e[sel][i], t[sel][i]))
+    if n < 2:
+        print("fewer than 2 windows")
+        return 1
+    worst = max(maxima)
+    drift = maxima[-1] / maxima[1] if maxima[1] > 0 else float("inf")
+    print("worst window %.3e rad (bound %.1e); last / second window = %.3f (at most %g)" % (worst, bound, drift, ratio))
+    return 0 if worst < bound and drift <= ratio else 1
+
+
+def cmd_window_max(run_csv, window, bound, ratio):
+    """window_max run.csv WINDOW BOUND RATIO (the soak): max |y2 - y_m| over each WINDOW [s]
+    of the run below BOUND [rad], and the last window's at most RATIO times the second's
+    (no drift; RATIO inf: printed only). max |y1 - y1_model| is printed alongside."""
+    t, e2, e1, _ = soak_errors(run_csv)
+    print("max |y1 - y1_model| over the run = %.3e m/s" % np.max(e1))
+    return windows_check(t, e2, float(window), float(bound), float(ratio), "max |y2 - y_m|")
+
+
+def cmd_settled_max(run_csv, window, settled, bound, ratio="inf"):
+    """settled_max run.csv WINDOW SETTLED BOUND [RATIO] (the soak): per WINDOW [s], max
+    |y2 - y_m| over the rows at least SETTLED [s] after the latest step of r (the loop at
+    rest, where the matching error is ~1e-9 and a late command, constant by then, is
+    extrapolated exactly): below BOUND [rad] in every window, and with RATIO the last
+    window's at most RATIO times the second's. A drift of the loop shows here first."""
+    t, e2, _, since = soak_errors(run_csv)
+    return windows_check(t, e2, float(window), float(bound), float(ratio),
+                         "max |y2 - y_m| >= %g s after a step of r" % float(settled), since >= float(settled))
+
+
+def cmd_rss_growth(samples, fraction, bound_mib, heading_samples=None):
+    """rss_growth SAMPLES FRACTION BOUND_MIB [HEADING_SAMPLES] (the soak): SAMPLES has lines
+    "wall_s name pid vmrss_kib rssanon_kib", taken every ~2 s. Per process: VmRSS at the
+    last sample minus VmRSS at the first sample at or after FRACTION of that process's
+    sampled span (after warm-up) is below BOUND_MIB; prints first / at FRACTION / last /
+    peak and, with HEADING_SAMPLES (the run's total), the growth per heading sample."""
+    fraction, bound = float(fraction), float(bound_mib) * 1024.0
+    per = {}
+    with open(samples) as f:
+        for line in f:
+            w = line.split()
+            if len(w) != 5:
+                continue
+            per.setdefault(w[1], []).append((float(w[0]), int(w[3]), int(w[4])))
+    ok = True
+    for name in ("ddmr-netem", "ddmr-operator", "ddmr-robot"):
+        rows = per.get(name, [])
+        if len(rows) < 5:
+            print("%-13s only %d RSS samples" % (name, len(rows)))
+            ok = False
+            continue
+        t0, t1 = rows[0][0], rows[-1][0]
+        mark = next(r for r in rows if r[0] >= t0 + fraction * (t1 - t0))
+        first, last = rows[0], rows[-1]
+        growth = last[1] - mark[1]
+        peak = max(r[1] for r in rows)
+        per_sample = ""
+        if heading_samples is not None and t1 > t0:
+            n = float(heading_samples) * (t1 - mark[0]) / (t1 - t0)
+            per_sample = ", %+.1f B per heading sample (%.0f samples)" % (growth * 1024.0 / n, n)
+        good = growth < bound
+        ok = ok and good
+        print("%-13s %2d samples over %5.1f s: VmRSS first %7.1f MiB, at %2.0f %% (t %5.1f s) %7.1f MiB, "
+              "last %7.1f MiB, peak %7.1f MiB; RssAnon at %2.0f %% %7.1f MiB, last %7.1f MiB; "
+              "growth after warm-up %+.2f MiB (bound %g MiB)%s%s"
+              % (name, len(rows), t1 - t0, first[1] / 1024.0, 100 * fraction, mark[0] - t0, mark[1] / 1024.0,
+                 last[1] / 1024.0, peak / 1024.0, 100 * fraction, mark[2] / 1024.0, last[2] / 1024.0,
+                 growth / 1024.0, bound / 1024.0, per_sample, "" if good else "  <-- TOO MUCH"))
+    return 0 if ok else 1
+
+
+def cmd_link_accounting(netem_log, max_pending):
+    """link_accounting netem.log MAX_PENDING (the soak): per link, received = delivered +
+    lost + late + pending (duplicate offers, not printed, counted in pending) with
+    0 <= pending <= MAX_PENDING."""
+    stats = netem_log_stats(netem_log)
+    ok = True
+    for link in LINKS:
+        s = stats.get(link)
+        if s is None or any(k not in s for k in STAT_FIELDS):
+            print("%s: no final statistics in %s" % (link, netem_log))
+            ok = False
+            continue
+        pending = s["received"] - s["delivered"] - s["lost"] - s["late"]
+        good = 0 <= pending <= int(max_pending)
+        ok = ok and good
+        print("%-8s received %d = delivered %d + lost %d + late %d + pending/duplicate offers %d%s"
+              % (link, s["received"], s["delivered"], s["lost"], s["late"], pending, "" if good else "  <-- MISMATCH"))
+    return 0 if ok else 1
+
+
+def cmd_binomial(netem_log, link, p, nsigma):
+    """binomial netem.log LINK P NSIGMA: lost / received within NSIGMA binomial sigmas of P."""
+    s = netem_log_stats(netem_log)[link]
+    n, k, p, nsigma = s["received"], s["lost"], float(p), float(nsigma)
+    sigma = math.sqrt(p * (1 - p) / n)
+    rate = k / n
+    print("%s: lost %d of %d = %.5f, expected %.5f +- %.5f (%g sigma), %.2f sigma off"
+          % (link, k, n, rate, p, nsigma * sigma, nsigma, abs(rate - p) / sigma))
+    return 0 if abs(rate - p) <= nsigma * sigma else 1
+
+
+def cmd_fates(samples_csv, netem_log):
+    """fates netem_samples.csv netem.log: per link, netem_samples.csv has one row per offer
+    (rows = received) and as many lost / late rows as the final statistics count."""
+    counts = {}
+    with open(samples_csv) as f:
+        f.readline()
+        for line in f:
+            w = line.split(",")
+            key = (int(w[1]), int(w[2]))
+            counts[key] = counts.get(key, 0) + 1
+    stats = netem_log_stats(netem_log)
+    ok = True
+    for i, link in enumerate(LINKS):
+        s = stats[link]
+        rows = sum(v for (l, _), v in counts.items() if l == i)
+        by_fate = [counts.get((i, fate), 0) for fate in range(4)]
+        good = rows == s["received"] and by_fate[1] == s["lost"] and by_fate[2] == s["late"]
+        ok = ok and good
+        print("%-8s %d rows (received %d): scheduled %d, lost %d (stats %d), late %d (stats %d), duplicate offers %d%s"
+              % (link, rows, s["received"], by_fate[0], by_fate[1], s["lost"], by_fate[2], s["late"], by_fate[3],
+                 "" if good else "  <-- MISMATCH"))
+    return 0 if ok else 1
+
+
 COMMANDS = {name[4:]: f for name, f in globals().items() if name.startswith("cmd_")}
 
 if __name__ == "__main__":

@@ -1,0 +1,178 @@
+#!/usr/bin/env bash
+# Broken samples on the consumer topics, in real time (the future and stale rules need a
+# clock): the paper scenario for 4 s with tau split 0.295 up / 0.005 down, while
+# ddmr-inject (tests/inject) writes, at run times 1.5 s and 2.5 s, NaN, +-Inf and 1e308
+# values, stamps 1000 s ahead and 100 s behind, exact duplicates of a legit sample and
+# samples of another robot id onto ddmr/heading/loopback and ddmr/command/downlink (the
+# robot) and ddmr/heading/uplink (the operator); tests/inject/main.cpp says how each stamp
+# is chosen so that it meets exactly its rule. Each screen must count exactly what was
+# injected, by reason; the other robot's samples must be ignored and counted; the loop
+# must track as in a clean run; the rejections must be in events.csv. A control run
+# without injection rejects nothing.
+#   tests/integration/test_malicious_samples.sh BUILD_DIR DOMAIN_ID
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+
+inject="$build/tests/inject/ddmr-inject"
+[ -x "$inject" ] || { echo "missing executable $inject (build first)"; echo "0 passed, 1 failed"; exit 1; }
+
+rt=(--duration 4 --set links.tau_up=0.295 --set links.tau_down=0.005)
+rounds=(1.5 2.5)
+# Per round and topic.
+declare -A per_round=([nan]=3 [inf]=4 [huge]=2 [future]=2 [past]=3 [duplicate]=3 [wrong-id]=2)
+kinds=(nan inf huge future past duplicate wrong-id)
+topics=(loopback downlink uplink)
+num='[0-9]+'
+
+# screen LOG PATTERN: "REJECTED NON_FINITE OUT_OF_RANGE FUTURE STALE DUPLICATE" from the last
+# line of LOG matching PATTERN (empty if there is none).
+screen() {
+  grep -E "$2" "$1" | tail -n 1 |
+    sed -nE "s/.*accepted ($num), rejected ($num) \(non-finite ($num), out of range ($num), future ($num), stale ($num), duplicate ($num)\).*/\2 \3 \4 \5 \6 \7/p"
+}
+robot_loopback='^robot: loop-back headings accepted'
+robot_commands='^robot: commands accepted'
+operator_uplink='^ *uplink headings accepted'
+
+# finite_csv FILE...: every field after the header is a finite number; prints the rows.
+finite_csv() {
+  "$py" - "$@" <<'EOF'
+import math, sys
+ok = True
+for path in sys.argv[1:]:
+    with open(path) as f:
+        lines = f.read().splitlines()
+    bad = 0
+    for n, line in enumerate(lines[1:], start=2):
+        for x in line.split(","):
+            try:
+                v = float(x)
+            except ValueError:
+                v = math.nan
+            if not math.isfinite(v):
+                if bad == 0:
+                    print("  %s line %d: %s" % (path.rsplit("/", 1)[-1], n, line[:120]))
+                bad += 1
+    print("  %s: %d rows, %d non-finite fields" % (path.rsplit("/", 1)[-1], len(lines) - 1, bad))
+    ok = ok and bad == 0 and len(lines) > 1
+sys.exit(0 if ok else 1)
+EOF
+}
+
+# max_err RUN_CSV: max |y2 - y_m| [rad] over run.csv's rows.
+max_err() {
+  "$py" - "$1" <<'EOF'
+import sys
+import numpy as np
+with open(sys.argv[1]) as f:
+    header = f.readline().strip().split(",")
+d = np.loadtxt(sys.argv[1], delimiter=",", skiprows=1, ndmin=2)
+e = np.abs(d[:, header.index("y2")] - d[:, header.index("y_m")])
+print("%.3e" % (np.max(e) if np.all(np.isfinite(e)) else float("nan")))
+EOF
+}
+
+# conditions NAME OUT: how loaded the machine was during a run (a loaded machine delays
+# commands past their hold, and the robot then extrapolates over them), to read a failure by.
+conditions() {
+  local l late=()
+  for l in uplink loopback downlink; do late+=("$("$py" "$tools" netem_stat "$2/logs/netem.log" "$l" late 2>/dev/null)"); done
+  echo "  $1: netem late uplink/loopback/downlink ${late[0]:-?}/${late[1]:-?}/${late[2]:-?}; $(grep -hE 'loop timing' "$2/logs/operator.log" |
+    sed -nE 's/^ *([a-z]+) +loop timing.*(missed [0-9]+ of [0-9]+) deadlines.*/\1 \2/p' | paste -sd, - | sed 's/,/, /g') deadlines"
+}
+
+# 1. Control: the same run without injection rejects and ignores nothing.
+clean="$tmp/clean"
+launch "$clean" "$paper" realtime "${rt[@]}" --timeout 40
+check "control: all three exit 0 (${launch_wall} s wall for 4 s)" test "$launch_rc" -eq 0
+for pattern in "$robot_loopback" "$robot_commands"; do
+  line=$(grep -E "$pattern" "$clean/logs/robot.log")
+  check "control: robot.log: '$line' rejects 0" test "$(screen "$clean/logs/robot.log" "$pattern" | cut -d' ' -f1)" = 0
+done
+line=$(grep -E "$operator_uplink" "$clean/logs/operator.log" | sed 's/^ *//')
+check "control: operator.log: '$line' rejects 0" \
+  test "$(screen "$clean/logs/operator.log" "$operator_uplink" | cut -d' ' -f1)" = 0
+check "control: no sample_rejected event in events.csv" bash -c "! grep -q sample_rejected '$clean/events.csv'"
+err_clean=$("$py" "$tools" json "$clean/summary.json" max_abs_err_y2)
+echo "  control: max |y2 - y_m| = $err_clean rad (summary.json)"
+conditions control "$clean"
+
+# 2. The same run with ddmr-inject alongside. It waits for the netem's link configuration
+# and the robot's run start (transient-local) before it opens the data topics, so it never
+# stands in for a peer the processes wait for; the short delay only lets them start first.
+out="$tmp/inject"
+mkdir -p "$out"
+args=(--scenario "$paper" --domain "$domain" "${rt[@]}" --topic all --at "$(IFS=,; echo "${rounds[*]}")")
+for k in "${kinds[@]}"; do args+=("--$k" "${per_round[$k]}"); done
+(sleep 0.3; exec timeout --signal=TERM 40 "$inject" "${args[@]}") > "$out/inject.log" 2>&1 &
+inject_pid=$!
+started_pids+=("$inject_pid")
+launch "$out" "$paper" realtime "${rt[@]}" --timeout 40
+wait "$inject_pid"
+inject_rc=$?
+sed 's/^/  inject.log: /' "$out/inject.log"
+check "injection: all three exit 0 (${launch_wall} s wall for 4 s)" test "$launch_rc" -eq 0
+check "injection: ddmr-inject exits 0 (got $inject_rc)" test "$inject_rc" -eq 0
+
+# What ddmr-inject says it wrote must be what was asked, on every topic.
+declare -A injected
+for t in "${topics[@]}"; do
+  for k in "${kinds[@]}"; do
+    injected[$t.$k]=$(sed -nE "s/^inject: $t $k ($num)\$/\1/p" "$out/inject.log")
+    want=$((per_round[$k] * ${#rounds[@]}))
+    check "ddmr-inject: $t $k ${injected[$t.$k]:-none} (asked $want)" test "${injected[$t.$k]:-x}" = "$want"
+  done
+done
+
+# expected TOPIC: "REJECTED NON_FINITE OUT_OF_RANGE FUTURE STALE DUPLICATE" from what was injected.
+expected() {
+  local t="$1" nf range fut stale dup
+  nf=$((${injected[$t.nan]:-0} + ${injected[$t.inf]:-0}))
+  range=${injected[$t.huge]:-0} fut=${injected[$t.future]:-0} stale=${injected[$t.past]:-0}
+  dup=${injected[$t.duplicate]:-0}
+  echo "$((nf + range + fut + stale + dup)) $nf $range $fut $stale $dup"
+}
+fields="rejected, non-finite, out of range, future, stale, duplicate"
+got=$(screen "$out/logs/robot.log" "$robot_loopback")
+check "robot loop-back headings: $fields = ${got:-none} (injected $(expected loopback))" \
+  test "$got" = "$(expected loopback)"
+got=$(screen "$out/logs/robot.log" "$robot_commands")
+check "robot commands: $fields = ${got:-none} (injected $(expected downlink))" test "$got" = "$(expected downlink)"
+got=$(screen "$out/logs/operator.log" "$operator_uplink")
+check "operator uplink headings: $fields = ${got:-none} (injected $(expected uplink))" \
+  test "$got" = "$(expected uplink)"
+grep -hE "$robot_loopback|$robot_commands|^robot: ignored" "$out/logs/robot.log" | sed 's/^/  /'
+grep -hE "$operator_uplink|^ *ignored" "$out/logs/operator.log" | sed 's/^ */  operator: /'
+
+# The other robot's samples: ignored, and counted.
+got=$(sed -nE "s/^robot: ignored ($num) loop-back headings and ($num) commands for other robot ids\$/\1 \2/p" \
+  "$out/logs/robot.log")
+want="${injected[loopback.wrong-id]:-0} ${injected[downlink.wrong-id]:-0}"
+check "robot: ignored loop-back headings and commands for other robot ids = ${got:-no such line} (injected $want)" \
+  test "$got" = "$want"
+got=$(sed -nE "s/^ *ignored ($num) uplink headings for other robot ids\$/\1/p" "$out/logs/operator.log")
+want="${injected[uplink.wrong-id]:-0}"
+check "operator: ignored uplink headings for other robot ids = ${got:-no such line} (injected $want)" \
+  test "$got" = "$want"
+
+# The closed loop is unaffected.
+err=$("$py" "$tools" json "$out/summary.json" max_abs_err_y2)
+err_csv=$(max_err "$out/run.csv")
+echo "  measured: max |y2 - y_m| = $err rad (summary.json), $err_csv rad (run.csv); control $err_clean rad"
+conditions injection "$out"
+check "injection: max |y2 - y_m| = $err rad < 1e-4 rad (summary.json)" le "$err" 1e-4
+check "injection: max |y2 - y_m| = $err_csv rad < 1e-4 rad (run.csv)" le "$err_csv" 1e-4
+check "injection: no NaN or Inf anywhere in run.csv, robot.csv, operator.csv" \
+  finite_csv "$out/run.csv" "$out/robot.csv" "$out/operator.csv"
+rows=$(($(wc -l < "$out/run.csv") - 1))
+check "injection: run.csv has ~4000 rows ($rows)" test "$rows" -ge 3960 -a "$rows" -le 4000
+
+# The rejections are reported as events (the first of each screen, then every 1000th).
+grep sample_rejected "$out/events.csv" | sed 's/^/  events.csv: /'
+check "events.csv: the robot's loop-back screen reported a rejected sample" \
+  grep -qE '"robot",1,"sample_rejected","loop-back heading stamped' "$out/events.csv"
+check "events.csv: the robot's command screen reported a rejected sample" \
+  grep -qE '"robot",1,"sample_rejected","command stamped' "$out/events.csv"
+check "events.csv: the operator's uplink screen reported a rejected sample" \
+  grep -qE '"operator",1,"sample_rejected","uplink heading stamped' "$out/events.csv"
+
+finish
