@@ -56,6 +56,9 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_option("--robot-id", o.robot_id, "robot id keying every topic (overrides run.robot_id)");
   app.add_option("--output", o.output, "output folder (overrides the scenario)");
   app.add_option("--dds-profiles", o.dds_profiles, "Fast DDS XML profiles (else DDMR_DDS_PROFILES, else deploy/dds)");
+  app.add_option("--dds-participant", o.dds_participant,
+                 "participant profile of the profiles file (else DDMR_DDS_PARTICIPANT, else ddmr_default in lockstep, "
+                 "ddmr_udp_loopback in real time)");
   app.add_flag("--quiet", o.quiet, "log warnings and errors only");
 }
 

@@ -28,11 +28,12 @@ struct NodeOptions {
   std::optional<std::string> output;
   std::optional<std::uint32_t> robot_id;
   std::string dds_profiles;            // empty: DDMR_DDS_PROFILES or the default
+  std::string dds_participant;         // participant profile; empty: DDMR_DDS_PARTICIPANT or by clock
   bool quiet = false;
 };
 
 // Registers the options every node has on `app` (--scenario, --set, --duration,
-// --domain, --clock, --robot-id, --output, --dds-profiles, --quiet).
+// --domain, --clock, --robot-id, --output, --dds-profiles, --dds-participant, --quiet).
 void add_node_options(CLI::App& app, NodeOptions& options);
 
 // The scenario file with the command line applied and validated (ConfigError on bad input).

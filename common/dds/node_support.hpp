@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <chrono>
 #include <optional>
 #include <set>
@@ -29,6 +30,15 @@ inline ParticipantOptions node_participant(const app::NodeOptions& options, cons
   po.domain_id = resolve_domain_id(options.domain_id, scenario.run.domain_id);
   po.profiles_file = resolve_profiles_path(options.dds_profiles);
   po.name = "ddmr-" + node + "-" + std::to_string(scenario.run.robot_id);
+  po.data_sharing = scenario.run.clock == core::ClockMode::kLockstep;  // see ParticipantOptions
+  // By clock: lockstep on shared memory (fastest); real time on UDP over loopback, because
+  // a real-time run must ride out a peer killed and restarted, and Fast DDS 2.9's shared
+  // memory transport does not (measured: a restarted netem got no state samples 2 runs in 4).
+  const char* from_env = std::getenv("DDMR_DDS_PARTICIPANT");
+  po.participant_profile = !options.dds_participant.empty()        ? options.dds_participant
+                           : from_env != nullptr && *from_env != 0 ? std::string(from_env)
+                           : scenario.run.clock == core::ClockMode::kLockstep ? profile::kParticipantDefault
+                                                                              : profile::kParticipantUdpLoopback;
   return po;
 }
 

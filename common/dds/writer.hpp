@@ -36,9 +36,9 @@ class Writer {
       throw DdsError("DDS: data_writer profile '" + std::string(spec.profile) + "' not found (topic " + topic_name_ +
                      ")");
     // Only the one-host participant may hand samples over in shared memory; the UDP ones
-    // (containers, several hosts) must not: data sharing is an endpoint QoS, so it is
-    // switched off here.
-    if (participant.options().participant_profile != profile::kParticipantDefault) qos.data_sharing().off();
+    // (containers, several hosts) must not, nor a real-time run (ParticipantOptions): data
+    // sharing is an endpoint QoS, so it is switched off here.
+    if (!participant.options().data_sharing_allowed()) qos.data_sharing().off();
     writer_ = pub.create_datawriter(&participant.topic(spec), qos);
     if (writer_ == nullptr)
       throw DdsError("DDS: create_datawriter on topic " + topic_name_ + " with profile '" + spec.profile + "' failed");
