@@ -1,26 +1,32 @@
-// ddmr-netem: the emulated network and its constant-delay playout (control-spec §5).
+// ddmr-netem: the emulated network and its constant-delay playout (control-spec §5), for
+// one robot or several (--serve: one scenario file per further robot).
 //
 //   ddmr/heading/raw ──► [impairment, hold tau_up]            ──► ddmr/heading/uplink   (operator)
 //                    └─► [impairment, hold tau_up + tau_down] ──► ddmr/heading/loopback (robot)
 //   ddmr/command/raw ──► [impairment, hold tau_down]          ──► ddmr/command/downlink (robot)
 //
-// The source of truth for tau (ddmr/link_config); per-link statistics on ddmr/netem/stats.
+// Per robot (robot_id keys every sample): its own three links, delays, impairments,
+// statistics, run epoch and files. The source of truth for tau (ddmr/link_config);
+// per-link statistics on ddmr/netem/stats.
 // Real time: each sample is released release_lead before stamp + tau (the consumer
 // gates at stamp + tau). Lockstep: on each source's end-of-step marker, everything it
 // promised is offered, every decided sample released, and a marker promises it onward.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
-#include <filesystem>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
+#include "core/config_error.hpp"
 #include "core/csv_writer.hpp"
 #include "core/lockstep.hpp"
 #include "core/netem_links.hpp"
@@ -77,162 +83,297 @@ struct NetemEndpoints {
   return c;
 }
 
+// Arrival minus stamp of a robot's raw heading samples, on the run's clock: the transport
+// latency plus the offset between the robot's clock and the netem's. On one host the
+// offset is 0; across hosts it is what PTP/NTP left, and a negative minimum means the
+// robot's clock is ahead.
+struct ClockOffset {
+  std::uint64_t n = 0;
+  TimeNs min = 0, max = 0;
+  double mean = 0.0;
+  void add(TimeNs d) {
+    min = n == 0 ? d : std::min(min, d);
+    max = n == 0 ? d : std::max(max, d);
+    ++n;
+    mean += (static_cast<double>(d) - mean) / static_cast<double>(n);
+  }
+};
+
+// One served robot: its scenario, links and bookkeeping.
+struct Served {
+  explicit Served(const core::Scenario& s)
+      : scenario(s), links(s), id(s.run.robot_id), config(link_config(s, links)) {}
+
+  void open_samples(const std::string& path) {
+    samples = std::make_unique<core::CsvWriter>(path, std::vector<std::string>{"time", "link", "fate", "network_delay"});
+  }
+
+  core::Scenario scenario;
+  core::NetemLinks links;
+  std::uint32_t id;
+  ::ddmr::LinkConfig config;
+  std::unique_ptr<core::CsvWriter> samples;  // link: 0 uplink, 1 loopback, 2 downlink; fate: 0 delivered, 1 lost, 2 late, 3 duplicate
+  // Lockstep.
+  core::Upstream robot, op;
+  TimeNs robot_done = std::numeric_limits<TimeNs>::min(), operator_done = std::numeric_limits<TimeNs>::min();
+  // Real time.
+  std::optional<TimeNs> epoch;  // steady-clock instant of its t = 0, once announced
+  TimeNs end = 0;               // run time after which nothing is left to serve
+  TimeNs next_stats = core::kNsPerSecond;
+  ClockOffset offset;
+  std::uint64_t uplink_sent = 0, loopback_sent = 0, downlink_sent = 0;
+  std::map<TimeNs, ::ddmr::Command> commands_by_stamp;  // the full command travels on
+};
+
 class NetemNode {
  public:
-  // `samples_csv`: where each offer's fate goes (a netem restarted mid-run keeps the first's).
-  NetemNode(const core::Scenario& s, NetemEndpoints& io, const std::string& samples_csv)
-      : s_(s), io_(io), links_(s), id_(s.run.robot_id), samples_(samples_csv, {"time", "link", "fate", "network_delay"}) {}
+  NetemNode(const std::vector<core::Scenario>& robots, NetemEndpoints& io) : io_(io) {
+    for (const core::Scenario& s : robots) served_.emplace(s.run.robot_id, std::make_unique<Served>(s));
+    stall_ = app::discovery_timeout(robots.front());
+  }
+
+  // Every robot's link configuration (transient-local: late joiners get it).
+  void announce() {
+    for (auto& [id, r] : served_) io_.link_config.write(r->config);
+  }
 
   void run_lockstep() {
-    const auto stall = app::discovery_timeout(s_);
-    while (!(robot_.finished() && operator_.finished()) && !app::stop_requested()) {
-      if (!io_.inbox.wait_for(stall, [&] { return anything_received() || app::stop_requested(); })) {
-        throw std::runtime_error("lockstep stalled: no sample or marker from robot or operator within "
+    for (auto& [id, r] : served_) r->open_samples(r->scenario.output + "/netem_samples.csv");
+    const auto all_finished = [&] {
+      for (auto& [id, r] : served_) {
+        if (!(r->robot.finished() && r->op.finished())) return false;
+      }
+      return true;
+    };
+    while (!all_finished() && !app::stop_requested()) {
+      if (!io_.inbox.wait_for(stall_, [&] { return anything_received() || app::stop_requested(); })) {
+        throw std::runtime_error("lockstep stalled: no sample or marker from a robot or an operator within "
                                  "run.discovery_timeout");
       }
-      drain(/*now=*/0, /*lockstep=*/true);
+      drain(/*lockstep=*/true);
       // A source's promise covers its samples: offer them, then release everything that
       // is decided (release <= promise + hold) and promise it onward.
-      if (robot_.promise().time > robot_done_ && robot_.covers(robot_.promise().time)) {
-        const core::StepPromise p = robot_.promise();
-        release(links_.uplink(), io_.uplink, p.time + links_.uplink_hold(), /*record_error=*/false, uplink_sent_);
-        release(links_.loopback(), io_.loopback, p.time + links_.loopback_hold(), false, loopback_sent_);
-        mark(dds::MarkerSource::kUplink, p.time + links_.uplink_hold(), uplink_sent_, p.final);
-        mark(dds::MarkerSource::kLoopback, p.time + links_.loopback_hold(), loopback_sent_, p.final);
-        robot_done_ = p.final ? std::numeric_limits<TimeNs>::max() : p.time;
-      }
-      if (operator_.promise().time > operator_done_ && operator_.covers(operator_.promise().time)) {
-        const core::StepPromise p = operator_.promise();
-        release(links_.downlink(), io_.downlink, p.time + links_.downlink_hold(), false, downlink_sent_);
-        mark(dds::MarkerSource::kDownlink, p.time + links_.downlink_hold(), downlink_sent_, p.final);
-        operator_done_ = p.final ? std::numeric_limits<TimeNs>::max() : p.time;
+      for (auto& [id, r] : served_) {
+        core::NetemLinks& l = r->links;
+        if (r->robot.promise().time > r->robot_done && r->robot.covers(r->robot.promise().time)) {
+          const core::StepPromise p = r->robot.promise();
+          release(*r, l.uplink(), io_.uplink, p.time + l.uplink_hold(), false, r->uplink_sent);
+          release(*r, l.loopback(), io_.loopback, p.time + l.loopback_hold(), false, r->loopback_sent);
+          mark(id, dds::MarkerSource::kUplink, p.time + l.uplink_hold(), r->uplink_sent, p.final);
+          mark(id, dds::MarkerSource::kLoopback, p.time + l.loopback_hold(), r->loopback_sent, p.final);
+          r->robot_done = p.final ? std::numeric_limits<TimeNs>::max() : p.time;
+        }
+        if (r->op.promise().time > r->operator_done && r->op.covers(r->op.promise().time)) {
+          const core::StepPromise p = r->op.promise();
+          release(*r, l.downlink(), io_.downlink, p.time + l.downlink_hold(), false, r->downlink_sent);
+          mark(id, dds::MarkerSource::kDownlink, p.time + l.downlink_hold(), r->downlink_sent, p.final);
+          r->operator_done = p.final ? std::numeric_limits<TimeNs>::max() : p.time;
+        }
       }
     }
   }
 
-  void run_realtime(TimeNs epoch) {
-    epoch_ = epoch;
-    const TimeNs run_end = core::seconds_to_ns(s_.duration, "duration");
-    // Samples taken just before the end are still held: serve them, with a margin.
-    const TimeNs end = run_end + std::max(links_.loopback_hold(), links_.downlink_hold()) + 200'000'000;
-    TimeNs next_stats = core::kNsPerSecond;
+  // Each robot is served on its own clock (steady_now - its epoch) from its announcement
+  // on; the loop sleeps until the earliest release of any robot.
+  void run_realtime() {
+    const auto started_by = std::chrono::steady_clock::now() + stall_;
     while (!app::stop_requested()) {
-      const TimeNs now = app::steady_now() - epoch;
-      if (now >= end) break;
-      TimeNs wake = std::min(next_stats, end);
-      for (const auto& r : {links_.uplink().next_release(), links_.loopback().next_release()}) {
-        if (r) wake = std::min(wake, *r);
+      take_run_starts();
+      bool all_started = true, all_done = true;
+      TimeNs wake = std::numeric_limits<TimeNs>::max();  // steady clock
+      const TimeNs now_abs = app::steady_now();
+      for (auto& [id, r] : served_) {
+        if (!r->epoch) {
+          all_started = false;
+          all_done = false;
+          continue;
+        }
+        const TimeNs t = now_abs - *r->epoch;
+        if (t < r->end) all_done = false;
+        TimeNs w = std::min(r->next_stats, r->end);
+        for (const auto& next : {r->links.uplink().next_release(), r->links.loopback().next_release()}) {
+          if (next) w = std::min(w, *next);
+        }
+        if (const auto next = r->links.downlink().next_release()) w = std::min(w, *next);
+        wake = std::min(wake, *r->epoch + w);
       }
-      if (const auto r = links_.downlink().next_release()) wake = std::min(wake, *r);
-      const auto deadline = dds::Inbox::Clock::now() + std::chrono::nanoseconds(std::max<TimeNs>(0, wake - now));
+      if (all_started && all_done) break;
+      if (!all_started && std::chrono::steady_clock::now() >= started_by) throw_unstarted();
+      if (!all_started) wake = std::min(wake, now_abs + 10'000'000);  // look for announcements
+      const auto deadline =
+          dds::Inbox::Clock::now() + std::chrono::nanoseconds(std::max<TimeNs>(0, wake - app::steady_now()));
       io_.inbox.wait_until(deadline, [&] { return anything_received() || app::stop_requested(); });
-      const TimeNs t = app::steady_now() - epoch;
-      drain(t, /*lockstep=*/false);
-      release(links_.uplink(), io_.uplink, t, /*record_error=*/true, uplink_sent_);
-      release(links_.loopback(), io_.loopback, t, true, loopback_sent_);
-      release(links_.downlink(), io_.downlink, t, true, downlink_sent_);
-      // Periodic statistics during the run; the final ones (stamped after the end) only
-      // from finish(), so that a reader can tell them apart.
-      if (t >= next_stats && next_stats < run_end) {
-        publish_stats(t);
-        next_stats += core::kNsPerSecond;
+      drain(/*lockstep=*/false);
+      const TimeNs abs = app::steady_now();
+      for (auto& [id, r] : served_) {
+        if (!r->epoch) continue;
+        const TimeNs t = abs - *r->epoch;
+        release(*r, r->links.uplink(), io_.uplink, t, true, r->uplink_sent);
+        release(*r, r->links.loopback(), io_.loopback, t, true, r->loopback_sent);
+        release(*r, r->links.downlink(), io_.downlink, t, true, r->downlink_sent);
+        // Periodic statistics during the run; the final ones (stamped after the end) only
+        // from finish(), so that a reader can tell them apart.
+        const TimeNs run_end = core::seconds_to_ns(r->scenario.duration, "duration");
+        if (t >= r->next_stats && r->next_stats < run_end) {
+          publish_stats(*r, t);
+          r->next_stats += core::kNsPerSecond;
+        }
       }
     }
   }
 
-  void finish(TimeNs t) {
-    samples_.close();
-    publish_stats(t);
-    print("uplink", links_.uplink().stats());
-    print("loopback", links_.loopback().stats());
-    print("downlink", links_.downlink().stats());
+  void finish(bool lockstep) {
+    for (auto& [id, r] : served_) {
+      if (r->samples) r->samples->close();
+      const TimeNs t = lockstep || !r->epoch ? core::seconds_to_ns(r->scenario.duration, "duration")
+                                             : app::steady_now() - *r->epoch;
+      publish_stats(*r, t);
+      const std::string who = served_.size() > 1 ? "netem: robot " + std::to_string(id) + " " : "netem: ";
+      print(who, "uplink", r->links.uplink().stats());
+      print(who, "loopback", r->links.loopback().stats());
+      print(who, "downlink", r->links.downlink().stats());
+      if (r->offset.n > 0) {
+        std::printf("%sclock offset + transport (heading arrival - stamp): min %.1f us, mean %.1f us, max %.1f us "
+                    "over %llu samples\n",
+                    who.c_str(), static_cast<double>(r->offset.min) / 1e3, r->offset.mean / 1e3,
+                    static_cast<double>(r->offset.max) / 1e3, static_cast<unsigned long long>(r->offset.n));
+      }
+    }
+    if (foreign_ > 0) {
+      std::printf("netem: ignored %llu samples of robots it does not serve\n", static_cast<unsigned long long>(foreign_));
+    }
   }
 
  private:
-  bool anything_received() const {
-    return io_.raw_heading.available() + io_.raw_command.available() + io_.markers.available() > 0;
+  // Real time: a robot's announcement starts its service (and its epoch goes into its
+  // link configuration, so that a robot restarted during the run joins it).
+  void take_run_starts() {
+    io_.run_start.take(starts_);
+    for (const auto& s : starts_) {
+      auto it = served_.find(s.robot_id());
+      if (it == served_.end() || it->second->epoch) continue;
+      Served& r = *it->second;
+      r.epoch = s.epoch_ns();
+      r.config.run_epoch_ns(s.epoch_ns());
+      r.config.run_duration_ns(s.duration_ns());
+      r.config.config_version(2);
+      io_.link_config.write(r.config);
+      // Samples taken just before the end are still held: serve them, with a margin.
+      r.end = s.duration_ns() + std::max(r.links.loopback_hold(), r.links.downlink_hold()) + 200'000'000;
+      const TimeNs now = app::steady_now() - s.epoch_ns();
+      const std::string& out = r.scenario.output;
+      if (now > 0) {  // t = 0 is start_delay after the robot's announcement: we are late
+        dds::publish_event(io_.events, r.id, now, "netem", dds::Severity::kWarning, "joined",
+                           "netem joined the run in progress at t = " + std::to_string(core::to_seconds(now)) + " s");
+        r.open_samples(out + "/netem_samples.joined-" + std::to_string(now / 1'000'000) + "ms.csv");
+      } else {
+        r.open_samples(out + "/netem_samples.csv");
+      }
+    }
   }
 
-  // New samples into the links (in lockstep the transport takes no emulated time).
-  void drain(TimeNs now, bool lockstep) {
+  [[noreturn]] void throw_unstarted() const {
+    std::string ids;
+    for (const auto& [id, r] : served_) {
+      if (!r->epoch) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+    }
+    throw std::runtime_error("no run start from robot_id " + ids + " within run.discovery_timeout");
+  }
+
+  bool anything_received() const {
+    return io_.raw_heading.available() + io_.raw_command.available() + io_.markers.available() +
+               io_.run_start.available() >
+           0;
+  }
+
+  Served* served(std::uint32_t id) {
+    auto it = served_.find(id);
+    if (it == served_.end()) {
+      ++foreign_;
+      return nullptr;
+    }
+    return it->second.get();
+  }
+
+  // New samples into the links (in lockstep the transport takes no emulated time). In real
+  // time a robot's samples count only once it has announced its run.
+  void drain(bool lockstep) {
+    if (!lockstep) take_run_starts();  // before the samples: the first ones may come with it
     io_.raw_heading.take(headings_);
-    std::uint64_t mine = 0;
     for (const auto& w : headings_) {
-      if (w.robot_id() != id_) continue;
-      ++mine;
-      const TimeNs received = lockstep ? w.stamp_ns() : now;
-      log(dds::LinkId::kUplink, w.stamp_ns(), links_.uplink().offer(w.stamp_ns(), dds::from_wire(w), received));
-      log(dds::LinkId::kLoopback, w.stamp_ns(), links_.loopback().offer(w.stamp_ns(), dds::from_wire(w), received));
+      Served* r = served(w.robot_id());
+      if (r == nullptr || (!lockstep && !r->epoch)) continue;
+      const TimeNs received = lockstep ? w.stamp_ns() : app::steady_now() - *r->epoch;
+      if (!lockstep) r->offset.add(received - w.stamp_ns());
+      log(*r, dds::LinkId::kUplink, w.stamp_ns(), r->links.uplink().offer(w.stamp_ns(), dds::from_wire(w), received));
+      log(*r, dds::LinkId::kLoopback, w.stamp_ns(),
+          r->links.loopback().offer(w.stamp_ns(), dds::from_wire(w), received));
+      r->robot.on_samples(1);
     }
-    robot_.on_samples(mine);
     io_.raw_command.take(commands_);
-    mine = 0;
     for (const auto& w : commands_) {
-      if (w.robot_id() != id_) continue;
-      ++mine;
-      commands_by_stamp_[w.stamp_ns()] = w;  // the full command travels on
-      log(dds::LinkId::kDownlink, w.stamp_ns(),
-          links_.downlink().offer(w.stamp_ns(), dds::from_wire(w), lockstep ? w.stamp_ns() : now));
+      Served* r = served(w.robot_id());
+      if (r == nullptr || (!lockstep && !r->epoch)) continue;
+      r->commands_by_stamp[w.stamp_ns()] = w;
+      const TimeNs received = lockstep ? w.stamp_ns() : app::steady_now() - *r->epoch;
+      log(*r, dds::LinkId::kDownlink, w.stamp_ns(), r->links.downlink().offer(w.stamp_ns(), dds::from_wire(w), received));
+      r->op.on_samples(1);
     }
-    operator_.on_samples(mine);
     io_.markers.take(markers_);
     for (const auto& m : markers_) {
-      if (m.robot_id() != id_) continue;
-      if (m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kRobot)) robot_.on_promise(dds::from_wire(m));
-      if (m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kOperator)) {
-        operator_.on_promise(dds::from_wire(m));
-      }
+      auto it = served_.find(m.robot_id());
+      if (it == served_.end()) continue;
+      if (m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kRobot)) it->second->robot.on_promise(dds::from_wire(m));
+      if (m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kOperator)) it->second->op.on_promise(dds::from_wire(m));
     }
   }
 
   // One row per offer: what the emulated network did to it (the delay histograms).
   template <typename Offered>
-  void log(dds::LinkId link, TimeNs stamp, const Offered& o) {
-    samples_.row(std::array<double, 4>{core::to_seconds(stamp), static_cast<double>(link),
-                                       static_cast<double>(o.fate), core::to_seconds(o.network_delay)});
+  static void log(Served& r, dds::LinkId link, TimeNs stamp, const Offered& o) {
+    if (!r.samples) return;
+    r.samples->row(std::array<double, 4>{core::to_seconds(stamp), static_cast<double>(link),
+                                         static_cast<double>(o.fate), core::to_seconds(o.network_delay)});
   }
 
-  void release(core::PlayoutBuffer<core::HeadingSample>& link, dds::Writer<::ddmr::HeadingSamplePubSubType>& out,
-               TimeNs now, bool record_error, std::uint64_t& sent) {
+  void release(Served& r, core::PlayoutBuffer<core::HeadingSample>& link,
+               dds::Writer<::ddmr::HeadingSamplePubSubType>& out, TimeNs now, bool record_error, std::uint64_t& sent) {
     released_headings_.clear();
     link.release_due(now, released_headings_);
-    for (const auto& r : released_headings_) {
-      out.write(dds::to_wire(id_, ++sent, r.stamp, r.payload));
-      if (record_error) link.record_release_error(app_now() - r.release_at);
+    for (const auto& x : released_headings_) {
+      out.write(dds::to_wire(r.id, ++sent, x.stamp, x.payload));
+      if (record_error) link.record_release_error(app::steady_now() - *r.epoch - x.release_at);
     }
   }
 
-  void release(core::PlayoutBuffer<core::CommandSample>& link, dds::Writer<::ddmr::CommandPubSubType>& out,
+  void release(Served& r, core::PlayoutBuffer<core::CommandSample>& link, dds::Writer<::ddmr::CommandPubSubType>& out,
                TimeNs now, bool record_error, std::uint64_t& sent) {
     released_commands_.clear();
     link.release_due(now, released_commands_);
-    for (const auto& r : released_commands_) {
-      auto it = commands_by_stamp_.find(r.stamp);
+    for (const auto& x : released_commands_) {
+      auto it = r.commands_by_stamp.find(x.stamp);
       ::ddmr::Command w = it->second;  // every released stamp was offered, hence stored
       w.seq(++sent);
       out.write(w);
-      commands_by_stamp_.erase(commands_by_stamp_.begin(), std::next(it));
-      if (record_error) link.record_release_error(app_now() - r.release_at);
+      r.commands_by_stamp.erase(r.commands_by_stamp.begin(), std::next(it));
+      if (record_error) link.record_release_error(app::steady_now() - *r.epoch - x.release_at);
     }
   }
 
-  TimeNs app_now() const { return app::steady_now() - epoch_; }
-
-  void mark(dds::MarkerSource source, TimeNs time, std::uint64_t sent, bool final) {
-    io_.step_markers.write(dds::to_wire(id_, source, core::StepPromise{time, sent, final}));
+  void mark(std::uint32_t id, dds::MarkerSource source, TimeNs time, std::uint64_t sent, bool final) {
+    io_.step_markers.write(dds::to_wire(id, source, core::StepPromise{time, sent, final}));
   }
 
-  void publish_stats(TimeNs t) {
-    io_.stats.write(dds::to_wire(id_, dds::LinkId::kUplink, t, links_.uplink().stats()));
-    io_.stats.write(dds::to_wire(id_, dds::LinkId::kLoopback, t, links_.loopback().stats()));
-    io_.stats.write(dds::to_wire(id_, dds::LinkId::kDownlink, t, links_.downlink().stats()));
+  void publish_stats(Served& r, TimeNs t) {
+    io_.stats.write(dds::to_wire(r.id, dds::LinkId::kUplink, t, r.links.uplink().stats()));
+    io_.stats.write(dds::to_wire(r.id, dds::LinkId::kLoopback, t, r.links.loopback().stats()));
+    io_.stats.write(dds::to_wire(r.id, dds::LinkId::kDownlink, t, r.links.downlink().stats()));
   }
 
-  static void print(const char* name, const core::LinkStats& s) {
+  static void print(const std::string& who, const char* name, const core::LinkStats& s) {
     std::printf(
-        "netem: %-8s received %llu, delivered %llu, lost %llu, late %llu, duplicated %llu, reordered %llu, "
-        "truncated %llu",
-        name, static_cast<unsigned long long>(s.received), static_cast<unsigned long long>(s.delivered),
+        "%s%-8s received %llu, delivered %llu, lost %llu, late %llu, duplicated %llu, reordered %llu, truncated %llu",
+        who.c_str(), name, static_cast<unsigned long long>(s.received), static_cast<unsigned long long>(s.delivered),
         static_cast<unsigned long long>(s.lost), static_cast<unsigned long long>(s.late),
         static_cast<unsigned long long>(s.duplicated), static_cast<unsigned long long>(s.reordered),
         static_cast<unsigned long long>(s.truncated));
@@ -244,79 +385,90 @@ class NetemNode {
     std::printf("\n");
   }
 
-  const core::Scenario& s_;
   NetemEndpoints& io_;
-  core::NetemLinks links_;
-  std::uint32_t id_;
-  core::Upstream robot_, operator_;
-  TimeNs robot_done_ = std::numeric_limits<TimeNs>::min(), operator_done_ = std::numeric_limits<TimeNs>::min();
-  std::uint64_t uplink_sent_ = 0, loopback_sent_ = 0, downlink_sent_ = 0;
-  TimeNs epoch_ = 0;  // real time: steady-clock instant of t = 0
-  core::CsvWriter samples_;  // link: 0 uplink, 1 loopback, 2 downlink; fate: 0 delivered, 1 lost, 2 late, 3 duplicate
-  std::map<TimeNs, ::ddmr::Command> commands_by_stamp_;
+  std::map<std::uint32_t, std::unique_ptr<Served>> served_;
+  std::chrono::nanoseconds stall_{};
+  std::uint64_t foreign_ = 0;
   std::vector<::ddmr::HeadingSample> headings_;
   std::vector<::ddmr::Command> commands_;
   std::vector<::ddmr::StepMarker> markers_;
+  std::vector<::ddmr::RunStart> starts_;
   std::vector<core::PlayoutBuffer<core::HeadingSample>::Released> released_headings_;
   std::vector<core::PlayoutBuffer<core::CommandSample>::Released> released_commands_;
 };
 
+// The robots to serve: the --scenario one, then one per --serve file, each with the same
+// command-line overrides. They share the netem's domain and clock; their robot ids and
+// output folders must differ.
+std::vector<core::Scenario> served_scenarios(const app::NodeOptions& options, const std::vector<std::string>& more) {
+  std::vector<core::Scenario> out{app::resolve_scenario(options)};
+  if (!more.empty() && options.robot_id) {
+    throw core::ConfigError("--robot-id", "cannot be combined with --serve: each scenario names its robot_id");
+  }
+  if (!more.empty() && options.output) {
+    throw core::ConfigError("--output", "cannot be combined with --serve: each scenario names its output folder");
+  }
+  std::set<std::uint32_t> ids{out.front().run.robot_id};
+  std::set<std::string> outputs{out.front().output};
+  for (const std::string& path : more) {
+    app::NodeOptions o = options;
+    o.scenario_path = path;
+    core::Scenario s = app::resolve_scenario(o);
+    if (s.run.clock != out.front().run.clock) {
+      throw core::ConfigError("run.clock", path + " runs on another clock than " + options.scenario_path);
+    }
+    if (!ids.insert(s.run.robot_id).second) {
+      throw core::ConfigError("run.robot_id", path + " serves robot_id " + std::to_string(s.run.robot_id) +
+                                                  ", which another scenario of this netem serves already");
+    }
+    if (!outputs.insert(s.output).second) {
+      throw core::ConfigError("output", path + " writes to " + s.output + ", as another scenario of this netem");
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 int netem_main(int argc, char** argv) {
   app::NodeOptions options;
+  std::vector<std::string> more;
   return app::run_node(
       "netem", argc, argv, "ddmr-netem: the emulated network and its constant-delay playout",
-      [&](CLI::App& cli) { app::add_node_options(cli, options); },
+      [&](CLI::App& cli) {
+        app::add_node_options(cli, options);
+        cli.add_option("--serve", more, "also serve the robot of this scenario file (repeatable; one per robot)");
+      },
       [&] {
-        const core::Scenario scenario = app::resolve_scenario(options);
-        if (scenario.run.clock == core::ClockMode::kRealTime) core::validate_for_realtime(scenario);
-        std::filesystem::create_directories(scenario.output);
+        const std::vector<core::Scenario> robots = served_scenarios(options, more);
+        const core::Scenario& first = robots.front();
+        const bool lockstep = first.run.clock == core::ClockMode::kLockstep;
+        for (const core::Scenario& s : robots) {
+          if (!lockstep) core::validate_for_realtime(s);
+          std::filesystem::create_directories(s.output);
+        }
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
-        const std::uint32_t id = scenario.run.robot_id;
-        const auto timeout = app::discovery_timeout(scenario);
+        const auto timeout = app::discovery_timeout(first);
 
-        dds::Participant participant(dds::node_participant(options, scenario, "netem"));
+        dds::Participant participant(dds::node_participant(options, first, "netem"));
         NetemEndpoints io(participant);
         const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
+        NetemNode node(robots, io);
 
-        ::ddmr::LinkConfig config = link_config(scenario, core::NetemLinks(scenario));
-        io.link_config.write(config);
-        if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.raw_heading, io.raw_command, io.uplink, io.loopback,
-                                 io.downlink) ||
-            !dds::wait_for_peers(timeout, app::stop_flag(), 2, io.step_markers)) {
-          throw std::runtime_error("robot and operator did not match the netem's topics within run.discovery_timeout");
+        node.announce();
+        // Each robot and each operator matches the netem's endpoints.
+        const std::size_t n = robots.size();
+        if (!dds::wait_for_peers(timeout, app::stop_flag(), n, io.raw_heading, io.loopback, io.downlink) ||
+            !dds::wait_for_peers(timeout, app::stop_flag(), n, io.raw_command, io.uplink) ||
+            !dds::wait_for_peers(timeout, app::stop_flag(), 2 * n, io.step_markers)) {
+          throw std::runtime_error("the robots and operators did not match the netem's topics within "
+                                   "run.discovery_timeout");
         }
-        TimeNs end_time = core::seconds_to_ns(scenario.duration, "duration");
-        const std::string samples_csv = scenario.output + "/netem_samples.csv";
-        if (scenario.run.clock == core::ClockMode::kLockstep) {
-          NetemNode node(scenario, io, samples_csv);
+        if (lockstep) {
           node.run_lockstep();
-          node.finish(end_time);
         } else {
-          std::set<std::uint32_t> others;
-          const auto start = dds::wait_for_state(io.run_start, io.inbox, id, timeout, app::stop_flag(), &others);
-          if (!start && !app::stop_requested()) {
-            throw std::runtime_error(dds::unserved("run start", "robot", id, static_cast<int>(participant.domain_id()),
-                                                   timeout, others));
-          }
-          if (!start) return 130;
-          // Announce the run, so that a robot restarted during it joins it instead of starting anew.
-          config.run_epoch_ns(start->epoch_ns());
-          config.run_duration_ns(start->duration_ns());
-          config.config_version(2);
-          io.link_config.write(config);
-          const TimeNs now = app::steady_now() - start->epoch_ns();
-          const bool joined = now > 0;  // t = 0 is start_delay after the robot's announcement
-          if (joined) {
-            dds::publish_event(io.events, id, now, "netem", dds::Severity::kWarning, "joined",
-                               "netem joined the run in progress at t = " + std::to_string(core::to_seconds(now)) + " s");
-          }
-          NetemNode node(scenario, io,
-                         joined ? scenario.output + "/netem_samples.joined-" + std::to_string(now / 1'000'000) + "ms.csv"
-                                : samples_csv);
-          node.run_realtime(start->epoch_ns());
-          end_time = app::steady_now() - start->epoch_ns();
-          node.finish(end_time);
+          node.run_realtime();
         }
+        node.finish(lockstep);
         io.stats.wait_for_acknowledgments(timeout);
         io.step_markers.wait_for_acknowledgments(timeout);
         io.uplink.wait_for_acknowledgments(timeout);

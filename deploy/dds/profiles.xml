@@ -14,6 +14,8 @@
         <!-- UDPv4 on the loopback interface only: on one host nothing leaves the machine, discovery included. -->
         <transport_id>ddmr_udpv4_loopback</transport_id>
         <type>UDPv4</type>
+        <!-- Unicast discovery reaches the participant ids 0..N-1 of each initial peer: 4 by default, too few for one netem with four robots and operators (nine participants). -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
