@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages ddmr-remote needs to build, test and plot.
 # Does nothing (and needs no network) when they are all present already.
+#   deploy/install-deps.sh [--runtime]   (--runtime: not the tools only tests use; the container image)
 set -euo pipefail
+runtime_only=0
+[ "${1:-}" = --runtime ] && runtime_only=1
 
 packages=(
   build-essential cmake pkg-config       # compiler and build
@@ -11,6 +14,9 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools   # DDS and IDL code generation
   python3-numpy python3-matplotlib       # plots (used through /usr/bin/python3)
   iproute2 procps                        # network namespaces in multi-host tests; pkill/pgrep
+)
+[ "$runtime_only" -eq 1 ] || packages+=(
+  docker-compose                         # validates deploy/docker-compose.yml (no engine needed)
 )
 
 missing=()
