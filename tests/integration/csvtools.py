@@ -505,6 +505,129 @@ def cmd_fates(samples_csv, netem_log):
     return 0 if ok else 1
 
 
+
+# --- Fault tests (tests/integration/test_fault_*.sh) ---------------------------------
+
+MODE_NAMES = {1: "closed_loop", 2: "grace", 3: "stopping", 4: "stopped"}
+
+
+def cmd_all_finite(*paths):
+    """all_finite FILE...: every field after the header of every FILE is a finite number
+    and every FILE has rows; prints rows and non-finite fields per file."""
+    ok = True
+    for path in paths:
+        with open(path) as f:
+            lines = f.read().splitlines()
+        bad = 0
+        for n, line in enumerate(lines[1:], start=2):
+            for x in line.split(","):
+                try:
+                    v = float(x)
+                except ValueError:
+                    v = math.nan
+                if not math.isfinite(v):
+                    if bad == 0:
+                        print("%s line %d: %s" % (path.rsplit("/", 1)[-1], n, line[:120]))
+                    bad += 1
+        print("%s: %d rows, %d non-finite fields" % (path.rsplit("/", 1)[-1], len(lines) - 1, bad))
+        ok = ok and bad == 0 and len(lines) > 1
+    return 0 if ok else 1
+
+
+def cmd_mode_sequence(csv, col="mode"):
+    """mode_sequence FILE [COLUMN]: prints the modes in the order the rows go through them,
+    as NAME@TIME (the first row at which each appears), e.g. "closed_loop@0.000 grace@3.644"."""
+    header, data = read_csv(csv)
+    t = column(header, data, "time")
+    m = column(header, data, col)
+    if len(m) == 0:
+        print("")
+        return 1
+    starts = np.r_[0, np.nonzero(np.diff(m))[0] + 1]
+    print(" ".join("%s@%.3f" % (MODE_NAMES.get(int(m[i]), "mode%g" % m[i]), t[i]) for i in starts))
+    return 0
+
+
+def cmd_max_abs_in_modes(csv, name, modes, settle="0"):
+    """max_abs_in_modes FILE COLUMN MODES [SETTLE]: prints max |COLUMN| over the rows whose mode
+    is one of MODES (comma-separated codes, 1 closed_loop .. 4 stopped) and that come at
+    least SETTLE [s] after the mode was entered, then how many rows those are ("none 0" if
+    there are none; nan if a value is not finite)."""
+    header, data = read_csv(csv)
+    want = [float(x) for x in modes.split(",")]
+    t = column(header, data, "time")
+    m = column(header, data, "mode")
+    entered = t.copy()
+    for k in range(1, len(t)):
+        if m[k] == m[k - 1]:
+            entered[k] = entered[k - 1]
+    sel = np.isin(m, want) & (t - entered >= float(settle) - 1e-9)
+    c = column(header, data, name)[sel]
+    if len(c) == 0:
+        print("none 0")
+    else:
+        print("%.6g %d" % (np.max(np.abs(c)) if np.all(np.isfinite(c)) else float("nan"), len(c)))
+    return 0
+
+
+def cmd_tail_max_abs(csv, name, seconds):
+    """tail_max_abs FILE COLUMN SECONDS: prints max |COLUMN| over the rows with time within
+    SECONDS of the last row's time (inclusive), then the rows used and the window start
+    (nan if a value is not finite)."""
+    header, data = read_csv(csv)
+    t = column(header, data, "time")
+    if len(t) == 0:
+        print("nan 0 nan")
+        return 1
+    sel = t >= t[-1] - float(seconds) - 1e-9
+    c = column(header, data, name)[sel]
+    print("%.3e %d %.3f" % (np.max(np.abs(c)) if np.all(np.isfinite(c)) else float("nan"), len(c), t[sel][0]))
+    return 0
+
+
+def cmd_value_at(csv, name, time):
+    """value_at FILE COLUMN TIME: prints COLUMN at the last row with time <= TIME."""
+    header, data = read_csv(csv)
+    t = column(header, data, "time")
+    k = int(np.searchsorted(t, float(time) + 1e-9, side="right")) - 1
+    if k < 0:
+        print("nan")
+        return 1
+    print("%.9g" % column(header, data, name)[k])
+    return 0
+
+
+def cmd_fate_stamps(samples_csv, link, fate, lo=None, hi=None):
+    """fate_stamps netem_samples.csv LINK FATE [FROM TO]: prints "COUNT FIRST LAST": the offers
+    of LINK with FATE (0 delivered, 1 lost, 2 late, 3 duplicate), stamped in [FROM, TO) [s]
+    if given, and their first and last stamp [s]."""
+    header, data = read_csv(samples_csv)
+    rows = data[(column(header, data, "link") == int(link)) & (column(header, data, "fate") == int(fate))]
+    t = np.sort(rows[:, 0])
+    if lo is not None:
+        t = t[(t >= float(lo) - 1e-9) & (t < float(hi) - 1e-9)]
+    print("%d %s %s" % (len(t), "%.3f" % t[0] if len(t) else "nan", "%.3f" % t[-1] if len(t) else "nan"))
+    return 0
+
+
+def cmd_log_run_time(robot_log, wall, start_delay):
+    """log_run_time ROBOT_STDOUT WALL START_DELAY (real time): the run time [s] of the wall-clock
+    instant WALL [s since the epoch, e.g. bash's $EPOCHREALTIME], from the robot's
+    "[info] engaged:" line (logged right after it chose t = 0 at START_DELAY from then;
+    spdlog stamps it to the millisecond): WALL - (that line's time + START_DELAY)."""
+    import datetime
+    pattern = re.compile(r"^\[(\d{4}-\d\d-\d\d \d\d:\d\d:\d\d\.\d{3})\] \[info\] engaged:")
+    with open(robot_log) as f:
+        for line in f:
+            m = pattern.match(line)
+            if m:
+                logged = datetime.datetime.strptime(m.group(1), "%Y-%m-%d %H:%M:%S.%f").timestamp()
+                print("%.4f" % (float(wall) - (logged + float(start_delay))))
+                return 0
+    print("nan")
+    return 1
+
+
 COMMANDS = {name[4:]: f for name, f in globals().items() if name.startswith("cmd_")}
 
 if __name__ == "__main__":
