@@ -1,3 +1,7 @@
 add_executable(bench_sim_speed sim_speed.cpp)
 target_link_libraries(bench_sim_speed PRIVATE ddmr_core)
 target_compile_definitions(bench_sim_speed PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Stand-in for N robots and operators, for bench/netem_robots.sh.
+add_executable(bench_netem_load netem_load.cpp)
+target_link_libraries(bench_netem_load PRIVATE ddmr_app ddmr_dds CLI11::CLI11)

@@ -455,11 +455,12 @@ int netem_main(int argc, char** argv) {
         NetemNode node(robots, io);
 
         node.announce();
-        // Each robot and each operator matches the netem's endpoints.
-        const std::size_t n = robots.size();
-        if (!dds::wait_for_peers(timeout, app::stop_flag(), n, io.raw_heading, io.loopback, io.downlink) ||
-            !dds::wait_for_peers(timeout, app::stop_flag(), n, io.raw_command, io.uplink) ||
-            !dds::wait_for_peers(timeout, app::stop_flag(), 2 * n, io.step_markers)) {
+        // Some robot and some operator match (each waits for its own peers before it sends;
+        // several robots may share a process, so the count proves nothing more). Lockstep
+        // markers are read by robots and operators alike.
+        if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.raw_heading, io.loopback, io.downlink, io.raw_command,
+                                 io.uplink) ||
+            (lockstep && !dds::wait_for_peers(timeout, app::stop_flag(), 2, io.step_markers))) {
           throw std::runtime_error("the robots and operators did not match the netem's topics within "
                                    "run.discovery_timeout");
         }

@@ -1,5 +1,7 @@
 #include "app/node_app.hpp"
 
+#include <sys/prctl.h>
+
 #include <csignal>
 #include <cstdio>
 
@@ -94,6 +96,9 @@ int run_node(const char* name, int argc, char** argv, const std::string& descrip
     return e.get_exit_code() == 0 ? 0 : 2;
   }
   install_stop_handlers();
+  // Linux lets a timed sleep of a normal thread end up to 50 us late (timer slack), to
+  // batch wake-ups; a 1 kHz loop with absolute deadlines wants them on time. 1 us.
+  prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
   try {
     return body();
   } catch (const core::ConfigError& e) {

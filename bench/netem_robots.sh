@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# How many robots one netem serves at 1 kHz before its release error p99 exceeds 100 us.
+# For N = 1, 2, 4, ...: one netem serving robots 1..N (--serve), each on the paper-network
+# links (20-250 ms jitter, 1 % loss), fed by bench_netem_load (N synthetic robots and
+# operators in one process, so that the robots' own simulation does not compete for the
+# cores). Prints, per N, the worst and the median p99 over every robot and link, and the
+# largest N whose worst p99 stays within the bound.
+#   bench/netem_robots.sh [max_robots] [duration_s] [bound_us]     (defaults 32 5 100)
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${DDMR_BUILD_DIR:-$root/build}"
+max="${1:-32}" duration="${2:-5}" bound="${3:-100}"
+domain=70
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+scenario() {  # K FILE
+  sed -e "s|^output: .*|output: $tmp/r$1|" -e "s|^run:|run:\n  robot_id: $1|" \
+    "$root/deploy/scenarios/paper-network.yaml" > "$2"
+}
+
+printf "%8s %14s %15s %10s\n" robots "worst p99 [us]" "median p99 [us]" "late"
+best=0
+n=1
+# best: the largest N of an unbroken run of N within the bound from N = 1 on.
+while [ "$n" -le "$max" ]; do
+  serve=()
+  for k in $(seq 1 "$n"); do
+    scenario "$k" "$tmp/r$k.yaml"
+    [ "$k" -gt 1 ] && serve+=(--serve "$tmp/r$k.yaml")
+  done
+  "$build/netem/ddmr-netem" --scenario "$tmp/r1.yaml" "${serve[@]}" --domain "$domain" --duration "$duration" \
+    --quiet > "$tmp/netem.log" 2>&1 &
+  netem=$!
+  "$build/bench/bench_netem_load" --scenario "$tmp/r1.yaml" --robots "$n" --domain "$domain" --duration "$duration" \
+    --quiet > "$tmp/load.log" 2>&1 || {
+    printf "%8d  failed: %s\n" "$n" "$(tail -n 1 "$tmp/load.log")"
+    kill "$netem" 2> /dev/null
+    wait "$netem" 2> /dev/null
+    break
+  }
+  wait "$netem" || { printf "%8d  netem failed: %s\n" "$n" "$(tail -n 1 "$tmp/netem.log")"; break; }
+  # Every "release error ... p99 X us" of the netem's final lines, and the late counts.
+  grep " received .*release error" "$tmp/netem.log" | sed 's/.*p99 \([0-9.]*\) us.*/\1/' | sort -g > "$tmp/p99"
+  worst=$(tail -n 1 "$tmp/p99")
+  median=$(awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }' "$tmp/p99")
+  late=$(grep " received " "$tmp/netem.log" | sed 's/.* late \([0-9]*\),.*/\1/' | awk '{ s += $1 } END { print s + 0 }')
+  printf "%8d %14s %15s %10s\n" "$n" "$worst" "$median" "$late"
+  if awk -v w="$worst" -v b="$bound" 'BEGIN { exit !(w <= b) }'; then [ "$best" -eq $((n / 2)) ] && best=$n; fi
+  n=$((n * 2))
+done
+echo "largest N (of 1, 2, 4, ...) up to which every worst release-error p99 <= $bound us: $best"
