@@ -2,7 +2,8 @@
 # Configuration mismatches found while running (issue: faults):
 #  1. A robot_id that nobody serves: the robot waits run.discovery_timeout, then exits 1
 #     with one line naming its id and the ids the netem on the domain serves.
-#  2. A netem restarted during a real-time run with another delay: the robot refuses it
+#  2. A netem restarted during a real-time run with another delay (replaced once the robot
+#     has seen it): the robot refuses it
 #     (it stops, mode_change "refused: ..." naming both values), the operator withholds
 #     its commands; both keep running to the end and report it. Undone (the netem
 #     restarted with the engaged delay), the robot re-engages.
@@ -27,8 +28,8 @@ check "it is one line" test "$(wc -l < "$out/robot.log")" -eq 1
 kill -TERM "$netem_pid" 2>/dev/null
 wait "$netem_pid" 2>/dev/null
 
-# 2. Real time, 12 s: the netem is replaced at ~2.5 s by one with tau_up 0.35 s, and at
-#    ~5.5 s by one with the engaged 0.295 s again.
+# 2. Real time, 12 s: the netem is replaced at ~2.5 s by one with tau_up 0.35 s, and once
+#    the robot has refused that, by one with the engaged 0.295 s again.
 out="$tmp/changed"
 mkdir -p "$out"
 scenario="$root/deploy/scenarios/paper-network.yaml"
@@ -47,7 +48,12 @@ kill -KILL "$n1"
 "$netem" "${common[@]}" --set links.tau_up=0.35 --output "$out/netem2" > "$out/netem2.log" 2>&1 &
 n2=$!
 started_pids+=("$n2")
-sleep 3
+# Until the robot has seen it (discovery of a new participant can take seconds on a loaded machine).
+for _ in $(seq 1 80); do
+  grep -q "config_mismatch" "$out/robot.log" && break
+  sleep 0.1
+done
+sleep 0.5
 kill -KILL "$n2"
 "$netem" "${common[@]}" --output "$out/netem3" > "$out/netem3.log" 2>&1 &
 n3=$!
