@@ -191,6 +191,13 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <!-- Liveliness AUTOMATIC, lease 2 s requested (the writers offer 1 s): without a finite lease the reader does not track its writers, and a killed one would never be reported. -->
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+          </lease_duration>
+        </liveliness>
         <!-- RELIABLE: must match the writer's; requests repairs. -->
         <reliability>
           <kind>RELIABLE</kind>

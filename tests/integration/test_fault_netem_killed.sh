@@ -118,6 +118,9 @@ check "re-engaged after the restart, within 3 s (closed_loop at $t_closed s, res
 summary=$(grep -E '^robot: [0-9]+ mode changes' "$tmp/robot.log")
 check "robot: '$summary' = $n_changes changes, 1 stop, 1 re-engagement, final closed_loop" \
   test "$summary" = "robot: $n_changes mode changes (1 stops, 1 re-engagements), final mode closed_loop"
+# DDS's second opinion: the killed netem's loop-back and downlink writers lose their liveliness.
+check "the robot reports the netem's lost writers (DDS liveliness)" \
+  grep -q "writer_lost: DDS: .* writer(s) of the loop-back or command stream lost their liveliness" "$tmp/robot.log"
 
 # The robot's own record at 1 kHz agrees, and shows the stop.
 log="$out/robot_log.csv"
