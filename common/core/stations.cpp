@@ -135,7 +135,7 @@ RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured
   if (newest_command != nullptr) {
     late.uplink = lateness(newest_command->stamp, newest_command->payload.heading_stamp, tau_up_);
   }
-  SafeMode::Inputs in{c.w1,  closed_loop_w2, model_.linear_velocity(measured), measured[kPhi],
+  SafeMode::Inputs in{c.w1, closed_loop_w2, model_.linear_velocity(measured), measured[kPhi],
                       model_.heading_rate(measured), late, refusal_ ? &*refusal_ : nullptr};
   const SafeMode::Output safe = safe_mode_.step(at, in);
   c.w1 = safe.w1;
