@@ -19,9 +19,8 @@
 # non-determinism in the three processes' safe mode (the second run differs).
 #   tests/integration/test_fault_late_burst.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/faults.sh"
 
-vlimit=24  # [V] safety.voltage_limit
-matches() { [[ $1 =~ $2 ]]; }  # matches STRING ERE
 scenario="$tmp/late-burst.yaml"
 sed 's/^  tau_down:.*/&\n  uplink:\n    episodes: [{kind: delay, start: 2.0, duration: 0.5, extra_delay: 0.4}]/' "$paper" > "$scenario"
 check "scenario: the late-burst episode is in links.uplink" \
@@ -70,12 +69,7 @@ EOF
 echo "  measured: the stop slowed the robot to v = $v_min m/s before it re-engaged"
 
 # Bounded control, finite records.
-for f in robot_log.csv run.csv; do
-  for c in voltage_l voltage_r; do
-    m=$("$py" "$tools" max_abs "$out/$f" "$c")
-    check "$f: max |$c| = $m V <= $vlimit V" le "$m" "$vlimit"
-  done
-done
+check_voltages "$out/robot_log.csv" "$out/run.csv"
 check "no NaN or Inf in robot_log.csv, run.csv, robot.csv, operator.csv, netem_samples.csv" \
   tool all_finite "$out/robot_log.csv" "$out/run.csv" "$out/robot.csv" "$out/operator.csv" "$out/netem_samples.csv"
 read -r e1 _ <<< "$("$py" "$tools" tail_max_abs "$out/run.csv" err_y1 0.5)"

@@ -18,75 +18,22 @@
 # not re-converge (the tail errors).
 #   tests/integration/test_fault_robot_restarted.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/faults.sh"
 
 scenario="$root/deploy/scenarios/paper-network.yaml"
 # [s] the kill at ~3.3 s, the restart at ~5.3 s, engaged at ~6 s; the heading error from
 # the new plant's 0.2 rad decays below 1e-3 rad by ~12 s, hence 16 s.
 duration=16
-start_delay=0.2  # [s] run.start_delay (paper-network does not set it)
-vlimit=24        # [V] safety.voltage_limit
-matches() { [[ $1 =~ $2 ]]; }  # matches STRING ERE
-# A grace that ends within the grace period (closed_loop -> grace -> closed_loop) is not
-# a stop: on a loaded machine a stream can be 50 ms late now and then. drop_blips ALL
-# prints ALL ("FROM TO TIME CAUSE" lines) without such pairs; they go to $tmp/blips.
-drop_blips() {
-  awk -v blips="$tmp/blips" '{ l[NR] = $0; a[NR] = $1; b[NR] = $2 }
-    END { printf "" > blips
-      for (i = 1; i <= NR; i++) {
-        if (a[i] == "closed_loop" && b[i] == "grace" && a[i + 1] == "grace" && b[i + 1] == "closed_loop") {
-          print l[i] " / " l[i + 1] > blips
-          i++
-          continue
-        }
-        print l[i]
-      } }' "$1"
-}
 out="$tmp/run"
 mkdir -p "$out"
 args=(--scenario "$scenario" --domain "$domain" --set duration=$duration --set "output=$out")
-t_start=$EPOCHREALTIME
-
-# The survivors run under timeout (a stall must not outlive the test); the victim must be
-# the process itself, so that SIGKILL reaches it.
-timeout --signal=TERM 80 "$netem" "${args[@]}" > "$tmp/netem.log" 2>&1 &
-netem_pid=$!
-started_pids+=("$netem_pid")
-timeout --signal=TERM 80 "$operator" "${args[@]}" > "$tmp/operator.log" 2>&1 &
-operator_pid=$!
-started_pids+=("$operator_pid")
-"$robot" "${args[@]}" > "$tmp/robot.1.log" 2>&1 &
-robot_pid=$!
-started_pids+=("$robot_pid")
-
-# Kill at ~3.3 s run time: the robot logs "engaged" start_delay before t = 0.
-for _ in $(seq 200); do grep -q '\] engaged:' "$tmp/robot.1.log" && break; sleep 0.05; done
-sleep 3.5
-kill -KILL "$robot_pid"
-kill_wall=$EPOCHREALTIME
-wait "$robot_pid" 2>/dev/null
-killed_rc=$?
-sleep 2
-restart_wall=$EPOCHREALTIME
-timeout --signal=TERM 80 "$robot" "${args[@]}" > "$tmp/robot.2.log" 2>&1 &
-robot2_pid=$!
-started_pids+=("$robot2_pid")
-wait "$robot2_pid"; robot2_rc=$?
-wait "$netem_pid"; netem_rc=$?
-wait "$operator_pid"; operator_rc=$?
-wall=$(awk -v a="$t_start" -v b="$EPOCHREALTIME" 'BEGIN { printf "%.1f", b - a }')
-for f in robot.2 netem operator; do
-  echo "  --- $f.log (without info lines):"
-  grep -v '\[info\]' "$tmp/$f.log" | sed 's/^/  /'
-done
+kill_and_restart robot 80
 
 check "the killed robot died of SIGKILL (status $killed_rc)" test "$killed_rc" -eq 137
-check "restarted robot exits 0 (got $robot2_rc)" test "$robot2_rc" -eq 0
-check "netem carried on and exits 0 (got $netem_rc)" test "$netem_rc" -eq 0
-check "operator carried on and exits 0 (got $operator_rc; $wall s wall for the whole test run)" test "$operator_rc" -eq 0
+check "restarted robot exits 0 (got ${rc[robot]})" test "${rc[robot]}" -eq 0
+check "netem carried on and exits 0 (got ${rc[netem]})" test "${rc[netem]}" -eq 0
+check "operator carried on and exits 0 (got ${rc[operator]}; $wall s wall for the whole test run)" test "${rc[operator]}" -eq 0
 
-t_kill=$("$py" "$tools" log_run_time "$tmp/robot.1.log" "$kill_wall" "$start_delay")
-t_restart=$("$py" "$tools" log_run_time "$tmp/robot.1.log" "$restart_wall" "$start_delay")
-echo "  measured: robot killed at t = $t_kill s, restarted at t = $t_restart s (run clock)"
 t_join=$(sed -nE 's/^robot: joined at t = ([0-9.]+) s.*/\1/p' "$tmp/robot.2.log")
 check "the new robot joined the run in progress: 'robot: joined at t = ${t_join:-?} s', after its restart" \
   awk -v j="${t_join:-x}" -v r="$t_restart" 'BEGIN { exit !(j ~ /^[0-9.]+$/ && j > r && j - r < 3) }'
@@ -96,12 +43,7 @@ check "the new robot wrote its own log ${log##*/} (robot_log.csv kept)" \
 log="${log:-/nonexistent}"
 
 # Its modes: from stopping / stopped to closed_loop, once its inputs are on time.
-sed -nE 's/.*mode_change: ([a-z_]+) -> ([a-z_]+) at t = ([0-9.]+) s: (.*)$/\1 \2 \3 \4/p' "$tmp/robot.2.log" \
-  > "$tmp/all_changes"
-drop_blips "$tmp/all_changes" > "$tmp/changes"
-sed 's/^/  mode change: /' "$tmp/all_changes"
-sed 's/^/  transient grace, recovered within the grace period (not a stop, left out): /' "$tmp/blips"
-n_changes=$(wc -l < "$tmp/all_changes")
+changes_from_log "$tmp/robot.2.log"
 seq_log=$("$py" "$tools" mode_sequence "$log")
 echo "  ${log##*/}: $seq_log"
 check "the new robot starts stopped (its log's first mode: ${seq_log%% *})" \
@@ -121,12 +63,7 @@ read -r v_rest n_rest <<< "$("$py" "$tools" max_abs_in_modes "$log" v 4 0.6)"
 echo "  measured: max |v| while stopped, from 0.6 s on: $v_rest m/s ($n_rest rows; the new robot may engage before it is at rest)"
 check "at rest if it stayed stopped 0.6 s: max |v| = $v_rest m/s < 0.01 m/s" \
   bash -c "[ '$v_rest' = none ] || awk -v v='$v_rest' 'BEGIN { exit !(v < 0.01) }'"
-for f in "$log" "$out/run.csv"; do
-  for c in voltage_l voltage_r; do
-    m=$("$py" "$tools" max_abs "$f" "$c")
-    check "${f##*/}: max |$c| = $m V <= $vlimit V" le "$m" "$vlimit"
-  done
-done
+check_voltages "$log" "$out/run.csv"
 
 # The operator's record: a gap while no robot ran, the new robot's rows after it.
 grep -hE 'recorded [0-9]+ of [0-9]+ robot telemetry rows' "$tmp/operator.log" | sed 's/^/  /'
@@ -141,12 +78,6 @@ check "events.csv has the new robot's joined event at $t_join s" \
 check "events.csv has its engagement at $t_closed s" \
   grep -qE "^${t_closed:-x}0*,\"robot\",[0-9],\"mode_change\",\"[a-z]+ -> closed_loop" "$out/events.csv"
 
-read -r e2 n2 from2 <<< "$("$py" "$tools" tail_max_abs "$out/run.csv" err_y2 3)"
-read -r e1 n1 from1 <<< "$("$py" "$tools" tail_max_abs "$out/run.csv" err_y1 2)"
-echo "  measured: max |err_y2| over the last 3 s (from $from2 s, $n2 rows) = $e2 rad; max |err_y1| over the last 2 s = $e1 m/s"
-check "tracks again: max |err_y2| over the last 3 s = $e2 rad < 1e-3" le "$e2" 1e-3
-check "tracks again: max |err_y1| over the last 2 s = $e1 m/s < 1e-3" le "$e1" 1e-3
-check "run.csv reaches the end of the run ($n2 rows in its last 3 s, from $from2 s)" \
-  bash -c "[ '$n2' -ge 2900 ] && awk -v f='$from2' -v d=$duration 'BEGIN { exit !(f + 3 >= d - 0.01) }'"
+check_tracks_again "$out/run.csv" "$duration"
 
 finish

@@ -19,24 +19,8 @@
 # loop that does not re-converge (the tail errors).
 #   tests/integration/test_fault_uplink_outage.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/faults.sh"
 
-vlimit=24  # [V] safety.voltage_limit
-matches() { [[ $1 =~ $2 ]]; }  # matches STRING ERE
-# A grace that ends within the grace period (closed_loop -> grace -> closed_loop) is not
-# a stop: on a loaded machine a stream can be 50 ms late now and then. drop_blips ALL
-# prints ALL ("FROM TO TIME CAUSE" lines) without such pairs; they go to $tmp/blips.
-drop_blips() {
-  awk -v blips="$tmp/blips" '{ l[NR] = $0; a[NR] = $1; b[NR] = $2 }
-    END { printf "" > blips
-      for (i = 1; i <= NR; i++) {
-        if (a[i] == "closed_loop" && b[i] == "grace" && a[i + 1] == "grace" && b[i + 1] == "closed_loop") {
-          print l[i] " / " l[i + 1] > blips
-          i++
-          continue
-        }
-        print l[i]
-      } }' "$1"
-}
 scenario="$tmp/uplink-outage.yaml"
 sed 's/^  uplink:.*/&\n    episodes: [{kind: outage, start: 3.0, duration: 1.0}]/' \
   "$root/deploy/scenarios/paper-network.yaml" > "$scenario"
@@ -59,12 +43,7 @@ echo "  measured: loop-back headings lost in [3.0, 4.0): $n_loop (its 1 % loss o
 check "the outage is on the uplink only: loop-back lost $n_loop < 100 in [3.0, 4.0)" test "$n_loop" -lt 100
 
 # The robot's mode changes, as the recorder has them (events.csv): "FROM TO TIME CAUSE".
-sed -nE 's/^([0-9.]+),"robot",[0-9],"mode_change","([a-z_]+) -> ([a-z_]+) at t = [0-9.]+ s: (.*)"$/\2 \3 \1 \4/p' \
-  "$out/events.csv" > "$tmp/all_changes"
-drop_blips "$tmp/all_changes" > "$tmp/changes"
-sed 's/^/  mode change: /' "$tmp/all_changes"
-sed 's/^/  transient grace, recovered within the grace period (not a stop, left out): /' "$tmp/blips"
-n_changes=$(wc -l < "$tmp/all_changes")
+changes_from_events "$out/events.csv"
 seq_got=$(awk '{ printf "%s%s", (NR > 1 ? " " : ""), $2 }' "$tmp/changes")
 check "mode sequence grace, stopping, [stopped,] closed_loop (got: $seq_got)" \
   bash -c "[ '$seq_got' = 'grace stopping stopped closed_loop' ] || [ '$seq_got' = 'grace stopping closed_loop' ]"
@@ -88,21 +67,11 @@ echo "  robot_log.csv: $seq_log"
 check "robot_log.csv goes through the same modes" \
   test "$(echo "$seq_log" | sed -E 's/@[0-9.]+//g')" = "closed_loop $(awk '{ print $2 }' "$tmp/all_changes" | paste -sd' ' -)"
 
-for f in robot_log.csv run.csv; do
-  for c in voltage_l voltage_r; do
-    m=$("$py" "$tools" max_abs "$out/$f" "$c")
-    check "$f: max |$c| = $m V <= $vlimit V" le "$m" "$vlimit"
-  done
-done
+check_voltages "$out/robot_log.csv" "$out/run.csv"
 check "no NaN or Inf in robot_log.csv, run.csv, robot.csv, operator.csv, netem_samples.csv, netem_stats.csv" \
   tool all_finite "$out/robot_log.csv" "$out/run.csv" "$out/robot.csv" "$out/operator.csv" "$out/netem_samples.csv" \
   "$out/netem_stats.csv"
 
-read -r e2 n2 from2 <<< "$("$py" "$tools" tail_max_abs "$out/run.csv" err_y2 3)"
-read -r e1 n1 from1 <<< "$("$py" "$tools" tail_max_abs "$out/run.csv" err_y1 2)"
-echo "  measured: max |err_y2| over the last 3 s (from $from2 s, $n2 rows) = $e2 rad; max |err_y1| over the last 2 s = $e1 m/s"
-check "tracks again: max |err_y2| over the last 3 s = $e2 rad < 1e-3" le "$e2" 1e-3
-check "tracks again: max |err_y1| over the last 2 s = $e1 m/s < 1e-3" le "$e1" 1e-3
-check "run.csv covers the end of the run ($n2 rows in the last 3 s)" test "$n2" -ge 2900
+check_tracks_again "$out/run.csv"
 
 finish
