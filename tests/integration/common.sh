@@ -25,8 +25,9 @@ launch="$root/deploy/launch.sh"
 
 tmp="$(mktemp -d)"
 started_pids=()  # every background process this test started (killed on exit if still alive)
+made_netns=()    # every network namespace this test made (deleted on exit)
 cleanup() {
-  local p
+  local p n
   for p in "${started_pids[@]}"; do
     if kill -0 "$p" 2>/dev/null; then
       kill -TERM "$p" 2>/dev/null
@@ -34,6 +35,7 @@ cleanup() {
       kill -KILL "$p" 2>/dev/null
     fi
   done
+  for n in "${made_netns[@]}"; do ip netns del "$n" 2>/dev/null; done
   rm -rf "$tmp"
 }
 trap cleanup EXIT
@@ -100,4 +102,37 @@ tool() {
   rc=$?
   sed 's/^/  /' "$tmp/tool.out"
   return $rc
+}
+
+# netns_possible: true when this test may make network namespaces (root, iproute2, and
+# the kernel lets it); else prints why on stdout and returns 1.
+netns_possible() {
+  [ "$(id -u)" -eq 0 ] || { echo "needs root to create network namespaces"; return 1; }
+  command -v ip > /dev/null || { echo "needs iproute2 (ip)"; return 1; }
+  ip netns add "ddmr$$-probe" 2> /dev/null || { echo "cannot create a network namespace here (ip netns add failed)"; return 1; }
+  ip netns del "ddmr$$-probe"
+}
+
+# bridged_namespaces PREFIX PORT SUBNET NAME...: per NAME a network namespace PREFIX-NAME
+# with lo up and an eth0 at SUBNET.i/24 (i = 1, 2, ... in the order given), as hosts on
+# one switch: a bridge br0 in the namespace PREFIX-br, whose port to NAME is PORT-NAME
+# (at most 15 characters). Everything is deleted on exit.
+bridged_namespaces() {
+  local prefix="$1" port="$2" subnet="$3" name i=1
+  shift 3
+  ip netns add "$prefix-br"
+  made_netns+=("$prefix-br")
+  ip -n "$prefix-br" link add br0 type bridge
+  ip -n "$prefix-br" link set br0 up
+  for name in "$@"; do
+    ip netns add "$prefix-$name"
+    made_netns+=("$prefix-$name")
+    ip -n "$prefix-$name" link set lo up
+    ip link add "$port-$name" type veth peer name eth0 netns "$prefix-$name"
+    ip link set "$port-$name" netns "$prefix-br"
+    ip -n "$prefix-br" link set "$port-$name" master br0 up
+    ip -n "$prefix-$name" addr add "$subnet.$i/24" dev eth0
+    ip -n "$prefix-$name" link set eth0 up
+    i=$((i + 1))
+  done
 }

@@ -29,32 +29,14 @@ check "every service uses the UDP-only participant (no shared memory across cont
   test "$(grep -c 'DDMR_DDS_PARTICIPANT=ddmr_udp_only' "$tmp/services")" -eq 3
 check "every service stops on SIGTERM" test "$(cut -d'|' -f2 "$tmp/services" | grep -c SIGTERM)" -eq 3
 
-[ "$(id -u)" -eq 0 ] || { echo "SKIP: running the services needs root (network namespaces)"; finish; }
-prefix="ddmrc$$"
-if ! ip netns add "$prefix-br" 2> /dev/null; then
-  echo "SKIP: cannot create network namespaces here"
+if ! why=$(netns_possible); then
+  echo "SKIP: running the services: $why"
   finish
 fi
+prefix="ddmrc$$"
 names=(netem operator robot)
-teardown() {
-  local n
-  for n in "${names[@]}" br; do ip netns del "$prefix-$n" 2> /dev/null; done
-}
-trap 'cleanup; teardown' EXIT
-ip -n "$prefix-br" link add br0 type bridge
-ip -n "$prefix-br" link set br0 up
-i=1
-for n in "${names[@]}"; do
-  ip netns add "$prefix-$n"
-  ip -n "$prefix-$n" link set lo up
-  ip link add "c$$-$n" type veth peer name eth0 netns "$prefix-$n"
-  ip link set "c$$-$n" netns "$prefix-br"
-  ip -n "$prefix-br" link set "c$$-$n" master br0 up
-  ip -n "$prefix-$n" addr add "10.232.0.$i/24" dev eth0
-  ip -n "$prefix-$n" link set eth0 up
-  ip -n "$prefix-$n" route add 224.0.0.0/4 dev eth0
-  i=$((i + 1))
-done
+bridged_namespaces "$prefix" "c$$" 10.232.0 "${names[@]}"
+for n in "${names[@]}"; do ip -n "$prefix-$n" route add 224.0.0.0/4 dev eth0; done
 
 # up OUT: every service's command, with its environment, volumes mapped to this tree.
 up() {

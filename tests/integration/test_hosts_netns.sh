@@ -11,37 +11,14 @@
 #   tests/integration/test_hosts_netns.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
-skip() {
-  echo "SKIP: $1"
+if ! why=$(netns_possible); then
+  echo "SKIP: $why"
   exit 77
-}
-[ "$(id -u)" -eq 0 ] || skip "needs root to create network namespaces"
-command -v ip > /dev/null || skip "needs iproute2 (ip)"
+fi
 prefix="ddmr$$"
-ip netns add "$prefix-probe" 2> /dev/null || skip "cannot create a network namespace here (ip netns add failed)"
-ip netns del "$prefix-probe"
-
 hosts=(robot netem operator)
 declare -A addr=([robot]=10.231.0.1 [netem]=10.231.0.2 [operator]=10.231.0.3)
-teardown() {
-  local h
-  for h in "${hosts[@]}" br; do ip netns del "$prefix-$h" 2> /dev/null; done
-}
-trap 'cleanup; teardown' EXIT
-
-ip netns add "$prefix-br"
-ip -n "$prefix-br" link add br0 type bridge
-ip -n "$prefix-br" link set br0 up
-for h in "${hosts[@]}"; do
-  ns="$prefix-$h"
-  ip netns add "$ns"
-  ip -n "$ns" link set lo up
-  ip link add "v$$-$h" type veth peer name eth0 netns "$ns"
-  ip link set "v$$-$h" netns "$prefix-br"
-  ip -n "$prefix-br" link set "v$$-$h" master br0 up
-  ip -n "$ns" addr add "${addr[$h]}/24" dev eth0
-  ip -n "$ns" link set eth0 up
-done
+bridged_namespaces "$prefix" "v$$" 10.231.0 "${hosts[@]}"
 
 # rx_bytes HOST: bytes received on its eth0 so far.
 rx_bytes() { ip netns exec "$prefix-$1" cat /sys/class/net/eth0/statistics/rx_bytes; }

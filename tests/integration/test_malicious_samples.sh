@@ -33,44 +33,6 @@ robot_loopback='^robot: loop-back headings accepted'
 robot_commands='^robot: commands accepted'
 operator_uplink='^ *uplink headings accepted'
 
-# finite_csv FILE...: every field after the header is a finite number; prints the rows.
-finite_csv() {
-  "$py" - "$@" <<'EOF'
-import math, sys
-ok = True
-for path in sys.argv[1:]:
-    with open(path) as f:
-        lines = f.read().splitlines()
-    bad = 0
-    for n, line in enumerate(lines[1:], start=2):
-        for x in line.split(","):
-            try:
-                v = float(x)
-            except ValueError:
-                v = math.nan
-            if not math.isfinite(v):
-                if bad == 0:
-                    print("  %s line %d: %s" % (path.rsplit("/", 1)[-1], n, line[:120]))
-                bad += 1
-    print("  %s: %d rows, %d non-finite fields" % (path.rsplit("/", 1)[-1], len(lines) - 1, bad))
-    ok = ok and bad == 0 and len(lines) > 1
-sys.exit(0 if ok else 1)
-EOF
-}
-
-# max_err RUN_CSV: max |y2 - y_m| [rad] over run.csv's rows.
-max_err() {
-  "$py" - "$1" <<'EOF'
-import sys
-import numpy as np
-with open(sys.argv[1]) as f:
-    header = f.readline().strip().split(",")
-d = np.loadtxt(sys.argv[1], delimiter=",", skiprows=1, ndmin=2)
-e = np.abs(d[:, header.index("y2")] - d[:, header.index("y_m")])
-print("%.3e" % (np.max(e) if np.all(np.isfinite(e)) else float("nan")))
-EOF
-}
-
 # conditions NAME OUT: how loaded the machine was during a run (a loaded machine delays
 # commands past their hold, and the robot then extrapolates over them), to read a failure by.
 conditions() {
@@ -156,13 +118,13 @@ check "operator: ignored uplink headings for other robot ids = ${got:-no such li
 
 # The closed loop is unaffected.
 err=$("$py" "$tools" json "$out/summary.json" max_abs_err_y2)
-err_csv=$(max_err "$out/run.csv")
+err_csv=$("$py" "$tools" max_abs "$out/run.csv" err_y2)  # err_y2 = y2 - y_m
 echo "  measured: max |y2 - y_m| = $err rad (summary.json), $err_csv rad (run.csv); control $err_clean rad"
 conditions injection "$out"
 check "injection: max |y2 - y_m| = $err rad < 1e-4 rad (summary.json)" le "$err" 1e-4
 check "injection: max |y2 - y_m| = $err_csv rad < 1e-4 rad (run.csv)" le "$err_csv" 1e-4
 check "injection: no NaN or Inf anywhere in run.csv, robot.csv, operator.csv" \
-  finite_csv "$out/run.csv" "$out/robot.csv" "$out/operator.csv"
+  tool all_finite "$out/run.csv" "$out/robot.csv" "$out/operator.csv"
 rows=$(($(wc -l < "$out/run.csv") - 1))
 check "injection: run.csv has ~4000 rows ($rows)" test "$rows" -ge 3960 -a "$rows" -le 4000
 
