@@ -79,22 +79,25 @@ core::Scenario resolve_scenario(const NodeOptions& o) {
   return s;
 }
 
+std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, const char* name) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) {
+      app.exit(e);
+      return 0;
+    }
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return 2;
+  }
+  return std::nullopt;
+}
+
 int run_node(const char* name, int argc, char** argv, const std::string& description,
              const std::function<void(CLI::App&)>& add_options, const std::function<int()>& body) {
   CLI::App app{description};
   add_options(app);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help (exit code 0) prints the help; a bad command line one line, without CLI11's
-    // "Run with --help for more information." (every error of ours is one line).
-    if (e.get_exit_code() == 0) {
-      app.exit(e);
-    } else {
-      std::fprintf(stderr, "%s: %s\n", name, e.what());
-    }
-    return e.get_exit_code() == 0 ? 0 : 2;
-  }
+  if (const std::optional<int> done = parse_command_line(app, argc, argv, name)) return *done;
   install_stop_handlers();
   // Linux lets a timed sleep of a normal thread end up to 50 us late (timer slack), to
   // batch wake-ups; a 1 kHz loop with absolute deadlines wants them on time. 1 us.

@@ -62,6 +62,11 @@ class StopWatch {
   std::thread thread_;
 };
 
+// Parses the command line into `app`. Returns nullopt when it parsed; else the exit code:
+// 0 after printing --help, 2 after printing a bad command line as one line "NAME: what"
+// (without CLI11's "Run with --help for more information.": every error of ours is one line).
+std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, const char* name);
+
 // Runs a node's main body with the error phases: returns its exit code.
 // `name` prefixes every message ("robot: configuration error: links.tau_up: ...").
 int run_node(const char* name, int argc, char** argv, const std::string& description,

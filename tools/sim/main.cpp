@@ -12,9 +12,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "app/node_app.hpp"
 #include "core/config_error.hpp"
 #include "core/csv_writer.hpp"
 #include "core/scenario.hpp"
@@ -112,19 +114,8 @@ int main(int argc, char** argv) {
   app.add_flag("--print-scenario", print_scenario, "print the resolved scenario and exit");
   app.add_flag("--quiet", quiet, "no progress output");
   app.add_flag("--progress", progress, "show progress even when stderr is not a terminal");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help exits 0; every bad command line exits 2, like a bad scenario.
-    // --help (exit code 0) prints the help; a bad command line one line, without CLI11's
-    // "Run with --help for more information." (every error of ours is one line).
-    if (e.get_exit_code() == 0) {
-      app.exit(e);
-    } else {
-      std::fprintf(stderr, "%s: %s\n", "ddmr-sim", e.what());
-    }
-    return e.get_exit_code() == 0 ? 0 : 2;
-  }
+  // --help exits 0; every bad command line exits 2 with one line, like a bad scenario.
+  if (const std::optional<int> done = ddmr::app::parse_command_line(app, argc, argv, "ddmr-sim")) return *done;
 
   try {
     // Configuration phase: every error here names what is wrong and exits 2.
