@@ -247,18 +247,24 @@ TEST(DdsLayer, topic_names_carry_the_suffix) {
   EXPECT_EQ(p.topic_name(topic::kHeadingUplink), "ddmr/heading/uplink" + o.topic_suffix);
 }
 
+// The DdsError that building a participant with `o` throws; a test failure if none is thrown.
+std::string participant_error(const ParticipantOptions& o) {
+  try {
+    Participant p(o);
+  } catch (const ddmr::dds::DdsError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error";
+  return "";
+}
+
 TEST(DdsLayer, missing_profiles_file_is_an_error_naming_the_step_and_the_path) {
   ParticipantOptions o = test_options("bad");
   o.profiles_file = "/nonexistent/ddmr/profiles.xml";
-  try {
-    Participant p(o);
-    FAIL() << "no error";
-  } catch (const ddmr::dds::DdsError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("'load profiles'"), std::string::npos) << what;
-    EXPECT_NE(what.find("/nonexistent/ddmr/profiles.xml"), std::string::npos) << what;
-    EXPECT_NE(what.find("DDMR_DDS_PROFILES"), std::string::npos) << what;
-  }
+  const std::string what = participant_error(o);
+  EXPECT_NE(what.find("'load profiles'"), std::string::npos) << what;
+  EXPECT_NE(what.find("/nonexistent/ddmr/profiles.xml"), std::string::npos) << what;
+  EXPECT_NE(what.find("DDMR_DDS_PROFILES"), std::string::npos) << what;
 }
 
 TEST(DdsLayer, unparsable_profiles_file_is_an_error_naming_the_step_and_the_path) {
@@ -269,28 +275,18 @@ TEST(DdsLayer, unparsable_profiles_file_is_an_error_naming_the_step_and_the_path
   std::fclose(f);
   ParticipantOptions o = test_options("bad");
   o.profiles_file = path;
-  try {
-    Participant p(o);
-    FAIL() << "no error";
-  } catch (const ddmr::dds::DdsError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("'load profiles'"), std::string::npos) << what;
-    EXPECT_NE(what.find("could not parse '" + path + "'"), std::string::npos) << what;
-  }
+  const std::string what = participant_error(o);
+  EXPECT_NE(what.find("'load profiles'"), std::string::npos) << what;
+  EXPECT_NE(what.find("could not parse '" + path + "'"), std::string::npos) << what;
   std::remove(path.c_str());
 }
 
 TEST(DdsLayer, unknown_participant_profile_is_an_error_naming_the_profile) {
   ParticipantOptions o = test_options("bad");
   o.participant_profile = "no_such_participant_profile";
-  try {
-    Participant p(o);
-    FAIL() << "no error";
-  } catch (const ddmr::dds::DdsError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("no_such_participant_profile"), std::string::npos) << what;
-    EXPECT_NE(what.find("not found"), std::string::npos) << what;
-  }
+  const std::string what = participant_error(o);
+  EXPECT_NE(what.find("no_such_participant_profile"), std::string::npos) << what;
+  EXPECT_NE(what.find("not found"), std::string::npos) << what;
 }
 
 // Domain id: --domain, else DDMR_DOMAIN_ID, else run.domain_id, else 0.
