@@ -223,14 +223,8 @@ class OperatorNode {
     io_.link_config.take(configs_);
     for (const auto& c : configs_) {
       if (c.robot_id() != id_) continue;
-      const bool same = c.tau_up_ns() == core::seconds_to_ns(s_.links.tau_up, "links.tau_up") &&
-                        c.tau_down_ns() == core::seconds_to_ns(s_.links.tau_down, "links.tau_down");
-      if (!same) {
-        refusal_ = "the netem's link configuration changed during the run: tau_up " +
-                   std::to_string(core::to_seconds(c.tau_up_ns())) + " s, tau_down " +
-                   std::to_string(core::to_seconds(c.tau_down_ns())) + " s (new) vs tau_up " +
-                   std::to_string(s_.links.tau_up) + " s, tau_down " + std::to_string(s_.links.tau_down) +
-                   " s (engaged with)";
+      if (auto change = dds::link_change(s_, c)) {
+        refusal_ = std::move(change);
         dds::publish_event(io_.events, id_, t, "operator", dds::Severity::kError, "config_mismatch",
                            *refusal_ + "; withholding commands");
       } else if (refusal_) {

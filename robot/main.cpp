@@ -106,16 +106,6 @@ std::optional<core::ConfigError> design_mismatch(const core::Scenario& s, const 
   return std::nullopt;
 }
 
-// A link configuration that changed during the run: which delay, with both values.
-std::optional<std::string> link_change(const core::Scenario& s, const ::ddmr::LinkConfig& c) {
-  const core::TimeNs up = core::seconds_to_ns(s.links.tau_up, "links.tau_up");
-  const core::TimeNs down = core::seconds_to_ns(s.links.tau_down, "links.tau_down");
-  if (c.tau_up_ns() == up && c.tau_down_ns() == down) return std::nullopt;
-  return "the netem's link configuration changed during the run: tau_up " + std::to_string(core::to_seconds(c.tau_up_ns())) +
-         " s, tau_down " + std::to_string(core::to_seconds(c.tau_down_ns())) + " s (new) vs tau_up " +
-         std::to_string(s.links.tau_up) + " s, tau_down " + std::to_string(s.links.tau_down) + " s (in use)";
-}
-
 // The robot's own record, written whatever happens to the network or the operator (the
 // operator's recorder only has what reached it): the signals of a fault, at rates.record.
 const std::vector<std::string> kLogColumns = {"time",      "mode",      "v",         "phi",      "phi_rate",
@@ -278,7 +268,7 @@ class RobotNode {
     io_.link_config.take(configs_);
     for (const auto& c : configs_) {
       if (c.robot_id() != id_) continue;
-      link_refusal_ = link_change(s_, c);
+      link_refusal_ = dds::link_change(s_, c);
       if (link_refusal_) {
         dds::publish_event(io_.events, id_, t, "robot", dds::Severity::kError, "config_mismatch",
                            *link_refusal_ + "; refusing it: stopping");

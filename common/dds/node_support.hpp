@@ -99,6 +99,19 @@ inline std::string unserved(const char* what, const char* who, std::uint32_t rob
   return text + ", not " + std::to_string(robot_id);
 }
 
+// A link configuration `c` whose delays differ from the scenario's (adopted at start-up):
+// the message naming both, or nullopt. A restarted netem must not change tau under a
+// running loop.
+inline std::optional<std::string> link_change(const core::Scenario& s, const ::ddmr::LinkConfig& c) {
+  const core::TimeNs up = core::seconds_to_ns(s.links.tau_up, "links.tau_up");
+  const core::TimeNs down = core::seconds_to_ns(s.links.tau_down, "links.tau_down");
+  if (c.tau_up_ns() == up && c.tau_down_ns() == down) return std::nullopt;
+  return "the netem's link configuration changed during the run: tau_up " +
+         std::to_string(core::to_seconds(c.tau_up_ns())) + " s, tau_down " +
+         std::to_string(core::to_seconds(c.tau_down_ns())) + " s (new) vs tau_up " + std::to_string(s.links.tau_up) +
+         " s, tau_down " + std::to_string(s.links.tau_down) + " s (in use)";
+}
+
 enum class Severity : std::uint8_t { kInfo = 0, kWarning = 1, kError = 2 };
 
 // Logs the event with spdlog and publishes it on ddmr/events.
