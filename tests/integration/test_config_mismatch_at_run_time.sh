@@ -2,11 +2,11 @@
 # Configuration mismatches found while running (issue: faults):
 #  1. A robot_id that nobody serves: the robot waits run.discovery_timeout, then exits 1
 #     with one line naming its id and the ids the netem on the domain serves.
-#  2. A netem restarted during a real-time run with another delay (replaced once the robot
-#     has seen it): the robot refuses it
-#     (it stops, mode_change "refused: ..." naming both values), the operator withholds
-#     its commands; both keep running to the end and report it. Undone (the netem
-#     restarted with the engaged delay), the robot re-engages.
+#  2. A netem restarted during a real-time run with another delay (replaced once robot and
+#     operator have seen it): the robot refuses it (it stops, mode_change "refused: ..."
+#     naming both values), the operator withholds its commands; both keep running to the
+#     end and report it. Undone (the netem restarted with the engaged delay), the robot
+#     re-engages.
 #   tests/integration/test_config_mismatch_at_run_time.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -48,9 +48,10 @@ kill -KILL "$n1"
 "$netem" "${common[@]}" --set links.tau_up=0.35 --output "$out/netem2" > "$out/netem2.log" 2>&1 &
 n2=$!
 started_pids+=("$n2")
-# Until the robot has seen it (discovery of a new participant can take seconds on a loaded machine).
+# Until robot and operator have both seen it (each discovers a new participant on its own,
+# which can take seconds on a loaded machine).
 for _ in $(seq 1 80); do
-  grep -q "config_mismatch" "$out/robot.log" && break
+  grep -q "config_mismatch" "$out/robot.log" && grep -q "config_mismatch" "$out/operator.log" && break
   sleep 0.1
 done
 sleep 0.5

@@ -51,7 +51,7 @@ results() {
   [ "$(echo $rcs | tr -d ' 0')" = "" ] || tail -n 3 "$out"/*.log
   err=$("$py" -c "import json; print(json.load(open('$out/summary.json'))['max_abs_err_y2'])" 2> /dev/null)
   check "$1: max |y2 - y_m| = $err rad <= 1e-3 (the loopback runs' bound)" le "$err" 1e-3
-  grep -E "^netem: (uplink|clock offset)" "$out/netem.log" | sed 's/^/  /'
+  grep -E "^netem: (uplink|downlink|clock offset)" "$out/netem.log" | sed 's/^/  /'
   check "$1: the netem reports the clock offset it sees" grep -q "^netem: clock offset + transport" "$out/netem.log"
 }
 
