@@ -30,7 +30,7 @@ ddmr_integration_test(fault_robot_restarted                 54     120 RUN_SERIA
 ddmr_integration_test(fault_uplink_outage                   55     90  RUN_SERIAL TRUE)
 ddmr_integration_test(fault_late_burst                      56     120 RUN_SERIAL TRUE)
 # Known defect, kept out of deploy/run-tests.sh (label known_livelock; run it with
-# `ctest -R four_robots`): in about 1 run in 4 the netem serving four robots livelocks
+# `ctest -R four_robots`): in 4 runs of 11 the netem serving four robots livelocks
 # inside Fast DDS 2.9 (a writer's periodic heartbeat spinning in
 # StatefulWriter::add_gaps_for_holes_in_history_, the main thread blocked on its mutex),
 # and the lockstep run stalls. Open in issue 5.
