@@ -18,7 +18,7 @@ inline constexpr const char* kParticipantUdpOnly = "ddmr_udp_only";  // UDPv4 on
 // Data writer and data reader profiles (each name exists once for writers, once for readers).
 inline constexpr const char* kStream = "stream";        // reliable, keep-all, volatile: loses nothing
 inline constexpr const char* kState = "state";          // reliable, keep-last 1, transient-local: late joiners
-inline constexpr const char* kTelemetry = "telemetry";  // reliable, keep-all, asynchronous: for the recorder
+inline constexpr const char* kTelemetry = "telemetry";  // reliable, keep-all, slower heartbeat: for the recorder
 inline constexpr const char* kEndpointProfiles[] = {kStream, kState, kTelemetry};
 }  // namespace profile
 

@@ -296,9 +296,9 @@
         <durability>
           <kind>VOLATILE</kind>
         </durability>
-        <!-- ASYNCHRONOUS: sending moves off the control loop's thread; latency does not matter to a recorder (wait_for_acknowledgments before teardown). -->
+        <!-- SYNCHRONOUS, not ASYNCHRONOUS: Fast DDS 2.9.1 sends an asynchronous writer's samples from a flow-controller thread, and that thread and the removal of one of the writer's readers (a peer leaving) take the same two locks in opposite orders (upstream PRs eProsima/Fast-DDS#3468 and #5432, after 2.9.1). Seen here with gdb: the netem serving four robots deadlocked when the first robot left. A reliable synchronous writer still sends its repairs from that thread, so this makes the deadlock rarer, not impossible. -->
         <publishMode>
-          <kind>ASYNCHRONOUS</kind>
+          <kind>SYNCHRONOUS</kind>
         </publishMode>
         <!-- Data sharing AUTOMATIC, as for the stream (unbounded types, e.g. events, fall back to the transport). -->
         <data_sharing>

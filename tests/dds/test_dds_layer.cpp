@@ -206,7 +206,9 @@ TEST(DdsLayer, profiles_set_the_documented_qos) {
   const fdds::DataWriterQos ew = telemetry_w.native().get_qos();
   EXPECT_EQ(ew.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(ew.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
-  EXPECT_EQ(ew.publish_mode().kind, fdds::ASYNCHRONOUS_PUBLISH_MODE);
+  // Never asynchronous: Fast DDS 2.9.1's asynchronous flow controller deadlocks with the
+  // removal of a reader (profiles.xml says more).
+  EXPECT_EQ(ew.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
 }
 
 TEST(DdsLayer, a_udp_participant_never_uses_data_sharing) {
