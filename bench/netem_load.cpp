@@ -99,4 +99,4 @@ int load_main(int argc, char** argv) {
 }  // namespace
 }  // namespace ddmr
 
-int main(int argc, char** argv) { return ddmr::load_main(argc, argv); }
+int main(int argc, char** argv) { return ddmr::dds::end_process(ddmr::load_main(argc, argv)); }

@@ -148,7 +148,7 @@ class NetemNode {
     while (!all_finished() && !app::stop_requested()) {
       if (!io_.inbox.wait_for(stall_, [&] { return anything_received() || app::stop_requested(); })) {
         throw std::runtime_error("lockstep stalled: no sample or marker from a robot or an operator within "
-                                 "run.discovery_timeout");
+                                 "run.discovery_timeout; still waiting for " + unfinished_upstreams());
       }
       drain(/*lockstep=*/true);
       // A source's promise covers its samples: offer them, then release everything that
@@ -270,6 +270,19 @@ class NetemNode {
         r.open_samples(out + "/netem_samples.csv");
       }
     }
+  }
+
+  // Lockstep: which sources have not finished, and what the netem has of them.
+  std::string unfinished_upstreams() const {
+    std::string out;
+    for (const auto& [id, r] : served_) {
+      for (const auto& [who, upstream] : {std::pair<const char*, const core::Upstream*>{"robot ", &r->robot},
+                                          std::pair<const char*, const core::Upstream*>{"operator ", &r->op}}) {
+        if (upstream->finished()) continue;
+        out += (out.empty() ? "" : ", ") + (who + std::to_string(id)) + " (" + core::describe(*upstream) + ")";
+      }
+    }
+    return out;
   }
 
   [[noreturn]] void throw_unstarted() const {
@@ -470,11 +483,8 @@ int netem_main(int argc, char** argv) {
           node.run_realtime();
         }
         node.finish(lockstep);
-        io.stats.wait_for_acknowledgments(timeout);
-        io.step_markers.wait_for_acknowledgments(timeout);
-        io.uplink.wait_for_acknowledgments(timeout);
-        io.loopback.wait_for_acknowledgments(timeout);
-        io.downlink.wait_for_acknowledgments(timeout);
+        dds::flush_writers("netem", timeout, io.uplink, io.loopback, io.downlink, io.step_markers, io.link_config,
+                           io.stats, io.events);
         return app::stop_requested() ? 130 : 0;
       });
 }
@@ -482,4 +492,4 @@ int netem_main(int argc, char** argv) {
 }  // namespace
 }  // namespace ddmr
 
-int main(int argc, char** argv) { return ddmr::netem_main(argc, argv); }
+int main(int argc, char** argv) { return ddmr::dds::end_process(ddmr::netem_main(argc, argv)); }

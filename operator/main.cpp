@@ -137,7 +137,8 @@ class OperatorNode {
         if (promise.time > last_marker_) send_marker(promise);
         if (!io_.inbox.wait_for(stall, [&] { return anything_received() || app::stop_requested(); })) {
           throw std::runtime_error("lockstep stalled at t = " + std::to_string(core::to_seconds(t)) +
-                                   " s: the netem's uplink markers did not come within run.discovery_timeout");
+                                   " s: the netem's uplink markers did not come within run.discovery_timeout (" +
+                                   core::describe(uplink_) + ")");
         }
         drain();
       }
@@ -466,8 +467,8 @@ int operator_main(int argc, char** argv) {
           std::printf("  withheld %llu commands (link configuration refused)\n",
                       static_cast<unsigned long long>(node.withheld()));
         }
-        io.step_markers.wait_for_acknowledgments(timeout);
-        io.command.wait_for_acknowledgments(timeout);
+        dds::flush_writers("operator", timeout, io.command, io.step_markers, io.design, io.telemetry, io.events,
+                           io.timing);
         return app::stop_requested() ? 130 : 0;
       });
 }
@@ -475,4 +476,4 @@ int operator_main(int argc, char** argv) {
 }  // namespace
 }  // namespace ddmr
 
-int main(int argc, char** argv) { return ddmr::operator_main(argc, argv); }
+int main(int argc, char** argv) { return ddmr::dds::end_process(ddmr::operator_main(argc, argv)); }

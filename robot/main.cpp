@@ -153,7 +153,8 @@ class RobotNode {
         ++waits_;
         if (!io_.inbox.wait_for(stall, [&] { return anything_received() || app::stop_requested(); })) {
           throw std::runtime_error("lockstep stalled at t = " + std::to_string(core::to_seconds(t0)) +
-                                   " s: the netem's markers did not come within run.discovery_timeout");
+                                   " s: the netem's markers did not come within run.discovery_timeout (loop-back: " +
+                                   core::describe(loopback_) + "; commands: " + core::describe(downlink_) + ")");
         }
         drain();
       }
@@ -215,10 +216,11 @@ class RobotNode {
     std::printf("robot: %llu mode changes (%llu stops, %llu re-engagements), final mode %s\n",
                 static_cast<unsigned long long>(mode_changes_), static_cast<unsigned long long>(stops_),
                 static_cast<unsigned long long>(reengagements_), core::to_string(robot_.station().mode()));
-    std::printf("robot: DDS reported %llu missed deadlines and %llu lost writers on the loop-back and command "
-                "streams\n",
+    std::printf("robot: DDS reported %llu missed deadlines, %llu lost writers and %llu lost samples on the "
+                "loop-back and command streams\n",
                 static_cast<unsigned long long>(io_.loopback.deadlines_missed() + io_.downlink.deadlines_missed()),
-                static_cast<unsigned long long>(io_.loopback.liveliness_lost() + io_.downlink.liveliness_lost()));
+                static_cast<unsigned long long>(io_.loopback.liveliness_lost() + io_.downlink.liveliness_lost()),
+                static_cast<unsigned long long>(io_.loopback.samples_lost() + io_.downlink.samples_lost()));
     log_.close();
   }
 
@@ -466,9 +468,8 @@ int robot_main(int argc, char** argv) {
           node.run_realtime(epoch);
         }
         node.finish();
-        io.telemetry.wait_for_acknowledgments(timeout);
-        io.step_markers.wait_for_acknowledgments(timeout);
-        io.timing.wait_for_acknowledgments(timeout);
+        dds::flush_writers("robot", timeout, io.heading, io.step_markers, io.telemetry, io.run_start, io.events,
+                           io.timing);
         return app::stop_requested() ? 130 : 0;
       });
 }
@@ -476,4 +477,4 @@ int robot_main(int argc, char** argv) {
 }  // namespace
 }  // namespace ddmr
 
-int main(int argc, char** argv) { return ddmr::robot_main(argc, argv); }
+int main(int argc, char** argv) { return ddmr::dds::end_process(ddmr::robot_main(argc, argv)); }

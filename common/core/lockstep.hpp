@@ -8,6 +8,7 @@
 // irrelevant once the promise is met.
 #include <cstdint>
 #include <limits>
+#include <string>
 
 #include "core/time.hpp"
 
@@ -38,5 +39,16 @@ class Upstream {
   StepPromise promise_;
   std::uint64_t received_ = 0;
 };
+
+// What a consumer has of an upstream, for a stall message: "no marker, 0 of 0 samples",
+// "a marker up to t = 0.805 s, 805 of its 805 promised samples", or "its final marker, ...".
+inline std::string describe(const Upstream& u) {
+  const StepPromise& p = u.promise();
+  const std::string marker = p.final ? "its final marker"
+                             : p.time == std::numeric_limits<TimeNs>::min()
+                                 ? "no marker"
+                                 : "a marker up to t = " + std::to_string(to_seconds(p.time)) + " s";
+  return marker + ", " + std::to_string(u.received()) + " of its " + std::to_string(p.sent) + " promised samples";
+}
 
 }  // namespace ddmr::core

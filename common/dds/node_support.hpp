@@ -4,6 +4,7 @@
 // both logged and published.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <chrono>
@@ -110,6 +111,32 @@ inline std::optional<std::string> link_change(const core::Scenario& s, const ::d
          std::to_string(core::to_seconds(c.tau_up_ns())) + " s, tau_down " +
          std::to_string(core::to_seconds(c.tau_down_ns())) + " s (new) vs tau_up " + std::to_string(s.links.tau_up) +
          " s, tau_down " + std::to_string(s.links.tau_down) + " s (in use)";
+}
+
+// A node's last step before its writers are deleted: waits, with one deadline for all,
+// until every matched reader acknowledged everything each writer wrote. Deleting a writer
+// drops what it still holds: samples in flight or waiting for a repair (measured: a robot
+// that did not wait lost its last 78 heading samples to the netem, whose lockstep run then
+// stalled). Prints one warning per writer that could not deliver everything (samples
+// refused by DDS, or not acknowledged in time) and returns false if there was one.
+template <class... Writers>
+bool flush_writers(const char* node, std::chrono::nanoseconds timeout, Writers&... writers) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  bool all = true;
+  const auto flush = [&](auto& w) {
+    const auto left = std::max(std::chrono::nanoseconds(0), deadline - std::chrono::steady_clock::now());
+    if (!w.wait_for_acknowledgments(left)) {
+      spdlog::warn("{}: {}: not every reader acknowledged the last samples within run.discovery_timeout; "
+                   "a reader may miss them", node, w.topic_name());
+      all = false;
+    }
+    if (w.refused() > 0) {
+      spdlog::warn("{}: {}: DDS refused {} samples (history full)", node, w.topic_name(), w.refused());
+      all = false;
+    }
+  };
+  (flush(writers), ...);
+  return all;
 }
 
 enum class Severity : std::uint8_t { kInfo = 0, kWarning = 1, kError = 2 };

@@ -1,6 +1,9 @@
 #include "dds/participant.hpp"
 
+#include <atomic>
 #include <cassert>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -35,6 +38,8 @@ template <class... PubSubTypes>
 void register_all(fdds::DomainParticipant& participant, TypeList<PubSubTypes...>) {
   (register_one<PubSubTypes>(participant), ...);
 }
+
+std::atomic<bool> any_writer_abandoned{false};
 
 }  // namespace
 
@@ -92,8 +97,23 @@ Participant::~Participant() {
   teardown();
 }
 
+void Participant::abandon_writer(const std::string& topic_name) {
+  std::fprintf(stderr,
+               "DDS: the writer on %s still has samples some reader did not acknowledge; it is left to the end of "
+               "the process (deleting it can hang Fast DDS 2.9.1)\n",
+               topic_name.c_str());
+  abandoned_ = true;
+  any_writer_abandoned = true;
+}
+
+int end_process(int exit_code) {
+  if (!any_writer_abandoned) return exit_code;
+  std::fflush(nullptr);
+  std::_Exit(exit_code);
+}
+
 void Participant::teardown() noexcept {
-  if (participant_ == nullptr) return;
+  if (participant_ == nullptr || abandoned_) return;
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;

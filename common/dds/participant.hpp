@@ -69,6 +69,13 @@ class Participant {
   void attach() { ++endpoints_; }
   void detach() { --endpoints_; }
 
+  // Fast DDS 2.9.1 can hang for ever deleting a writer that a reader has not acknowledged
+  // everything from: the writer's heartbeat walks the history while the deletion frees it
+  // (it spins in StatefulWriter::add_gaps_for_holes_in_history_, seen with gdb). Such a
+  // writer is left undeleted, and then so is its participant; the process must end
+  // through end_process(), which skips the library's own teardown.
+  void abandon_writer(const std::string& topic_name);
+
  private:
   eprosima::fastdds::dds::Topic& topic(const std::string& name, const std::string& type_name);
   void teardown() noexcept;
@@ -80,6 +87,12 @@ class Participant {
   std::mutex topics_mutex_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::atomic<int> endpoints_{0};
+  bool abandoned_ = false;
 };
+
+// The last call of a node's main(): returns `exit_code`, or, if a writer was abandoned
+// (Participant::abandon_writer), flushes the output streams and ends the process at once
+// with it, before Fast DDS's static teardown can reach that writer.
+int end_process(int exit_code);
 
 }  // namespace ddmr::dds

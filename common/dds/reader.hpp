@@ -98,6 +98,8 @@ class Reader {
   // deadlines missed (per instance, cumulative) and writers that lost their liveliness
   // (e.g. their process was killed), cumulative.
   std::uint64_t deadlines_missed() const { return deadlines_missed_.load(); }
+  // Samples DDS reported lost for good (cumulative; 0 on a healthy reliable stream).
+  std::uint64_t samples_lost() const { return samples_lost_.load(); }
   std::uint64_t liveliness_lost() const { return liveliness_lost_.load(); }
 
   // Writers currently matched with this reader.
@@ -120,6 +122,11 @@ class Reader {
    public:
     explicit Listener(Reader& owner) : owner_(owner) {}
     void on_data_available(eprosima::fastdds::dds::DataReader* reader) override { owner_.drain(*reader); }
+    // Reliable samples the writer could no longer repair (it removed them): a real loss.
+    void on_sample_lost(eprosima::fastdds::dds::DataReader*, const eprosima::fastdds::dds::SampleLostStatus& s) override {
+      owner_.samples_lost_.store(static_cast<std::uint64_t>(s.total_count));
+      owner_.inbox_.notify();
+    }
     void on_requested_deadline_missed(eprosima::fastdds::dds::DataReader*,
                                       const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& s) override {
       owner_.deadlines_missed_.store(static_cast<std::uint64_t>(s.total_count));
@@ -168,7 +175,7 @@ class Reader {
   mutable std::mutex mutex_;
   std::vector<Sample> queue_;
   std::uint64_t received_ = 0;
-  std::atomic<std::uint64_t> deadlines_missed_{0}, liveliness_lost_{0};
+  std::atomic<std::uint64_t> deadlines_missed_{0}, liveliness_lost_{0}, samples_lost_{0};
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
 };
 

@@ -45,21 +45,33 @@ class Writer {
     participant_.attach();
   }
 
+  // Deletes the writer once every reader acknowledged what it holds (the nodes wait for
+  // that first: flush_writers); otherwise abandons it (Participant::abandon_writer).
   ~Writer() {
-    participant_.publisher().delete_datawriter(writer_);
+    if (wait_for_acknowledgments(std::chrono::milliseconds(200))) {
+      participant_.publisher().delete_datawriter(writer_);
+    } else {
+      participant_.abandon_writer(topic_name_);
+    }
     participant_.detach();
   }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
   // False if the middleware refused the sample (e.g. a keep-all history still full after
-  // the profile's max_blocking_time): the caller counts it; it never throws.
+  // the profile's max_blocking_time); refused() counts them, and flush_writers()
+  // (node_support.hpp) reports them at the end. Never throws.
   bool write(const Sample& sample) {
     // DataWriter::write takes a non-const void*; it only serializes the sample. This
     // overload returns bool (the one with an instance handle returns ReturnCode_t, and
     // comparing this bool with RETCODE_OK would compile and invert the result).
-    return writer_->write(const_cast<Sample*>(&sample));
+    const bool ok = writer_->write(const_cast<Sample*>(&sample));
+    if (!ok) ++refused_;
+    return ok;
   }
+
+  // Samples the middleware refused so far.
+  std::uint64_t refused() const { return refused_; }
 
   // Readers currently matched with this writer.
   std::size_t matched() const {
@@ -89,6 +101,7 @@ class Writer {
   Participant& participant_;
   std::string topic_name_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::uint64_t refused_ = 0;
 };
 
 }  // namespace ddmr::dds

@@ -420,4 +420,4 @@ int inject_main(int argc, char** argv) {
 }  // namespace
 }  // namespace ddmr
 
-int main(int argc, char** argv) { return ddmr::inject_main(argc, argv); }
+int main(int argc, char** argv) { return ddmr::dds::end_process(ddmr::inject_main(argc, argv)); }
