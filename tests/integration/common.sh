@@ -36,7 +36,11 @@ cleanup() {
     fi
   done
   for n in "${made_netns[@]}"; do ip netns del "$n" 2>/dev/null; done
-  rm -rf "$tmp"
+  if [ -n "${DDMR_KEEP_TEST_OUTPUT:-}" ]; then
+    echo "kept the test's files in $tmp (DDMR_KEEP_TEST_OUTPUT)"
+  else
+    rm -rf "$tmp"
+  fi
 }
 trap cleanup EXIT
 trap 'exit 130' INT TERM

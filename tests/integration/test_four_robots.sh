@@ -69,6 +69,8 @@ for clock in lockstep; do
       tool compare "$out/run.csv" "$tmp/$clock/sim$k/run.csv" 1e-9
     check "$clock robot $k: its netem statistics count its own samples (3000 headings)" \
       grep -q "^netem: robot $k uplink   received 3000," "$tmp/$clock/netem.log"
+    check "$clock robot $k: DDS lost none of its loop-back headings and commands" \
+      grep -q "^robot: DDS reported .* and 0 lost samples" "$tmp/$clock/robot$k.log"
     foreign=$(sed -n 's/^robot: ignored \([0-9]*\) loop-back headings and \([0-9]*\) commands.*/\1 \2/p' "$tmp/$clock/robot$k.log")
     check "$clock robot $k: saw and ignored the other robots' samples (loop-back, commands: $foreign)" \
       test -n "$foreign" -a "$(echo "$foreign" | awk '{ print ($1 > 0 && $2 > 0) }')" = 1
