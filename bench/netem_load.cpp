@@ -2,11 +2,13 @@
 // benchmark measures the netem alone (bench/netem_robots.sh). For robot ids 1..N it waits
 // for the netem's link configuration, announces one run for all, and then every sensor
 // period writes each robot's heading sample and command, stamped on the run clock, while
-// reading what the netem releases. The netem reports the release error per robot and link.
+// reading what the netem releases. Each robot's endpoints are in its partition, as the
+// robot's and operator's would be. The netem reports the release error per robot and link.
 //   bench_netem_load --scenario S --robots N [--domain D] [--duration SECONDS]
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <set>
 #include <vector>
 
@@ -20,6 +22,27 @@ namespace ddmr {
 namespace {
 
 using core::TimeNs;
+
+// One synthetic robot and its operator: their endpoints, in the robot's partition.
+struct SyntheticRobot {
+  SyntheticRobot(dds::Participant& p, std::uint32_t robot_id, dds::Inbox& inbox)
+      : id(robot_id),
+        configs(p, dds::robot_partition(id), dds::topic::kLinkConfig, inbox),
+        uplink(p, dds::robot_partition(id), dds::topic::kHeadingUplink, inbox),
+        loopback(p, dds::robot_partition(id), dds::topic::kHeadingLoopback, inbox),
+        downlink(p, dds::robot_partition(id), dds::topic::kCommandDownlink, inbox),
+        heading(p, dds::robot_partition(id), dds::topic::kHeadingRaw),
+        command(p, dds::robot_partition(id), dds::topic::kCommandRaw),
+        run_start(p, dds::robot_partition(id), dds::topic::kRunStart) {}
+  std::uint32_t id;
+  dds::Reader<::ddmr::LinkConfigPubSubType> configs;
+  dds::Reader<::ddmr::HeadingSamplePubSubType> uplink;
+  dds::Reader<::ddmr::HeadingSamplePubSubType> loopback;
+  dds::Reader<::ddmr::CommandPubSubType> downlink;
+  dds::Writer<::ddmr::HeadingSamplePubSubType> heading;
+  dds::Writer<::ddmr::CommandPubSubType> command;
+  dds::Writer<::ddmr::RunStartPubSubType> run_start;
+};
 
 int load_main(int argc, char** argv) {
   app::NodeOptions options;
@@ -35,41 +58,50 @@ int load_main(int argc, char** argv) {
         const auto timeout = app::discovery_timeout(s);
         dds::Participant participant(dds::node_participant(options, s, "bench-load"));
         dds::Inbox inbox;
-        dds::Reader<::ddmr::LinkConfigPubSubType> configs(participant, dds::topic::kLinkConfig, inbox);
-        dds::Reader<::ddmr::HeadingSamplePubSubType> uplink(participant, dds::topic::kHeadingUplink, inbox);
-        dds::Reader<::ddmr::HeadingSamplePubSubType> loopback(participant, dds::topic::kHeadingLoopback, inbox);
-        dds::Reader<::ddmr::CommandPubSubType> downlink(participant, dds::topic::kCommandDownlink, inbox);
-        dds::Writer<::ddmr::HeadingSamplePubSubType> heading(participant, dds::topic::kHeadingRaw);
-        dds::Writer<::ddmr::CommandPubSubType> command(participant, dds::topic::kCommandRaw);
-        dds::Writer<::ddmr::RunStartPubSubType> run_start(participant, dds::topic::kRunStart);
+        std::vector<std::unique_ptr<SyntheticRobot>> fleet;
+        for (std::uint32_t id = 1; id <= robots; ++id) {
+          fleet.push_back(std::make_unique<SyntheticRobot>(participant, id, inbox));
+        }
         const app::StopWatch wake_on_stop([&inbox] { inbox.notify(); });
 
         // Every robot's link configuration, i.e. a netem serving all of them.
         std::set<std::uint32_t> configured;
         std::vector<::ddmr::LinkConfig> batch;
         const auto deadline = dds::Inbox::Clock::now() + timeout;
+        const auto any_config = [&] {
+          for (const auto& r : fleet) {
+            if (r->configs.available() > 0) return true;
+          }
+          return false;
+        };
         while (configured.size() < robots && !app::stop_requested()) {
-          if (!inbox.wait_until(deadline, [&] { return configs.available() > 0 || app::stop_requested(); })) {
+          if (!inbox.wait_until(deadline, [&] { return any_config() || app::stop_requested(); })) {
             throw std::runtime_error("the netem did not announce all " + std::to_string(robots) +
                                      " robots within run.discovery_timeout");
           }
-          configs.take(batch);
-          for (const auto& c : batch) {
-            if (c.robot_id() >= 1 && c.robot_id() <= robots) configured.insert(c.robot_id());
+          for (const auto& r : fleet) {
+            r->configs.take(batch);
+            for (const auto& c : batch) {
+              if (c.robot_id() == r->id) configured.insert(c.robot_id());
+            }
           }
         }
-        if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, heading, command, uplink, loopback, downlink)) {
-          throw std::runtime_error("the netem did not match within run.discovery_timeout");
+        for (const auto& r : fleet) {
+          if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, r->heading, r->command, r->uplink, r->loopback,
+                                   r->downlink)) {
+            throw std::runtime_error("the netem did not match robot " + std::to_string(r->id) +
+                                     "'s topics within run.discovery_timeout");
+          }
         }
         const TimeNs period = core::period_from_rate(s.rates.sensor, "rates.sensor");
         const TimeNs duration = core::seconds_to_ns(s.duration, "duration");
         const TimeNs epoch = app::steady_now() + core::seconds_to_ns(s.run.start_delay, "run.start_delay");
-        for (std::uint32_t id = 1; id <= robots; ++id) {
+        for (const auto& r : fleet) {
           ::ddmr::RunStart start;
-          start.robot_id(id);
+          start.robot_id(r->id);
           start.epoch_ns(epoch);
           start.duration_ns(duration);
-          run_start.write(start);
+          r->run_start.write(start);
         }
         const core::HeadingSample rest = core::resting_heading(s);
         std::vector<::ddmr::HeadingSample> h;
@@ -78,17 +110,17 @@ int load_main(int argc, char** argv) {
         for (TimeNs t = 0; t < duration && !app::stop_requested(); t += period) {
           app::sleep_until(epoch + t);
           ++seq;
-          for (std::uint32_t id = 1; id <= robots; ++id) {
-            heading.write(dds::to_wire(id, seq, t, rest));
+          for (const auto& r : fleet) {
+            r->heading.write(dds::to_wire(r->id, seq, t, rest));
             ::ddmr::Command w;
-            w.robot_id(id);
+            w.robot_id(r->id);
             w.seq(seq);
             w.stamp_ns(t);
             w.w1(s.operating_point.linear_velocity);
             w.heading_stamp_ns(-1);
-            command.write(w);
+            r->command.write(w);
+            received += r->uplink.take(h) + r->loopback.take(h) + r->downlink.take(c);
           }
-          received += uplink.take(h) + loopback.take(h) + downlink.take(c);
         }
         std::printf("bench_netem_load: %u robots, %llu periods, %llu samples back\n", robots,
                     static_cast<unsigned long long>(seq), static_cast<unsigned long long>(received));

@@ -5,8 +5,9 @@
 //                    └─► [impairment, hold tau_up + tau_down] ──► ddmr/heading/loopback (robot)
 //   ddmr/command/raw ──► [impairment, hold tau_down]          ──► ddmr/command/downlink (robot)
 //
-// Per robot (robot_id keys every sample): its own three links, delays, impairments,
-// statistics, run epoch and files. The source of truth for tau (ddmr/link_config);
+// Per robot: its own endpoints in its DDS partition (robot_partition), three links,
+// delays, impairments, statistics, run epoch and files. Samples whose robot_id is not
+// their partition's robot are counted and dropped. The source of truth for tau (ddmr/link_config);
 // per-link statistics on ddmr/netem/stats.
 // Real time: each sample is released release_lead before stamp + tau (the consumer
 // gates at stamp + tau). Lockstep: on each source's end-of-step marker, everything it
@@ -39,20 +40,20 @@ namespace {
 
 using core::TimeNs;
 
-struct NetemEndpoints {
-  explicit NetemEndpoints(dds::Participant& p)
-      : raw_heading(p, dds::topic::kHeadingRaw, inbox),
-        raw_command(p, dds::topic::kCommandRaw, inbox),
-        markers(p, dds::topic::kStepMarkers, inbox),
-        run_start(p, dds::topic::kRunStart, inbox),
-        uplink(p, dds::topic::kHeadingUplink),
-        loopback(p, dds::topic::kHeadingLoopback),
-        downlink(p, dds::topic::kCommandDownlink),
-        link_config(p, dds::topic::kLinkConfig),
-        stats(p, dds::topic::kNetemStats),
-        step_markers(p, dds::topic::kStepMarkers),
-        events(p, dds::topic::kEvents) {}
-  dds::Inbox inbox;
+// One served robot's endpoints, in its partition; every reader notifies the netem's inbox.
+struct RobotEndpoints {
+  RobotEndpoints(dds::Participant& p, const std::string& partition, dds::Inbox& inbox)
+      : raw_heading(p, partition, dds::topic::kHeadingRaw, inbox),
+        raw_command(p, partition, dds::topic::kCommandRaw, inbox),
+        markers(p, partition, dds::topic::kStepMarkers, inbox),
+        run_start(p, partition, dds::topic::kRunStart, inbox),
+        uplink(p, partition, dds::topic::kHeadingUplink),
+        loopback(p, partition, dds::topic::kHeadingLoopback),
+        downlink(p, partition, dds::topic::kCommandDownlink),
+        link_config(p, partition, dds::topic::kLinkConfig),
+        stats(p, partition, dds::topic::kNetemStats),
+        step_markers(p, partition, dds::topic::kStepMarkers),
+        events(p, partition, dds::topic::kEvents) {}
   dds::Reader<::ddmr::HeadingSamplePubSubType> raw_heading;
   dds::Reader<::ddmr::CommandPubSubType> raw_command;
   dds::Reader<::ddmr::StepMarkerPubSubType> markers;
@@ -99,16 +100,21 @@ struct ClockOffset {
   }
 };
 
-// One served robot: its scenario, links and bookkeeping.
+// One served robot: its scenario, endpoints, links and bookkeeping.
 struct Served {
-  explicit Served(const core::Scenario& s)
-      : scenario(s), links(s), id(s.run.robot_id), config(link_config(s, links)) {}
+  Served(const core::Scenario& s, dds::Participant& p, dds::Inbox& inbox)
+      : scenario(s),
+        io(p, dds::robot_partition(s.run.robot_id), inbox),
+        links(s),
+        id(s.run.robot_id),
+        config(link_config(s, links)) {}
 
   void open_samples(const std::string& path) {
     samples = std::make_unique<core::CsvWriter>(path, std::vector<std::string>{"time", "link", "fate", "network_delay"});
   }
 
   core::Scenario scenario;
+  RobotEndpoints io;
   core::NetemLinks links;
   std::uint32_t id;
   ::ddmr::LinkConfig config;
@@ -127,14 +133,50 @@ struct Served {
 
 class NetemNode {
  public:
-  NetemNode(const std::vector<core::Scenario>& robots, NetemEndpoints& io) : io_(io) {
-    for (const core::Scenario& s : robots) served_.emplace(s.run.robot_id, std::make_unique<Served>(s));
+  NetemNode(const std::vector<core::Scenario>& robots, dds::Participant& participant, dds::Inbox& inbox)
+      : inbox_(inbox) {
+    for (const core::Scenario& s : robots) {
+      served_.emplace(s.run.robot_id, std::make_unique<Served>(s, participant, inbox));
+    }
     stall_ = app::discovery_timeout(robots.front());
   }
 
   // Every robot's link configuration (transient-local: late joiners get it).
   void announce() {
-    for (auto& [id, r] : served_) io_.link_config.write(r->config);
+    for (auto& [id, r] : served_) r->io.link_config.write(r->config);
+  }
+
+  // Each robot's robot and operator matched its endpoints (each waits for its own peers
+  // before it sends); in lockstep both read its markers. Throws, naming the robots whose
+  // peers are missing.
+  void wait_for_peers(std::chrono::nanoseconds timeout, bool lockstep) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    const auto left = [&] {
+      return std::max<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now(), {});
+    };
+    std::string missing;
+    for (auto& [id, r] : served_) {
+      RobotEndpoints& io = r->io;
+      if (!dds::wait_for_peers(left(), app::stop_flag(), 1, io.raw_heading, io.loopback, io.downlink, io.raw_command,
+                               io.uplink) ||
+          (lockstep && !dds::wait_for_peers(left(), app::stop_flag(), 2, io.step_markers))) {
+        if (app::stop_requested()) return;
+        missing += (missing.empty() ? "" : ", ") + std::to_string(id);
+      }
+    }
+    if (!missing.empty()) {
+      throw std::runtime_error("the robot or operator of robot_id " + missing +
+                               " did not match the netem's topics within run.discovery_timeout");
+    }
+  }
+
+  // Waits for every reader to acknowledge every writer (node_support.hpp).
+  void flush(std::chrono::nanoseconds timeout) {
+    for (auto& [id, r] : served_) {
+      RobotEndpoints& io = r->io;
+      dds::flush_writers("netem", timeout, io.uplink, io.loopback, io.downlink, io.step_markers, io.link_config,
+                         io.stats, io.events);
+    }
   }
 
   void run_lockstep() {
@@ -146,7 +188,7 @@ class NetemNode {
       return true;
     };
     while (!all_finished() && !app::stop_requested()) {
-      if (!io_.inbox.wait_for(stall_, [&] { return anything_received() || app::stop_requested(); })) {
+      if (!inbox_.wait_for(stall_, [&] { return anything_received() || app::stop_requested(); })) {
         throw std::runtime_error("lockstep stalled: no sample or marker from a robot or an operator within "
                                  "run.discovery_timeout; still waiting for " + unfinished_upstreams());
       }
@@ -157,16 +199,16 @@ class NetemNode {
         core::NetemLinks& l = r->links;
         if (r->robot.promise().time > r->robot_done && r->robot.covers(r->robot.promise().time)) {
           const core::StepPromise p = r->robot.promise();
-          release(*r, l.uplink(), io_.uplink, p.time + l.uplink_hold(), false, r->uplink_sent);
-          release(*r, l.loopback(), io_.loopback, p.time + l.loopback_hold(), false, r->loopback_sent);
-          mark(id, dds::MarkerSource::kUplink, p.time + l.uplink_hold(), r->uplink_sent, p.final);
-          mark(id, dds::MarkerSource::kLoopback, p.time + l.loopback_hold(), r->loopback_sent, p.final);
+          release(*r, l.uplink(), r->io.uplink, p.time + l.uplink_hold(), false, r->uplink_sent);
+          release(*r, l.loopback(), r->io.loopback, p.time + l.loopback_hold(), false, r->loopback_sent);
+          mark(*r, dds::MarkerSource::kUplink, p.time + l.uplink_hold(), r->uplink_sent, p.final);
+          mark(*r, dds::MarkerSource::kLoopback, p.time + l.loopback_hold(), r->loopback_sent, p.final);
           r->robot_done = p.final ? std::numeric_limits<TimeNs>::max() : p.time;
         }
         if (r->op.promise().time > r->operator_done && r->op.covers(r->op.promise().time)) {
           const core::StepPromise p = r->op.promise();
-          release(*r, l.downlink(), io_.downlink, p.time + l.downlink_hold(), false, r->downlink_sent);
-          mark(id, dds::MarkerSource::kDownlink, p.time + l.downlink_hold(), r->downlink_sent, p.final);
+          release(*r, l.downlink(), r->io.downlink, p.time + l.downlink_hold(), false, r->downlink_sent);
+          mark(*r, dds::MarkerSource::kDownlink, p.time + l.downlink_hold(), r->downlink_sent, p.final);
           r->operator_done = p.final ? std::numeric_limits<TimeNs>::max() : p.time;
         }
       }
@@ -202,15 +244,15 @@ class NetemNode {
       if (!all_started) wake = std::min(wake, now_abs + 10'000'000);  // look for announcements
       const auto deadline =
           dds::Inbox::Clock::now() + std::chrono::nanoseconds(std::max<TimeNs>(0, wake - app::steady_now()));
-      io_.inbox.wait_until(deadline, [&] { return anything_received() || app::stop_requested(); });
+      inbox_.wait_until(deadline, [&] { return anything_received() || app::stop_requested(); });
       drain(/*lockstep=*/false);
       const TimeNs abs = app::steady_now();
       for (auto& [id, r] : served_) {
         if (!r->epoch) continue;
         const TimeNs t = abs - *r->epoch;
-        release(*r, r->links.uplink(), io_.uplink, t, true, r->uplink_sent);
-        release(*r, r->links.loopback(), io_.loopback, t, true, r->loopback_sent);
-        release(*r, r->links.downlink(), io_.downlink, t, true, r->downlink_sent);
+        release(*r, r->links.uplink(), r->io.uplink, t, true, r->uplink_sent);
+        release(*r, r->links.loopback(), r->io.loopback, t, true, r->loopback_sent);
+        release(*r, r->links.downlink(), r->io.downlink, t, true, r->downlink_sent);
         // Periodic statistics during the run; the final ones (stamped after the end) only
         // from finish(), so that a reader can tell them apart.
         const TimeNs run_end = core::seconds_to_ns(r->scenario.duration, "duration");
@@ -240,7 +282,8 @@ class NetemNode {
       }
     }
     if (foreign_ > 0) {
-      std::printf("netem: ignored %llu samples of robots it does not serve\n", static_cast<unsigned long long>(foreign_));
+      std::printf("netem: ignored %llu samples whose robot_id is not their partition's robot\n",
+                  static_cast<unsigned long long>(foreign_));
     }
   }
 
@@ -248,22 +291,24 @@ class NetemNode {
   // Real time: a robot's announcement starts its service (and its epoch goes into its
   // link configuration, so that a robot restarted during the run joins it).
   void take_run_starts() {
-    io_.run_start.take(starts_);
+    for (auto& [id, r] : served_) take_run_starts(*r);
+  }
+
+  void take_run_starts(Served& r) {
+    r.io.run_start.take(starts_);
     for (const auto& s : starts_) {
-      auto it = served_.find(s.robot_id());
-      if (it == served_.end() || it->second->epoch) continue;
-      Served& r = *it->second;
+      if (!ours(r, s) || r.epoch) continue;
       r.epoch = s.epoch_ns();
       r.config.run_epoch_ns(s.epoch_ns());
       r.config.run_duration_ns(s.duration_ns());
       r.config.config_version(2);
-      io_.link_config.write(r.config);
+      r.io.link_config.write(r.config);
       // Samples taken just before the end are still held: serve them, with a margin.
       r.end = s.duration_ns() + std::max(r.links.loopback_hold(), r.links.downlink_hold()) + 200'000'000;
       const TimeNs now = app::steady_now() - s.epoch_ns();
       const std::string& out = r.scenario.output;
       if (now > 0) {  // t = 0 is start_delay after the robot's announcement: we are late
-        dds::publish_event(io_.events, r.id, now, "netem", dds::Severity::kWarning, "joined",
+        dds::publish_event(r.io.events, r.id, now, "netem", dds::Severity::kWarning, "joined",
                            "netem joined the run in progress at t = " + std::to_string(core::to_seconds(now)) + " s");
         r.open_samples(out + "/netem_samples.joined-" + std::to_string(now / 1'000'000) + "ms.csv");
       } else {
@@ -294,50 +339,54 @@ class NetemNode {
   }
 
   bool anything_received() const {
-    return io_.raw_heading.available() + io_.raw_command.available() + io_.markers.available() +
-               io_.run_start.available() >
-           0;
-  }
-
-  Served* served(std::uint32_t id) {
-    auto it = served_.find(id);
-    if (it == served_.end()) {
-      ++foreign_;
-      return nullptr;
+    for (const auto& [id, r] : served_) {
+      const RobotEndpoints& io = r->io;
+      if (io.raw_heading.available() + io.raw_command.available() + io.markers.available() +
+              io.run_start.available() > 0) {
+        return true;
+      }
     }
-    return it->second.get();
+    return false;
   }
 
-  // New samples into the links (in lockstep the transport takes no emulated time). In real
-  // time a robot's samples count only once it has announced its run.
+  // Whether a sample taken in r's partition is r's; if not, it is counted.
+  template <typename Sample>
+  bool ours(const Served& r, const Sample& s) {
+    if (s.robot_id() == r.id) return true;
+    ++foreign_;
+    return false;
+  }
+
   void drain(bool lockstep) {
-    if (!lockstep) take_run_starts();  // before the samples: the first ones may come with it
-    io_.raw_heading.take(headings_);
+    for (auto& [id, r] : served_) drain(*r, lockstep);
+  }
+
+  // New samples into r's links (in lockstep the transport takes no emulated time). In real
+  // time a robot's samples count only once it has announced its run.
+  void drain(Served& r, bool lockstep) {
+    if (!lockstep) take_run_starts(r);  // before the samples: the first ones may come with it
+    r.io.raw_heading.take(headings_);
     for (const auto& w : headings_) {
-      Served* r = served(w.robot_id());
-      if (r == nullptr || (!lockstep && !r->epoch)) continue;
-      const TimeNs received = lockstep ? w.stamp_ns() : app::steady_now() - *r->epoch;
-      if (!lockstep) r->offset.add(received - w.stamp_ns());
-      log(*r, dds::LinkId::kUplink, w.stamp_ns(), r->links.uplink().offer(w.stamp_ns(), dds::from_wire(w), received));
-      log(*r, dds::LinkId::kLoopback, w.stamp_ns(),
-          r->links.loopback().offer(w.stamp_ns(), dds::from_wire(w), received));
-      r->robot.on_samples(1);
+      if (!ours(r, w) || (!lockstep && !r.epoch)) continue;
+      const TimeNs received = lockstep ? w.stamp_ns() : app::steady_now() - *r.epoch;
+      if (!lockstep) r.offset.add(received - w.stamp_ns());
+      log(r, dds::LinkId::kUplink, w.stamp_ns(), r.links.uplink().offer(w.stamp_ns(), dds::from_wire(w), received));
+      log(r, dds::LinkId::kLoopback, w.stamp_ns(), r.links.loopback().offer(w.stamp_ns(), dds::from_wire(w), received));
+      r.robot.on_samples(1);
     }
-    io_.raw_command.take(commands_);
+    r.io.raw_command.take(commands_);
     for (const auto& w : commands_) {
-      Served* r = served(w.robot_id());
-      if (r == nullptr || (!lockstep && !r->epoch)) continue;
-      r->commands_by_stamp[w.stamp_ns()] = w;
-      const TimeNs received = lockstep ? w.stamp_ns() : app::steady_now() - *r->epoch;
-      log(*r, dds::LinkId::kDownlink, w.stamp_ns(), r->links.downlink().offer(w.stamp_ns(), dds::from_wire(w), received));
-      r->op.on_samples(1);
+      if (!ours(r, w) || (!lockstep && !r.epoch)) continue;
+      r.commands_by_stamp[w.stamp_ns()] = w;
+      const TimeNs received = lockstep ? w.stamp_ns() : app::steady_now() - *r.epoch;
+      log(r, dds::LinkId::kDownlink, w.stamp_ns(), r.links.downlink().offer(w.stamp_ns(), dds::from_wire(w), received));
+      r.op.on_samples(1);
     }
-    io_.markers.take(markers_);
+    r.io.markers.take(markers_);
     for (const auto& m : markers_) {
-      auto it = served_.find(m.robot_id());
-      if (it == served_.end()) continue;
-      if (m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kRobot)) it->second->robot.on_promise(dds::from_wire(m));
-      if (m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kOperator)) it->second->op.on_promise(dds::from_wire(m));
+      if (!ours(r, m)) continue;
+      if (m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kRobot)) r.robot.on_promise(dds::from_wire(m));
+      if (m.source() == static_cast<std::uint8_t>(dds::MarkerSource::kOperator)) r.op.on_promise(dds::from_wire(m));
     }
   }
 
@@ -373,14 +422,14 @@ class NetemNode {
     }
   }
 
-  void mark(std::uint32_t id, dds::MarkerSource source, TimeNs time, std::uint64_t sent, bool final) {
-    io_.step_markers.write(dds::to_wire(id, source, core::StepPromise{time, sent, final}));
+  static void mark(Served& r, dds::MarkerSource source, TimeNs time, std::uint64_t sent, bool final) {
+    r.io.step_markers.write(dds::to_wire(r.id, source, core::StepPromise{time, sent, final}));
   }
 
-  void publish_stats(Served& r, TimeNs t) {
-    io_.stats.write(dds::to_wire(r.id, dds::LinkId::kUplink, t, r.links.uplink().stats()));
-    io_.stats.write(dds::to_wire(r.id, dds::LinkId::kLoopback, t, r.links.loopback().stats()));
-    io_.stats.write(dds::to_wire(r.id, dds::LinkId::kDownlink, t, r.links.downlink().stats()));
+  static void publish_stats(Served& r, TimeNs t) {
+    r.io.stats.write(dds::to_wire(r.id, dds::LinkId::kUplink, t, r.links.uplink().stats()));
+    r.io.stats.write(dds::to_wire(r.id, dds::LinkId::kLoopback, t, r.links.loopback().stats()));
+    r.io.stats.write(dds::to_wire(r.id, dds::LinkId::kDownlink, t, r.links.downlink().stats()));
   }
 
   static void print(const std::string& who, const char* name, const core::LinkStats& s) {
@@ -398,7 +447,7 @@ class NetemNode {
     std::printf("\n");
   }
 
-  NetemEndpoints& io_;
+  dds::Inbox& inbox_;
   std::map<std::uint32_t, std::unique_ptr<Served>> served_;
   std::chrono::nanoseconds stall_{};
   std::uint64_t foreign_ = 0;
@@ -463,28 +512,19 @@ int netem_main(int argc, char** argv) {
         const auto timeout = app::discovery_timeout(first);
 
         dds::Participant participant(dds::node_participant(options, first, "netem"));
-        NetemEndpoints io(participant);
-        const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
-        NetemNode node(robots, io);
+        dds::Inbox inbox;
+        const app::StopWatch wake_on_stop([&inbox] { inbox.notify(); });
+        NetemNode node(robots, participant, inbox);
 
         node.announce();
-        // Some robot and some operator match (each waits for its own peers before it sends;
-        // several robots may share a process, so the count proves nothing more). Lockstep
-        // markers are read by robots and operators alike.
-        if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.raw_heading, io.loopback, io.downlink, io.raw_command,
-                                 io.uplink) ||
-            (lockstep && !dds::wait_for_peers(timeout, app::stop_flag(), 2, io.step_markers))) {
-          throw std::runtime_error("the robots and operators did not match the netem's topics within "
-                                   "run.discovery_timeout");
-        }
+        node.wait_for_peers(timeout, lockstep);
         if (lockstep) {
           node.run_lockstep();
         } else {
           node.run_realtime();
         }
         node.finish(lockstep);
-        dds::flush_writers("netem", timeout, io.uplink, io.loopback, io.downlink, io.step_markers, io.link_config,
-                           io.stats, io.events);
+        node.flush(timeout);
         return app::stop_requested() ? 130 : 0;
       });
 }

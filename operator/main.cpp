@@ -390,12 +390,15 @@ int operator_main(int argc, char** argv) {
         dds::Participant participant(dds::node_participant(options, scenario, "operator"));
         OperatorEndpoints io(participant);
         const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
-        const int domain = static_cast<int>(participant.domain_id());
 
-        std::set<std::uint32_t> others;
-        const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag(), &others);
-        if (!link && !app::stop_requested()) {
-          throw std::runtime_error(dds::unserved("link configuration", "netem", id, domain, timeout, others));
+        std::optional<::ddmr::LinkConfig> link;
+        {
+          dds::LookAround look(participant, dds::topic::kLinkConfig);
+          link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());
+          if (!link && !app::stop_requested()) {
+            throw std::runtime_error(
+                dds::unserved("link configuration", "netem", id, participant.domain_id(), timeout, look));
+          }
         }
         if (!link) return 130;
         adopt_link_config(scenario, *link, force);
@@ -406,18 +409,22 @@ int operator_main(int argc, char** argv) {
         }
         if (scenario.run.clock == core::ClockMode::kRealTime) core::validate_for_realtime(scenario);
         io.design.write(design_parameters(scenario));
-        if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.command, io.step_markers, io.uplink)) {
-          throw std::runtime_error("the netem did not match the operator's topics within run.discovery_timeout");
+        // In lockstep the netem must read our markers from the first one on (the robot reads
+        // them too): a marker sent before its reader matched is lost, and the run stalls.
+        if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.command, io.step_markers, io.uplink) ||
+            (!realtime && !dds::wait_for_peers(timeout, app::stop_flag(), 2, io.step_markers))) {
+          throw std::runtime_error("the netem (in lockstep, and the robot) did not match the operator's topics within "
+                                   "run.discovery_timeout");
         }
         // Real time: the robot's announcement of the run, checked against what we adopted;
         // a run already under way is joined at the next tick.
         std::optional<::ddmr::RunStart> start;
         TimeNs join = 0;
         if (realtime) {
-          others.clear();
-          start = dds::wait_for_state(io.run_start, io.inbox, id, timeout, app::stop_flag(), &others);
+          dds::LookAround look(participant, dds::topic::kRunStart);
+          start = dds::wait_for_state(io.run_start, io.inbox, id, timeout, app::stop_flag());
           if (!start && !app::stop_requested()) {
-            throw std::runtime_error(dds::unserved("run start", "robot", id, domain, timeout, others));
+            throw std::runtime_error(dds::unserved("run start", "robot", id, participant.domain_id(), timeout, look));
           }
           if (!start) return 130;
           if (start->tau_up_ns() != link->tau_up_ns() || start->tau_down_ns() != link->tau_down_ns()) {

@@ -400,25 +400,34 @@ int robot_main(int argc, char** argv) {
         const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
 
         // Peers: the netem's link configuration, then the operator's design.
-        std::set<std::uint32_t> others;
-        const auto link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag(), &others);
-        if (!link && !app::stop_requested()) {
-          throw std::runtime_error(
-              dds::unserved("link configuration", "netem", id, static_cast<int>(participant.domain_id()), timeout, others));
+        std::optional<::ddmr::LinkConfig> link;
+        {
+          dds::LookAround look(participant, dds::topic::kLinkConfig);
+          link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());
+          if (!link && !app::stop_requested()) {
+            throw std::runtime_error(
+                dds::unserved("link configuration", "netem", id, participant.domain_id(), timeout, look));
+          }
         }
         if (!link) return 130;
         adopt_link_config(scenario, *link);
         if (realtime) core::validate_for_realtime(scenario);
-        others.clear();
-        const auto design = dds::wait_for_state(io.design, io.inbox, id, timeout, app::stop_flag(), &others);
-        if (!design && !app::stop_requested()) {
-          throw std::runtime_error(dds::unserved("design parameters", "operator", id,
-                                                 static_cast<int>(participant.domain_id()), timeout, others));
+        std::optional<::ddmr::DesignParameters> design;
+        {
+          dds::LookAround look(participant, dds::topic::kDesign);
+          design = dds::wait_for_state(io.design, io.inbox, id, timeout, app::stop_flag());
+          if (!design && !app::stop_requested()) {
+            throw std::runtime_error(
+                dds::unserved("design parameters", "operator", id, participant.domain_id(), timeout, look));
+          }
         }
         if (!design) return 130;
         if (const auto mismatch = design_mismatch(scenario, *design)) throw *mismatch;
+        // In lockstep the netem must read our markers from the first one on (the operator
+        // reads them too): a marker sent before its reader matched is lost, and the run stalls.
         if (!dds::wait_for_peers(timeout, app::stop_flag(), 1, io.heading, io.step_markers, io.telemetry, io.loopback,
-                                 io.downlink)) {
+                                 io.downlink) ||
+            (!realtime && !dds::wait_for_peers(timeout, app::stop_flag(), 2, io.step_markers))) {
           throw std::runtime_error("netem and operator did not match the robot's topics within run.discovery_timeout");
         }
 

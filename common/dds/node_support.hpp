@@ -24,13 +24,15 @@
 namespace ddmr::dds {
 
 // A node's participant: domain id by dds::resolve_domain_id (flag, environment, scenario),
-// profiles by resolve_profiles_path, and a name that discovery tools show.
+// profiles by resolve_profiles_path, a name that discovery tools show, and its robot's
+// partition.
 inline ParticipantOptions node_participant(const app::NodeOptions& options, const core::Scenario& scenario,
                                            const std::string& node) {
   ParticipantOptions po;
   po.domain_id = resolve_domain_id(options.domain_id, scenario.run.domain_id);
   po.profiles_file = resolve_profiles_path(options.dds_profiles);
   po.name = "ddmr-" + node + "-" + std::to_string(scenario.run.robot_id);
+  po.partition = robot_partition(scenario.run.robot_id);  // a netem serving several robots names each one's
   po.data_sharing = scenario.run.clock == core::ClockMode::kLockstep;  // see ParticipantOptions
   // By clock: lockstep on shared memory (fastest); real time on UDP over loopback, because
   // a real-time run must ride out a peer killed and restarted, and Fast DDS 2.9's shared
@@ -58,12 +60,12 @@ bool wait_for_peers(std::chrono::nanoseconds timeout, const std::atomic<bool>& s
 }
 
 // The newest sample for `robot_id` on a state topic, waiting up to `timeout`; nullopt on
-// timeout or stop. Samples of other robots are skipped; their ids go to `other_ids`.
+// timeout or stop. Samples naming another robot (none should, in our robot's partition)
+// are skipped.
 template <class PubSubType>
 std::optional<typename PubSubType::type> wait_for_state(Reader<PubSubType>& reader, Inbox& inbox,
                                                         std::uint32_t robot_id, std::chrono::nanoseconds timeout,
-                                                        const std::atomic<bool>& stop,
-                                                        std::set<std::uint32_t>* other_ids = nullptr) {
+                                                        const std::atomic<bool>& stop) {
   using Sample = typename PubSubType::type;
   std::optional<Sample> found;
   std::vector<Sample> batch;
@@ -72,21 +74,42 @@ std::optional<typename PubSubType::type> wait_for_state(Reader<PubSubType>& read
     inbox.wait_until(deadline, [&] { return reader.available() > 0 || stop.load(); });
     reader.take(batch);
     for (const Sample& s : batch) {
-      if (s.robot_id() == robot_id) {
-        found = s;
-      } else if (other_ids != nullptr) {
-        other_ids->insert(s.robot_id());
-      }
+      if (s.robot_id() == robot_id) found = s;
     }
     if (Inbox::Clock::now() >= deadline) break;
   }
   return found;
 }
 
+// The robot ids seen on a state topic in any robot's partition while it lives: who is out
+// there, for when nobody answers for our robot. Short-lived on purpose (made before a wait
+// for our robot's state, gone after it): while it lives, its reader is matched with every
+// robot's writer of the topic, which the partitions otherwise keep apart.
+template <class PubSubType>
+class LookAround {
+ public:
+  LookAround(Participant& participant, const TopicSpec<PubSubType>& spec)
+      : reader_(participant, every_robot_partition(), spec, inbox_) {}
+
+  const std::set<std::uint32_t>& ids() {
+    reader_.take(batch_);
+    for (const auto& s : batch_) ids_.insert(s.robot_id());
+    return ids_;
+  }
+
+ private:
+  Inbox inbox_;
+  Reader<PubSubType> reader_;
+  std::vector<typename PubSubType::type> batch_;
+  std::set<std::uint32_t> ids_;
+};
+
 // Why nobody answered for our robot: "no <what> for robot_id 7 within run.discovery_timeout
 // (4 s); on domain 5 the <who> serves robot_id 1, 2" (or "... no <who> answered at all").
-inline std::string unserved(const char* what, const char* who, std::uint32_t robot_id, int domain,
-                            std::chrono::nanoseconds timeout, const std::set<std::uint32_t>& others) {
+template <class PubSubType>
+std::string unserved(const char* what, const char* who, std::uint32_t robot_id, std::uint32_t domain,
+                     std::chrono::nanoseconds timeout, LookAround<PubSubType>& look) {
+  const std::set<std::uint32_t>& others = look.ids();
   std::string text = std::string("no ") + what + " for robot_id " + std::to_string(robot_id) +
                      " within run.discovery_timeout (" +
                      std::to_string(std::chrono::duration<double>(timeout).count()) + " s); ";

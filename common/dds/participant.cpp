@@ -10,8 +10,10 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/PublisherQos.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
@@ -72,18 +74,22 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
   try {
     register_all(*participant_, WireTypes{});
 
-    publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    if (publisher_ == nullptr) fail("publisher/subscriber", "create_publisher");
-    subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    if (subscriber_ == nullptr) fail("publisher/subscriber", "create_subscriber");
+    fdds::Publisher* pub = nullptr;
+    fdds::Subscriber* sub = nullptr;
+    try {
+      pub = &publisher(options_.partition);
+      sub = &subscriber(options_.partition);
+    } catch (const DdsError& e) {
+      fail("publisher/subscriber", e.what());
+    }
 
     // Every endpoint profile now rather than at the first Writer: a bad file fails at start-up.
     for (const char* name : profile::kEndpointProfiles) {
       fdds::DataWriterQos wq;
-      if (publisher_->get_datawriter_qos_from_profile(name, wq) != ReturnCode_t::RETCODE_OK)
+      if (pub->get_datawriter_qos_from_profile(name, wq) != ReturnCode_t::RETCODE_OK)
         fail("check endpoint profiles", std::string("data_writer profile '") + name + "' not found in '" + file + "'");
       fdds::DataReaderQos rq;
-      if (subscriber_->get_datareader_qos_from_profile(name, rq) != ReturnCode_t::RETCODE_OK)
+      if (sub->get_datareader_qos_from_profile(name, rq) != ReturnCode_t::RETCODE_OK)
         fail("check endpoint profiles", std::string("data_reader profile '") + name + "' not found in '" + file + "'");
     }
   } catch (...) {
@@ -117,13 +123,40 @@ void Participant::teardown() noexcept {
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   participant_ = nullptr;
-  publisher_ = nullptr;
-  subscriber_ = nullptr;
+  publishers_.clear();
+  subscribers_.clear();
   topics_.clear();
 }
 
+std::string robot_partition(std::uint32_t robot_id) { return "ddmr/robot/" + std::to_string(robot_id); }
+std::string every_robot_partition() { return "ddmr/robot/*"; }
+
+fdds::Publisher& Participant::publisher(const std::string& partition) {
+  std::lock_guard<std::mutex> lock(entities_mutex_);
+  auto it = publishers_.find(partition);
+  if (it != publishers_.end()) return *it->second;
+  fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
+  if (!partition.empty()) qos.partition().push_back(partition.c_str());
+  fdds::Publisher* p = participant_->create_publisher(qos);
+  if (p == nullptr) throw DdsError("DDS: create_publisher for partition '" + partition + "' failed");
+  publishers_.emplace(partition, p);
+  return *p;
+}
+
+fdds::Subscriber& Participant::subscriber(const std::string& partition) {
+  std::lock_guard<std::mutex> lock(entities_mutex_);
+  auto it = subscribers_.find(partition);
+  if (it != subscribers_.end()) return *it->second;
+  fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+  if (!partition.empty()) qos.partition().push_back(partition.c_str());
+  fdds::Subscriber* s = participant_->create_subscriber(qos);
+  if (s == nullptr) throw DdsError("DDS: create_subscriber for partition '" + partition + "' failed");
+  subscribers_.emplace(partition, s);
+  return *s;
+}
+
 fdds::Topic& Participant::topic(const std::string& name, const std::string& type_name) {
-  std::lock_guard<std::mutex> lock(topics_mutex_);
+  std::lock_guard<std::mutex> lock(entities_mutex_);
   auto it = topics_.find(name);
   if (it != topics_.end()) return *it->second;
   if (participant_->find_type(type_name).empty())

@@ -1,8 +1,12 @@
 #pragma once
-// One DDS participant per process, with its publisher and subscriber. Built in a fixed
-// order, each step checked, an error naming the step:
+// One DDS participant per process, with a publisher and a subscriber per DDS partition.
+// Built in a fixed order, each step checked, an error naming the step:
 //   factory -> load profiles -> participant -> register types -> publisher/subscriber
 //   -> check endpoint profiles
+// Each robot's traffic has its own partition (robot_partition): a robot's endpoints match
+// only its own netem and operator endpoints, so one robot leaving touches no writer or
+// reader that serves another (in Fast DDS 2.9.1 a reader's removal can deadlock with the
+// writer's sending thread: dds/writer.hpp).
 // Teardown: delete_contained_entities, then the participant. Writers and Readers hold a
 // reference to it: declare the Participant before them, so that it outlives them.
 #include <atomic>
@@ -29,6 +33,7 @@ struct ParticipantOptions {
   std::string participant_profile = profile::kParticipantDefault;
   std::string name = "ddmr";                                  // shown by discovery tools
   std::string topic_suffix;                                   // appended to every topic name (test isolation)
+  std::string partition;  // of the endpoints that name none; "" is DDS's default partition
   // Data sharing (samples handed over in shared memory) as the profiles say; off: never.
   // A data-sharing writer reuses a pool slot only once every matched reader has released
   // it, so a reader killed with SIGKILL stalls the writer until its participant's lease
@@ -39,6 +44,11 @@ struct ParticipantOptions {
   // Whether endpoints may use data sharing: the one-host profile, and not turned off.
   bool data_sharing_allowed() const { return data_sharing && participant_profile == profile::kParticipantDefault; }
 };
+
+// The partition of one robot's traffic: "ddmr/robot/<robot_id>".
+std::string robot_partition(std::uint32_t robot_id);
+// A pattern matching every robot's partition (for looking around the domain).
+std::string every_robot_partition();
 
 class Participant {
  public:
@@ -61,8 +71,10 @@ class Participant {
   eprosima::fastdds::dds::Topic& topic(const TopicSpec<PubSubType>& spec) {
     return topic(topic_name(spec), PubSubType().getName());
   }
-  eprosima::fastdds::dds::Publisher& publisher() { return *publisher_; }
-  eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
+  // The publisher and subscriber of a partition, created on first use (throws DdsError).
+  eprosima::fastdds::dds::Publisher& publisher(const std::string& partition);
+  eprosima::fastdds::dds::Subscriber& subscriber(const std::string& partition);
+  const std::string& default_partition() const { return options_.partition; }
   eprosima::fastdds::dds::DomainParticipant& native() { return *participant_; }
 
   // Writers and Readers count themselves in and out (checked at teardown).
@@ -82,9 +94,9 @@ class Participant {
 
   ParticipantOptions options_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
-  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
-  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
-  std::mutex topics_mutex_;
+  std::mutex entities_mutex_;  // guards the three maps
+  std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;    // by partition
+  std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;  // by partition
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::atomic<int> endpoints_{0};
   bool abandoned_ = false;

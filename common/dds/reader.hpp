@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -27,6 +28,7 @@
 
 #include "dds/inbox.hpp"
 #include "dds/participant.hpp"
+#include "dds/peer_count.hpp"
 #include "dds/wait.hpp"
 
 namespace ddmr::dds {
@@ -36,16 +38,26 @@ class Reader {
  public:
   using Sample = typename PubSubType::type;
 
-  // Throws DdsError if the profile is missing or the reader cannot be created. Samples
-  // may arrive (and `inbox` be notified) before the constructor returns: transient-local
-  // history is delivered on matching. `deadline`: the DDS deadline this reader requests
-  // (a writer must offer one at least as short; the stream profile offers 10 ms).
+  // In the participant's default partition (a node's: its robot's).
   Reader(Participant& participant, const TopicSpec<PubSubType>& spec, Inbox& inbox,
          std::optional<std::chrono::nanoseconds> deadline = std::nullopt)
-      : participant_(participant), topic_name_(participant.topic_name(spec)), listener_(*this), inbox_(inbox) {
+      : Reader(participant, participant.default_partition(), spec, inbox, deadline) {}
+
+  // In `partition`. Throws DdsError if the profile is missing or the reader cannot be
+  // created. Samples may arrive (and `inbox` be notified) before the constructor returns:
+  // transient-local history is delivered on matching. `deadline`: the DDS deadline this
+  // reader requests (a writer must offer one at least as short; the stream profile offers 10 ms).
+  Reader(Participant& participant, const std::string& partition, const TopicSpec<PubSubType>& spec, Inbox& inbox,
+         std::optional<std::chrono::nanoseconds> deadline = std::nullopt)
+      : participant_(participant),
+        topic_name_(participant.topic_name(spec)),
+        peers_(participant.native().guid().guidPrefix),
+        listener_(*this),
+        inbox_(inbox) {
     namespace fdds = eprosima::fastdds::dds;
     using eprosima::fastrtps::types::ReturnCode_t;
-    fdds::Subscriber& sub = participant.subscriber();
+    fdds::Subscriber& sub = participant.subscriber(partition);
+    subscriber_ = &sub;
     fdds::DataReaderQos qos;
     if (sub.get_datareader_qos_from_profile(spec.profile, qos) != ReturnCode_t::RETCODE_OK)
       throw DdsError("DDS: data_reader profile '" + std::string(spec.profile) + "' not found (topic " + topic_name_ +
@@ -67,7 +79,7 @@ class Reader {
 
   // Deleting the DataReader waits for a running callback, so the listener is unused after.
   ~Reader() {
-    participant_.subscriber().delete_datareader(reader_);
+    subscriber_->delete_datareader(reader_);
     participant_.detach();
   }
   Reader(const Reader&) = delete;
@@ -102,14 +114,10 @@ class Reader {
   std::uint64_t samples_lost() const { return samples_lost_.load(); }
   std::uint64_t liveliness_lost() const { return liveliness_lost_.load(); }
 
-  // Writers currently matched with this reader.
-  std::size_t matched() const {
-    eprosima::fastdds::dds::SubscriptionMatchedStatus status;
-    reader_->get_subscription_matched_status(status);
-    return status.current_count > 0 ? static_cast<std::size_t>(status.current_count) : 0;
-  }
+  // Writers of other participants currently matched with this reader (peer_count.hpp).
+  std::size_t matched() const { return peers_.count(); }
 
-  // True once at least n writers are matched; false at the timeout.
+  // True once at least n writers of other participants are matched; false at the timeout.
   bool wait_for_matched(std::size_t n, std::chrono::nanoseconds timeout) const {
     return detail::poll_until(timeout, [&] { return matched() >= n; });
   }
@@ -122,6 +130,10 @@ class Reader {
    public:
     explicit Listener(Reader& owner) : owner_(owner) {}
     void on_data_available(eprosima::fastdds::dds::DataReader* reader) override { owner_.drain(*reader); }
+    void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                                 const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
+      owner_.peers_.on_matched(s.last_publication_handle, s.current_count_change);
+    }
     // Reliable samples the writer could no longer repair (it removed them): a real loss.
     void on_sample_lost(eprosima::fastdds::dds::DataReader*, const eprosima::fastdds::dds::SampleLostStatus& s) override {
       owner_.samples_lost_.store(static_cast<std::uint64_t>(s.total_count));
@@ -170,12 +182,14 @@ class Reader {
 
   Participant& participant_;
   std::string topic_name_;
+  detail::PeerCount peers_;
   Listener listener_;
   Inbox& inbox_;
   mutable std::mutex mutex_;
   std::vector<Sample> queue_;
   std::uint64_t received_ = 0;
   std::atomic<std::uint64_t> deadlines_missed_{0}, liveliness_lost_{0}, samples_lost_{0};
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
 };
 

@@ -10,12 +10,15 @@
 #include <string>
 
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
 #include "dds/participant.hpp"
+#include "dds/peer_count.hpp"
 #include "dds/wait.hpp"
 
 namespace ddmr::dds {
@@ -25,12 +28,19 @@ class Writer {
  public:
   using Sample = typename PubSubType::type;
 
-  // Throws DdsError if the profile is missing or the writer cannot be created.
+  // In the participant's default partition (a node's: its robot's).
   Writer(Participant& participant, const TopicSpec<PubSubType>& spec)
-      : participant_(participant), topic_name_(participant.topic_name(spec)) {
+      : Writer(participant, participant.default_partition(), spec) {}
+
+  // In `partition`. Throws DdsError if the profile is missing or the writer cannot be created.
+  Writer(Participant& participant, const std::string& partition, const TopicSpec<PubSubType>& spec)
+      : participant_(participant),
+        topic_name_(participant.topic_name(spec)),
+        peers_(participant.native().guid().guidPrefix),
+        listener_(peers_) {
     namespace fdds = eprosima::fastdds::dds;
     using eprosima::fastrtps::types::ReturnCode_t;
-    fdds::Publisher& pub = participant.publisher();
+    fdds::Publisher& pub = participant.publisher(partition);
     fdds::DataWriterQos qos;
     if (pub.get_datawriter_qos_from_profile(spec.profile, qos) != ReturnCode_t::RETCODE_OK)
       throw DdsError("DDS: data_writer profile '" + std::string(spec.profile) + "' not found (topic " + topic_name_ +
@@ -39,7 +49,8 @@ class Writer {
     // (containers, several hosts) must not, nor a real-time run (ParticipantOptions): data
     // sharing is an endpoint QoS, so it is switched off here.
     if (!participant.options().data_sharing_allowed()) qos.data_sharing().off();
-    writer_ = pub.create_datawriter(&participant.topic(spec), qos);
+    publisher_ = &pub;
+    writer_ = pub.create_datawriter(&participant.topic(spec), qos, &listener_);
     if (writer_ == nullptr)
       throw DdsError("DDS: create_datawriter on topic " + topic_name_ + " with profile '" + spec.profile + "' failed");
     participant_.attach();
@@ -49,7 +60,7 @@ class Writer {
   // that first: flush_writers); otherwise abandons it (Participant::abandon_writer).
   ~Writer() {
     if (wait_for_acknowledgments(std::chrono::milliseconds(200))) {
-      participant_.publisher().delete_datawriter(writer_);
+      publisher_->delete_datawriter(writer_);  // waits for a running callback: the listener is unused after
     } else {
       participant_.abandon_writer(topic_name_);
     }
@@ -73,14 +84,10 @@ class Writer {
   // Samples the middleware refused so far.
   std::uint64_t refused() const { return refused_; }
 
-  // Readers currently matched with this writer.
-  std::size_t matched() const {
-    eprosima::fastdds::dds::PublicationMatchedStatus status;
-    writer_->get_publication_matched_status(status);
-    return status.current_count > 0 ? static_cast<std::size_t>(status.current_count) : 0;
-  }
+  // Readers of other participants currently matched with this writer (peer_count.hpp).
+  std::size_t matched() const { return peers_.count(); }
 
-  // True once at least n readers are matched; false at the timeout.
+  // True once at least n readers of other participants are matched; false at the timeout.
   bool wait_for_matched(std::size_t n, std::chrono::nanoseconds timeout) const {
     return detail::poll_until(timeout, [&] { return matched() >= n; });
   }
@@ -98,8 +105,23 @@ class Writer {
   eprosima::fastdds::dds::DataWriter& native() { return *writer_; }
 
  private:
+  class Listener : public eprosima::fastdds::dds::DataWriterListener {
+   public:
+    explicit Listener(detail::PeerCount& peers) : peers_(peers) {}
+    void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                                const eprosima::fastdds::dds::PublicationMatchedStatus& s) override {
+      peers_.on_matched(s.last_subscription_handle, s.current_count_change);
+    }
+
+   private:
+    detail::PeerCount& peers_;
+  };
+
   Participant& participant_;
   std::string topic_name_;
+  detail::PeerCount peers_;
+  Listener listener_;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::uint64_t refused_ = 0;
 };

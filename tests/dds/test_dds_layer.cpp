@@ -23,6 +23,7 @@
 #include "dds/participant.hpp"
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
+#include "dds/wait.hpp"
 #include "dds/writer.hpp"
 
 namespace {
@@ -247,6 +248,80 @@ TEST(DdsLayer, topic_names_carry_the_suffix) {
   ParticipantOptions o = test_options("names");
   Participant p(o);
   EXPECT_EQ(p.topic_name(topic::kHeadingUplink), "ddmr/heading/uplink" + o.topic_suffix);
+}
+
+// A netem serving two robots: one participant, a writer in each robot's partition; each
+// robot's participant (its default partition) must match its own writer only.
+TEST(DdsLayer, each_robot_partition_matches_only_its_own_endpoints) {
+  ParticipantOptions netem_options = test_options("netem");
+  Participant netem(netem_options);
+  Writer<ddmr::HeadingSamplePubSubType> to_robot1(netem, ddmr::dds::robot_partition(1), topic::kHeadingLoopback);
+  Writer<ddmr::HeadingSamplePubSubType> to_robot2(netem, ddmr::dds::robot_partition(2), topic::kHeadingLoopback);
+  ParticipantOptions robot1_options = test_options("robot1");
+  robot1_options.partition = ddmr::dds::robot_partition(1);
+  ParticipantOptions robot2_options = test_options("robot2");
+  robot2_options.partition = ddmr::dds::robot_partition(2);
+  Participant robot1(robot1_options), robot2(robot2_options);
+  Inbox inbox1, inbox2;
+  Reader<ddmr::HeadingSamplePubSubType> reader1(robot1, topic::kHeadingLoopback, inbox1);
+  Reader<ddmr::HeadingSamplePubSubType> reader2(robot2, topic::kHeadingLoopback, inbox2);
+  ASSERT_TRUE(reader1.wait_for_matched(1, 10s));
+  ASSERT_TRUE(reader2.wait_for_matched(1, 10s));
+  ASSERT_TRUE(to_robot1.wait_for_matched(1, 10s));
+  ASSERT_TRUE(to_robot2.wait_for_matched(1, 10s));
+  std::this_thread::sleep_for(300ms);  // time for a wrong match to show
+  EXPECT_EQ(reader1.matched(), 1u);
+  EXPECT_EQ(reader2.matched(), 1u);
+  EXPECT_EQ(to_robot1.matched(), 1u);
+  EXPECT_EQ(to_robot2.matched(), 1u);
+
+  ddmr::HeadingSample s;
+  s.robot_id(1);
+  s.seq(1);
+  ASSERT_TRUE(to_robot1.write(s));
+  s.robot_id(2);
+  ASSERT_TRUE(to_robot2.write(s));
+  ASSERT_TRUE(to_robot1.wait_for_acknowledgments(5s));
+  ASSERT_TRUE(to_robot2.wait_for_acknowledgments(5s));
+  std::vector<ddmr::HeadingSample> got1, got2;
+  ASSERT_TRUE(inbox1.wait_until(std::chrono::steady_clock::now() + 5s, [&] { return reader1.available() > 0; }));
+  ASSERT_TRUE(inbox2.wait_until(std::chrono::steady_clock::now() + 5s, [&] { return reader2.available() > 0; }));
+  reader1.take(got1);
+  reader2.take(got2);
+  ASSERT_EQ(got1.size(), 1u);
+  ASSERT_EQ(got2.size(), 1u);
+  EXPECT_EQ(got1[0].robot_id(), 1u);
+  EXPECT_EQ(got2[0].robot_id(), 2u);
+}
+
+// A node reads back its own markers: Fast DDS matches its writer with its own reader,
+// which must not pass for a peer (a marker written before the peer's reader matched is lost).
+TEST(DdsLayer, matched_counts_only_endpoints_of_other_participants) {
+  Participant robot(test_options("robot"));
+  Inbox inbox;
+  Writer<ddmr::StepMarkerPubSubType> writer(robot, topic::kStepMarkers);
+  Reader<ddmr::StepMarkerPubSubType> own_reader(robot, topic::kStepMarkers, inbox);
+  std::this_thread::sleep_for(300ms);  // time for the local match to show
+  EXPECT_EQ(writer.matched(), 0u);
+  EXPECT_EQ(own_reader.matched(), 0u);
+  {
+    Participant netem(test_options("netem"));
+    Reader<ddmr::StepMarkerPubSubType> netem_reader(netem, topic::kStepMarkers, inbox);
+    ASSERT_TRUE(writer.wait_for_matched(1, 10s));
+    ASSERT_TRUE(netem_reader.wait_for_matched(1, 10s));
+    EXPECT_EQ(writer.matched(), 1u);
+    EXPECT_EQ(netem_reader.matched(), 1u);
+  }
+  // The peer left: its reader is unmatched again.
+  EXPECT_TRUE(ddmr::dds::detail::poll_until(10s, [&] { return writer.matched() == 0; }));
+}
+
+TEST(DdsLayer, robot_partitions_are_named_by_robot_id) {
+  EXPECT_EQ(ddmr::dds::robot_partition(3), "ddmr/robot/3");
+  ParticipantOptions o = test_options("partition");
+  o.partition = ddmr::dds::robot_partition(3);
+  Participant p(o);
+  EXPECT_EQ(p.default_partition(), "ddmr/robot/3");
 }
 
 // The DdsError that building a participant with `o` throws; a test failure if none is thrown.

@@ -4,8 +4,8 @@
 # operator. In lockstep every robot's run.csv must equal ddmr-sim's for that robot's
 # scenario alone (1e-9): any cross-talk between robots (a sample, a marker, a command or
 # a link configuration of another robot) would show there. Every topic is keyed by
-# robot_id and read by all: each robot and operator must have seen, and ignored, the
-# samples of the other three. (Real time with four robots needs more than this machine's
+# robot_id, and each robot's traffic has its own DDS partition: no robot, operator or
+# netem link may even see a sample of another robot. (Real time with four robots needs more than this machine's
 # 2 cores: nine processes at ~0.25 core each; bench/netem_robots.sh measures the netem.)
 #   tests/integration/test_four_robots.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
@@ -71,10 +71,13 @@ for clock in lockstep; do
       grep -q "^netem: robot $k uplink   received 3000," "$tmp/$clock/netem.log"
     check "$clock robot $k: DDS lost none of its loop-back headings and commands" \
       grep -q "^robot: DDS reported .* and 0 lost samples" "$tmp/$clock/robot$k.log"
-    foreign=$(sed -n 's/^robot: ignored \([0-9]*\) loop-back headings and \([0-9]*\) commands.*/\1 \2/p' "$tmp/$clock/robot$k.log")
-    check "$clock robot $k: saw and ignored the other robots' samples (loop-back, commands: $foreign)" \
-      test -n "$foreign" -a "$(echo "$foreign" | awk '{ print ($1 > 0 && $2 > 0) }')" = 1
+    check "$clock robot $k: saw no loop-back heading or command of another robot (its partition)" \
+      grep -q "^robot: ignored 0 loop-back headings and 0 commands for other robot ids" "$tmp/$clock/robot$k.log"
+    check "$clock operator $k: saw no uplink heading of another robot (its partition)" \
+      grep -q "^  ignored 0 uplink headings for other robot ids" "$tmp/$clock/operator$k.log"
   done
+  check "$clock: the netem saw no sample in a robot's partition that names another robot" \
+    bash -c "! grep -q '^netem: ignored' '$tmp/$clock/netem.log'"
 done
 
 finish
