@@ -7,6 +7,4 @@ build="${DDMR_BUILD_DIR:-$root/build}"
 
 "$root/deploy/build.sh"
 cd "$build"
-# known_defect: tests of a known, open defect (see tests/integration/CMakeLists.txt);
-# run them by name.
-ctest --output-on-failure -j"$(nproc)" -LE known_defect "$@"
+ctest --output-on-failure -j"$(nproc)" "$@"

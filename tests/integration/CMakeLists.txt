@@ -29,10 +29,6 @@ ddmr_integration_test(fault_operator_killed                 53     120 RUN_SERIA
 ddmr_integration_test(fault_robot_restarted                 54     120 RUN_SERIAL TRUE)
 ddmr_integration_test(fault_uplink_outage                   55     90  RUN_SERIAL TRUE)
 ddmr_integration_test(fault_late_burst                      56     120 RUN_SERIAL TRUE)
-# Known defect, kept out of deploy/run-tests.sh (label known_defect; run it with
-# `ctest -R four_robots`): 2 runs of 25 hung inside Fast DDS 2.9.1 once the first robots
-# had left (README, "Deployment"). Open in issue 5.
 ddmr_integration_test(four_robots                          58     120 RUN_SERIAL TRUE)
-set_tests_properties(integration_four_robots PROPERTIES LABELS "integration;known_defect")
 ddmr_integration_test(hosts_netns                          59     120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 ddmr_integration_test(compose                              60     120 RUN_SERIAL TRUE)
