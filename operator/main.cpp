@@ -391,15 +391,8 @@ int operator_main(int argc, char** argv) {
         OperatorEndpoints io(participant);
         const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
 
-        std::optional<::ddmr::LinkConfig> link;
-        {
-          dds::LookAround look(participant, dds::topic::kLinkConfig);
-          link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());
-          if (!link && !app::stop_requested()) {
-            throw std::runtime_error(
-                dds::unserved("link configuration", "netem", id, participant.domain_id(), timeout, look));
-          }
-        }
+        const auto link = dds::await_state(participant, dds::topic::kLinkConfig, io.link_config, io.inbox, id, timeout,
+                                           "link configuration", "netem");
         if (!link) return 130;
         adopt_link_config(scenario, *link, force);
         if (scenario.links.total() >= core::tau_max(scenario.design)) {
@@ -421,11 +414,8 @@ int operator_main(int argc, char** argv) {
         std::optional<::ddmr::RunStart> start;
         TimeNs join = 0;
         if (realtime) {
-          dds::LookAround look(participant, dds::topic::kRunStart);
-          start = dds::wait_for_state(io.run_start, io.inbox, id, timeout, app::stop_flag());
-          if (!start && !app::stop_requested()) {
-            throw std::runtime_error(dds::unserved("run start", "robot", id, participant.domain_id(), timeout, look));
-          }
+          start = dds::await_state(participant, dds::topic::kRunStart, io.run_start, io.inbox, id, timeout, "run start",
+                                   "robot");
           if (!start) return 130;
           if (start->tau_up_ns() != link->tau_up_ns() || start->tau_down_ns() != link->tau_down_ns()) {
             throw core::ConfigError(

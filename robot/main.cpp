@@ -400,27 +400,13 @@ int robot_main(int argc, char** argv) {
         const app::StopWatch wake_on_stop([&io] { io.inbox.notify(); });
 
         // Peers: the netem's link configuration, then the operator's design.
-        std::optional<::ddmr::LinkConfig> link;
-        {
-          dds::LookAround look(participant, dds::topic::kLinkConfig);
-          link = dds::wait_for_state(io.link_config, io.inbox, id, timeout, app::stop_flag());
-          if (!link && !app::stop_requested()) {
-            throw std::runtime_error(
-                dds::unserved("link configuration", "netem", id, participant.domain_id(), timeout, look));
-          }
-        }
+        const auto link = dds::await_state(participant, dds::topic::kLinkConfig, io.link_config, io.inbox, id, timeout,
+                                           "link configuration", "netem");
         if (!link) return 130;
         adopt_link_config(scenario, *link);
         if (realtime) core::validate_for_realtime(scenario);
-        std::optional<::ddmr::DesignParameters> design;
-        {
-          dds::LookAround look(participant, dds::topic::kDesign);
-          design = dds::wait_for_state(io.design, io.inbox, id, timeout, app::stop_flag());
-          if (!design && !app::stop_requested()) {
-            throw std::runtime_error(
-                dds::unserved("design parameters", "operator", id, participant.domain_id(), timeout, look));
-          }
-        }
+        const auto design = dds::await_state(participant, dds::topic::kDesign, io.design, io.inbox, id, timeout,
+                                             "design parameters", "operator");
         if (!design) return 130;
         if (const auto mismatch = design_mismatch(scenario, *design)) throw *mismatch;
         // In lockstep the netem must read our markers from the first one on (the operator

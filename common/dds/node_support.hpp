@@ -123,6 +123,22 @@ std::string unserved(const char* what, const char* who, std::uint32_t robot_id, 
   return text + ", not " + std::to_string(robot_id);
 }
 
+// Our robot's newest sample on state topic `spec` (read by `reader`, in our partition),
+// waiting up to `timeout`; nullopt if a stop was requested. At the timeout, throws a
+// runtime_error saying which robot ids the <who> serves (unserved, LookAround).
+template <class PubSubType>
+std::optional<typename PubSubType::type> await_state(Participant& participant, const TopicSpec<PubSubType>& spec,
+                                                     Reader<PubSubType>& reader, Inbox& inbox, std::uint32_t robot_id,
+                                                     std::chrono::nanoseconds timeout, const char* what,
+                                                     const char* who) {
+  LookAround<PubSubType> look(participant, spec);
+  auto found = wait_for_state(reader, inbox, robot_id, timeout, app::stop_flag());
+  if (!found && !app::stop_requested()) {
+    throw std::runtime_error(unserved(what, who, robot_id, participant.domain_id(), timeout, look));
+  }
+  return found;
+}
+
 // A link configuration `c` whose delays differ from the scenario's (adopted at start-up):
 // the message naming both, or nullopt. A restarted netem must not change tau under a
 // running loop.

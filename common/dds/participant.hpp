@@ -6,7 +6,7 @@
 // Each robot's traffic has its own partition (robot_partition): a robot's endpoints match
 // only its own netem and operator endpoints, so one robot leaving touches no writer or
 // reader that serves another (in Fast DDS 2.9.1 a reader's removal can deadlock with the
-// writer's sending thread: dds/writer.hpp).
+// writer's sending thread: deploy/dds/profiles.xml, telemetry).
 // Teardown: delete_contained_entities, then the participant. Writers and Readers hold a
 // reference to it: declare the Participant before them, so that it outlives them.
 #include <atomic>

@@ -89,6 +89,18 @@ kill_and_restart() {
   echo "  measured: $victim killed at t = $t_kill s, restarted at t = $t_restart s (run clock)"
 }
 
+# check_exit_codes_after_kill VICTIM (after kill_and_restart VICTIM): the killed one died
+# of SIGKILL, the two others carried on and exit 0, and so does the restarted one.
+check_exit_codes_after_kill() {
+  local victim="$1" name
+  check "the killed $victim died of SIGKILL (status $killed_rc)" test "$killed_rc" -eq 137
+  for name in robot netem operator; do
+    [ "$name" = "$victim" ] && continue
+    check "$name carried on and exits 0 (got ${rc[$name]})" test "${rc[$name]}" -eq 0
+  done
+  check "restarted $victim exits 0 (got ${rc[$victim]}; $wall s wall for the whole test run)" test "${rc[$victim]}" -eq 0
+}
+
 # check_voltages FILE...: |voltage_l|, |voltage_r| <= vlimit in every FILE.
 check_voltages() {
   local f c m

@@ -24,10 +24,7 @@ mkdir -p "$out"
 args=(--scenario "$scenario" --domain "$domain" --set duration=$duration --set "output=$out")
 kill_and_restart netem 60
 
-check "the killed netem died of SIGKILL (status $killed_rc)" test "$killed_rc" -eq 137
-check "robot exits 0 (got ${rc[robot]})" test "${rc[robot]}" -eq 0
-check "operator exits 0 (got ${rc[operator]})" test "${rc[operator]}" -eq 0
-check "restarted netem exits 0 (got ${rc[netem]}; $wall s wall for the whole test run)" test "${rc[netem]}" -eq 0
+check_exit_codes_after_kill netem
 check "the restarted netem joined the run in progress" grep -q 'netem joined the run in progress' "$tmp/netem.2.log"
 samples2=$(ls "$out"/netem_samples.joined-*ms.csv 2>/dev/null | head -n 1)
 check "the restarted netem wrote ${samples2##*/}" test -s "${samples2:-/nonexistent}"

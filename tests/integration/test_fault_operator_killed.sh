@@ -27,10 +27,7 @@ mkdir -p "$out"
 args=(--scenario "$scenario" --domain "$domain" --set duration=$duration --set "output=$out")
 kill_and_restart operator 60
 
-check "the killed operator died of SIGKILL (status $killed_rc)" test "$killed_rc" -eq 137
-check "robot exits 0 (got ${rc[robot]})" test "${rc[robot]}" -eq 0
-check "netem exits 0 (got ${rc[netem]})" test "${rc[netem]}" -eq 0
-check "restarted operator exits 0 (got ${rc[operator]}; $wall s wall for the whole test run)" test "${rc[operator]}" -eq 0
+check_exit_codes_after_kill operator
 joined=$(ls -d "$out"/joined-*ms 2>/dev/null | head -n 1)
 check "the restarted operator joined the run in progress, its records in ${joined##*/}" \
   bash -c "grep -q 'operator joined the run in progress' '$tmp/operator.2.log' && [ -s '${joined:-/nonexistent}/run.csv' ]"

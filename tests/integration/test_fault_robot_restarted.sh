@@ -29,10 +29,7 @@ mkdir -p "$out"
 args=(--scenario "$scenario" --domain "$domain" --set duration=$duration --set "output=$out")
 kill_and_restart robot 80
 
-check "the killed robot died of SIGKILL (status $killed_rc)" test "$killed_rc" -eq 137
-check "restarted robot exits 0 (got ${rc[robot]})" test "${rc[robot]}" -eq 0
-check "netem carried on and exits 0 (got ${rc[netem]})" test "${rc[netem]}" -eq 0
-check "operator carried on and exits 0 (got ${rc[operator]}; $wall s wall for the whole test run)" test "${rc[operator]}" -eq 0
+check_exit_codes_after_kill robot
 
 t_join=$(sed -nE 's/^robot: joined at t = ([0-9.]+) s.*/\1/p' "$tmp/robot.2.log")
 check "the new robot joined the run in progress: 'robot: joined at t = ${t_join:-?} s', after its restart" \
