@@ -1,7 +1,8 @@
 #pragma once
 // Every topic of the system, defined once: its name, its wire type and its QoS profile
 // (deploy/dds/profiles.xml). A Writer or Reader takes one of these, so a topic cannot be
-// opened with the wrong type or the wrong QoS.
+// opened with the wrong type or the wrong QoS. Each robot's samples travel in its own
+// partition (robot_partition in participant.hpp), and every sample names its robot_id.
 //
 //   robot    ── heading/raw ──►  netem ── heading/uplink ────► operator
 //                                netem ── heading/loopback ──► robot
