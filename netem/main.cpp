@@ -7,8 +7,8 @@
 //
 // Per robot: its own endpoints in its DDS partition (robot_partition), three links,
 // delays, impairments, statistics, run epoch and files. Samples whose robot_id is not
-// their partition's robot are counted and dropped. The source of truth for tau (ddmr/link_config);
-// per-link statistics on ddmr/netem/stats.
+// their partition's robot are counted and dropped. The source of truth for tau
+// (ddmr/link_config); per-link statistics on ddmr/netem/stats.
 // Real time: each sample is released release_lead before stamp + tau (the consumer
 // gates at stamp + tau). Lockstep: on each source's end-of-step marker, everything it
 // promised is offered, every decided sample released, and a marker promises it onward.
@@ -170,12 +170,15 @@ class NetemNode {
     }
   }
 
-  // Waits for every reader to acknowledge every writer (node_support.hpp).
+  // Waits for every reader to acknowledge every writer (node_support.hpp), with one
+  // deadline for all robots.
   void flush(std::chrono::nanoseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (auto& [id, r] : served_) {
       RobotEndpoints& io = r->io;
-      dds::flush_writers("netem", timeout, io.uplink, io.loopback, io.downlink, io.step_markers, io.link_config,
-                         io.stats, io.events);
+      const auto left = std::max<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now(), {});
+      dds::flush_writers("netem", left, io.uplink, io.loopback, io.downlink, io.step_markers, io.link_config, io.stats,
+                         io.events);
     }
   }
 

@@ -5,8 +5,9 @@
 # scenario alone (1e-9): any cross-talk between robots (a sample, a marker, a command or
 # a link configuration of another robot) would show there. Every topic is keyed by
 # robot_id, and each robot's traffic has its own DDS partition: no robot, operator or
-# netem link may even see a sample of another robot. (Real time with four robots needs more than this machine's
-# 2 cores: nine processes at ~0.25 core each; bench/netem_robots.sh measures the netem.)
+# netem link may even see a sample of another robot. (Real time with four robots needs
+# more than this machine's 2 cores: nine processes at ~0.25 core each;
+# bench/netem_robots.sh measures the netem.)
 #   tests/integration/test_four_robots.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
