@@ -45,7 +45,7 @@ set_tests_properties(ddmr_sim_end_to_end plot_scripts PROPERTIES LABELS tool TIM
 
 # The DDS layer in one process (label dds): two participants on a per-PID domain.
 add_executable(test_dds_layer dds/test_dds_layer.cpp)
-target_link_libraries(test_dds_layer PRIVATE ddmr_dds GTest::gtest_main)
+target_link_libraries(test_dds_layer PRIVATE ddmr_dds ddmr_app GTest::gtest_main)
 target_compile_definitions(test_dds_layer PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_dds_layer PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 

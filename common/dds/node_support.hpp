@@ -33,7 +33,8 @@ inline ParticipantOptions node_participant(const app::NodeOptions& options, cons
   po.profiles_file = resolve_profiles_path(options.dds_profiles);
   po.name = "ddmr-" + node + "-" + std::to_string(scenario.run.robot_id);
   po.partition = robot_partition(scenario.run.robot_id);  // a netem serving several robots names each one's
-  po.data_sharing = scenario.run.clock == core::ClockMode::kLockstep;  // see ParticipantOptions
+  po.data_sharing = scenario.run.clock == core::ClockMode::kLockstep;    // see ParticipantOptions
+  po.infinite_lease = scenario.run.clock == core::ClockMode::kLockstep;  // see ParticipantOptions
   // By clock: lockstep on shared memory (fastest); real time on UDP over loopback, because
   // a real-time run must ride out a peer killed and restarted, and Fast DDS 2.9's shared
   // memory transport does not (measured: a restarted netem got no state samples 2 runs in 4).

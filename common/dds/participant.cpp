@@ -65,6 +65,7 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
   if (factory->get_participant_qos_from_profile(options_.participant_profile, qos) != ReturnCode_t::RETCODE_OK)
     fail("load profiles", "participant profile '" + options_.participant_profile + "' not found in '" + file + "'");
   qos.name(options_.name);
+  if (options_.infinite_lease) qos.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::c_TimeInfinite;
 
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options_.domain_id), qos);
   if (participant_ == nullptr)

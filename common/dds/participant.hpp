@@ -43,6 +43,15 @@ struct ParticipantOptions {
   bool data_sharing = true;
   // Whether endpoints may use data sharing: the one-host profile, and not turned off.
   bool data_sharing_allowed() const { return data_sharing && participant_profile == profile::kParticipantDefault; }
+  // Announce an infinite lease instead of the profile's (2 s), so that no peer ever runs
+  // a lease check on this participant. Fast DDS 2.9.1 aborts a process when its lease
+  // check of a peer runs while that peer's orderly leave is processed on another thread:
+  // the check finds the peer's proxy cleared (assertion in
+  // PDP::check_remote_participant_liveliness; seen in CI, in the netem serving four robots
+  // in lockstep as one robot left). Lockstep turns the lease off: a lost peer stops a
+  // lockstep run anyway, and the others report the stall. Real time keeps it: there a
+  // killed peer must be dropped within 2 s, or its readers hold back our writers.
+  bool infinite_lease = false;
 };
 
 // The partition of one robot's traffic: "ddmr/robot/<robot_id>".

@@ -38,7 +38,7 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
-          <!-- Lease 2 s (default 20 s): a killed peer is dropped within 2 s, so that no reliable writer keeps a dead reader's history and blocks the loop (measured: 15 s stalls with the default). -->
+          <!-- Lease 2 s (default 20 s): a killed peer is dropped within 2 s, so that no reliable writer keeps a dead reader's history and blocks the loop (measured: 15 s stalls with the default). In lockstep the nodes announce an infinite lease instead (dds::ParticipantOptions::infinite_lease). -->
           <discovery_config>
             <leaseDuration>
               <sec>2</sec>
@@ -68,7 +68,7 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
-          <!-- Lease 2 s (default 20 s): a killed peer is dropped within 2 s, so that no reliable writer keeps a dead reader's history and blocks the loop (measured: 15 s stalls with the default). -->
+          <!-- Lease 2 s (default 20 s): a killed peer is dropped within 2 s, so that no reliable writer keeps a dead reader's history and blocks the loop (measured: 15 s stalls with the default). In lockstep the nodes announce an infinite lease instead (dds::ParticipantOptions::infinite_lease). -->
           <discovery_config>
             <leaseDuration>
               <sec>2</sec>
@@ -97,7 +97,7 @@
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
-          <!-- Lease 2 s (default 20 s): a killed peer is dropped within 2 s, so that no reliable writer keeps a dead reader's history and blocks the loop (measured: 15 s stalls with the default). -->
+          <!-- Lease 2 s (default 20 s): a killed peer is dropped within 2 s, so that no reliable writer keeps a dead reader's history and blocks the loop (measured: 15 s stalls with the default). In lockstep the nodes announce an infinite lease instead (dds::ParticipantOptions::infinite_lease). -->
           <discovery_config>
             <leaseDuration>
               <sec>2</sec>

@@ -8,18 +8,23 @@
 #include <cstdio>
 #include <cstring>
 #include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <gtest/gtest.h>
 
 #include "core/config_error.hpp"
 #include "dds/config.hpp"
 #include "dds/inbox.hpp"
+#include "dds/node_support.hpp"
 #include "dds/participant.hpp"
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
@@ -314,6 +319,63 @@ TEST(DdsLayer, matched_counts_only_endpoints_of_other_participants) {
   }
   // The peer left: its reader is unmatched again.
   EXPECT_TRUE(ddmr::dds::detail::poll_until(10s, [&] { return writer.matched() == 0; }));
+}
+
+// Records the lease each discovered participant announces, by name.
+class LeaseRecorder : public eprosima::fastdds::dds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    leases_[info.info.m_participantName.to_string()] = info.info.m_leaseDuration;
+  }
+  std::optional<eprosima::fastrtps::Duration_t> lease_of(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = leases_.find(name);
+    if (it == leases_.end()) return std::nullopt;
+    return it->second;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, eprosima::fastrtps::Duration_t> leases_;
+};
+
+// What peers see: a participant with infinite_lease (lockstep) announces an infinite
+// lease, so no peer runs a lease check on it; otherwise the profile's 2 s.
+TEST(DdsLayer, an_infinite_lease_participant_announces_it_to_its_peers) {
+  namespace fdds = eprosima::fastdds::dds;
+  ParticipantOptions lockstep_options = test_options("lease-infinite");
+  lockstep_options.infinite_lease = true;
+  Participant lockstep(lockstep_options);
+  Participant realtime(test_options("lease-profile"));
+
+  LeaseRecorder recorder;
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos;
+  ASSERT_EQ(factory->get_participant_qos_from_profile(ddmr::dds::profile::kParticipantDefault, qos),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  fdds::DomainParticipant* observer = factory->create_participant(
+      static_cast<fdds::DomainId_t>(lockstep.domain_id()), qos, &recorder, fdds::StatusMask::none());
+  ASSERT_NE(observer, nullptr);
+  const bool both_seen = ddmr::dds::detail::poll_until(10s, [&] {
+    return recorder.lease_of("lease-infinite").has_value() && recorder.lease_of("lease-profile").has_value();
+  });
+  EXPECT_EQ(factory->delete_participant(observer), eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  ASSERT_TRUE(both_seen) << "the observer did not discover both participants within 10 s";
+  EXPECT_EQ(*recorder.lease_of("lease-infinite"), eprosima::fastrtps::c_TimeInfinite);
+  EXPECT_EQ(*recorder.lease_of("lease-profile"), eprosima::fastrtps::Duration_t(2, 0));
+}
+
+// The nodes' choice, by clock: lockstep turns the lease off, real time keeps it.
+TEST(DdsLayer, node_participants_have_an_infinite_lease_in_lockstep_only) {
+  ddmr::core::Scenario scenario = ddmr::core::load_scenario(DDMR_SOURCE_DIR "/deploy/scenarios/paper.yaml");
+  const ddmr::app::NodeOptions options;
+  scenario.run.clock = ddmr::core::ClockMode::kLockstep;
+  EXPECT_TRUE(ddmr::dds::node_participant(options, scenario, "netem").infinite_lease);
+  scenario.run.clock = ddmr::core::ClockMode::kRealTime;
+  EXPECT_FALSE(ddmr::dds::node_participant(options, scenario, "netem").infinite_lease);
 }
 
 TEST(DdsLayer, robot_partitions_are_named_by_robot_id) {
