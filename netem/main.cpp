@@ -124,8 +124,7 @@ struct Served {
   TimeNs robot_done = std::numeric_limits<TimeNs>::min(), operator_done = std::numeric_limits<TimeNs>::min();
   // Real time.
   std::optional<TimeNs> epoch;  // steady-clock instant of its t = 0, once announced
-  TimeNs end = 0;               // run time after which nothing is left to serve
-  TimeNs next_stats = core::kNsPerSecond;
+  std::optional<core::ServeSchedule> schedule;  // from its announcement on
   ClockOffset offset;
   std::uint64_t uplink_sent = 0, loopback_sent = 0, downlink_sent = 0;
   std::map<TimeNs, ::ddmr::Command> commands_by_stamp;  // the full command travels on
@@ -233,14 +232,10 @@ class NetemNode {
           all_done = false;
           continue;
         }
-        const TimeNs t = now_abs - *r->epoch;
-        if (t < r->end) all_done = false;
-        TimeNs w = std::min(r->next_stats, r->end);
-        for (const auto& next : {r->links.uplink().next_release(), r->links.loopback().next_release()}) {
-          if (next) w = std::min(w, *next);
-        }
-        if (const auto next = r->links.downlink().next_release()) w = std::min(w, *next);
-        wake = std::min(wake, *r->epoch + w);
+        const std::optional<TimeNs> w = r->schedule->next_wake(now_abs - *r->epoch, r->links.next_release());
+        if (!w) continue;  // served
+        all_done = false;
+        wake = std::min(wake, *r->epoch + *w);
       }
       if (all_started && all_done) break;
       if (!all_started && std::chrono::steady_clock::now() >= started_by) throw_unstarted();
@@ -258,11 +253,7 @@ class NetemNode {
         release(*r, r->links.downlink(), r->io.downlink, t, true, r->downlink_sent);
         // Periodic statistics during the run; the final ones (stamped after the end) only
         // from finish(), so that a reader can tell them apart.
-        const TimeNs run_end = core::seconds_to_ns(r->scenario.duration, "duration");
-        if (t >= r->next_stats && r->next_stats < run_end) {
-          publish_stats(*r, t);
-          r->next_stats += core::kNsPerSecond;
-        }
+        if (r->schedule->stats_due(t)) publish_stats(*r, t);
       }
     }
   }
@@ -307,7 +298,9 @@ class NetemNode {
       r.config.config_version(2);
       r.io.link_config.write(r.config);
       // Samples taken just before the end are still held: serve them, with a margin.
-      r.end = s.duration_ns() + std::max(r.links.loopback_hold(), r.links.downlink_hold()) + 200'000'000;
+      r.schedule.emplace(s.duration_ns(),
+                         s.duration_ns() + std::max(r.links.loopback_hold(), r.links.downlink_hold()) + 200'000'000,
+                         core::kNsPerSecond);
       const TimeNs now = app::steady_now() - s.epoch_ns();
       const std::string& out = r.scenario.output;
       if (now > 0) {  // t = 0 is start_delay after the robot's announcement: we are late

@@ -85,4 +85,32 @@ std::string NetemLinks::describe(const ImpairmentParams& p, TimeNs hold) {
   return out;
 }
 
+std::optional<TimeNs> NetemLinks::next_release() const {
+  std::optional<TimeNs> earliest;
+  for (const std::optional<TimeNs>& next : {uplink_.next_release(), loopback_.next_release(), downlink_.next_release()}) {
+    if (next && (!earliest || *next < *earliest)) earliest = next;
+  }
+  return earliest;
+}
+
+ServeSchedule::ServeSchedule(TimeNs run_end, TimeNs serve_end, TimeNs stats_period)
+    : run_end_(run_end), serve_end_(serve_end), stats_period_(stats_period), next_stats_(stats_period) {
+  if (stats_period <= 0) throw ConfigError("stats_period", "must be > 0 ns");
+  if (serve_end < run_end) throw ConfigError("serve_end", "must be >= run_end");
+}
+
+std::optional<TimeNs> ServeSchedule::next_wake(TimeNs t, std::optional<TimeNs> next_release) const {
+  if (served(t)) return std::nullopt;
+  TimeNs wake = std::min(next_stats_, serve_end_);
+  if (next_release) wake = std::min(wake, *next_release);
+  return wake;
+}
+
+bool ServeSchedule::stats_due(TimeNs t) {
+  if (t < next_stats_) return false;
+  const bool due = next_stats_ < run_end_;
+  while (next_stats_ <= t) next_stats_ += stats_period_;
+  return due;
+}
+
 }  // namespace ddmr::core

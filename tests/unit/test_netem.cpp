@@ -6,12 +6,14 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "core/config_error.hpp"
 #include "core/netem.hpp"
+#include "core/netem_links.hpp"
 
 namespace ddmr::core {
 namespace {
@@ -662,6 +664,68 @@ TEST(NetemLinkParams, a_release_lead_above_hold_is_rejected_and_impairment_field
     FAIL() << "no error";
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.field(), "impairment.jitter");
+  }
+}
+
+// ---------------------------------------------------------------- real-time schedule
+
+TEST(NetemLinks, next_release_is_the_earliest_pending_release_of_the_three_links) {
+  Scenario s;  // tau_up 0.3 s, tau_down 0, lead 2 ms
+  NetemLinks links(s);
+  EXPECT_FALSE(links.next_release().has_value());
+  links.loopback().offer(0, HeadingSample{}, 0);  // held until 300 - 2 ms
+  ASSERT_TRUE(links.next_release().has_value());
+  EXPECT_EQ(*links.next_release(), 298 * kMs);
+  links.uplink().offer(-10 * kMs, HeadingSample{}, 0);  // until 288 ms
+  EXPECT_EQ(*links.next_release(), 288 * kMs);
+  links.downlink().offer(5 * kMs, CommandSample{}, 5 * kMs);  // hold 0: due at once
+  EXPECT_EQ(*links.next_release(), 5 * kMs);
+}
+
+TEST(NetemServeSchedule, wakes_at_the_earliest_of_a_release_the_statistics_and_the_end) {
+  const ServeSchedule schedule(3000 * kMs, 3500 * kMs, 1000 * kMs);
+  EXPECT_EQ(*schedule.next_wake(0, std::nullopt), 1000 * kMs);  // the first statistics
+  EXPECT_EQ(*schedule.next_wake(0, 7 * kMs), 7 * kMs);
+  EXPECT_EQ(*schedule.next_wake(0, 2000 * kMs), 1000 * kMs);
+}
+
+// The loop sleeps until the next wake-up: one that has passed would make it spin. The
+// netem did, from the run's end to serve_end (the statistics after the last ones stayed
+// due at the end), and while one served robot waited for others to finish.
+TEST(NetemServeSchedule, a_wake_up_time_is_never_one_that_has_passed) {
+  ServeSchedule schedule(3000 * kMs, 3500 * kMs, 1000 * kMs);
+  std::vector<TimeNs> stats;
+  for (TimeNs t = 0; t < 3500 * kMs; t += kMs) {
+    if (schedule.stats_due(t)) stats.push_back(t);
+    const std::optional<TimeNs> wake = schedule.next_wake(t, std::nullopt);
+    ASSERT_TRUE(wake.has_value()) << "at t = " << t;
+    ASSERT_GT(*wake, t) << "at t = " << t;
+  }
+  EXPECT_EQ(stats, (std::vector<TimeNs>{1000 * kMs, 2000 * kMs}));  // the final ones are the node's
+  EXPECT_TRUE(schedule.served(3500 * kMs));
+  EXPECT_FALSE(schedule.next_wake(3500 * kMs, std::nullopt).has_value());
+  EXPECT_FALSE(schedule.next_wake(9000 * kMs, 1 * kMs).has_value());
+}
+
+TEST(NetemServeSchedule, a_late_loop_gets_one_statistics_and_the_next_after_it) {
+  ServeSchedule schedule(10'000 * kMs, 10'500 * kMs, 1000 * kMs);
+  EXPECT_TRUE(schedule.stats_due(3200 * kMs));  // 1, 2 and 3 s passed unseen: one publication
+  EXPECT_FALSE(schedule.stats_due(3300 * kMs));
+  EXPECT_EQ(*schedule.next_wake(3300 * kMs, std::nullopt), 4000 * kMs);
+}
+
+TEST(NetemServeSchedule, rejects_a_non_positive_period_and_a_serve_end_before_the_run_end) {
+  try {
+    ServeSchedule(1000 * kMs, 1500 * kMs, 0);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "stats_period");
+  }
+  try {
+    ServeSchedule(1000 * kMs, 999 * kMs, 1000 * kMs);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "serve_end");
   }
 }
 
