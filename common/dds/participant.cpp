@@ -132,28 +132,34 @@ void Participant::teardown() noexcept {
 std::string robot_partition(std::uint32_t robot_id) { return "ddmr/robot/" + std::to_string(robot_id); }
 std::string every_robot_partition() { return "ddmr/robot/*"; }
 
+namespace {
+// The publisher or subscriber of `partition` in `made`, created by `create` with `qos` in
+// that partition on first use ("" is DDS's default partition).
+template <class Entity, class Qos, class Create>
+Entity& of_partition(std::map<std::string, Entity*>& made, const std::string& partition, Qos qos, Create create,
+                     const char* what) {
+  auto it = made.find(partition);
+  if (it != made.end()) return *it->second;
+  if (!partition.empty()) qos.partition().push_back(partition.c_str());
+  Entity* entity = create(qos);
+  if (entity == nullptr) throw DdsError(std::string("DDS: ") + what + " for partition '" + partition + "' failed");
+  made.emplace(partition, entity);
+  return *entity;
+}
+}  // namespace
+
 fdds::Publisher& Participant::publisher(const std::string& partition) {
   std::lock_guard<std::mutex> lock(entities_mutex_);
-  auto it = publishers_.find(partition);
-  if (it != publishers_.end()) return *it->second;
-  fdds::PublisherQos qos = fdds::PUBLISHER_QOS_DEFAULT;
-  if (!partition.empty()) qos.partition().push_back(partition.c_str());
-  fdds::Publisher* p = participant_->create_publisher(qos);
-  if (p == nullptr) throw DdsError("DDS: create_publisher for partition '" + partition + "' failed");
-  publishers_.emplace(partition, p);
-  return *p;
+  return of_partition(publishers_, partition, fdds::PUBLISHER_QOS_DEFAULT,
+                      [this](const fdds::PublisherQos& qos) { return participant_->create_publisher(qos); },
+                      "create_publisher");
 }
 
 fdds::Subscriber& Participant::subscriber(const std::string& partition) {
   std::lock_guard<std::mutex> lock(entities_mutex_);
-  auto it = subscribers_.find(partition);
-  if (it != subscribers_.end()) return *it->second;
-  fdds::SubscriberQos qos = fdds::SUBSCRIBER_QOS_DEFAULT;
-  if (!partition.empty()) qos.partition().push_back(partition.c_str());
-  fdds::Subscriber* s = participant_->create_subscriber(qos);
-  if (s == nullptr) throw DdsError("DDS: create_subscriber for partition '" + partition + "' failed");
-  subscribers_.emplace(partition, s);
-  return *s;
+  return of_partition(subscribers_, partition, fdds::SUBSCRIBER_QOS_DEFAULT,
+                      [this](const fdds::SubscriberQos& qos) { return participant_->create_subscriber(qos); },
+                      "create_subscriber");
 }
 
 fdds::Topic& Participant::topic(const std::string& name, const std::string& type_name) {
