@@ -175,9 +175,8 @@ class NetemNode {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (auto& [id, r] : served_) {
       RobotEndpoints& io = r->io;
-      const auto left = std::max<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now(), {});
-      dds::flush_writers("netem", left, io.uplink, io.loopback, io.downlink, io.step_markers, io.link_config, io.stats,
-                         io.events);
+      dds::flush_writers("netem", deadline, io.uplink, io.loopback, io.downlink, io.step_markers, io.link_config,
+                         io.stats, io.events);
     }
   }
 

@@ -160,8 +160,7 @@ inline std::optional<std::string> link_change(const core::Scenario& s, const ::d
 // stalled). Prints one warning per writer that could not deliver everything (samples
 // refused by DDS, or not acknowledged in time) and returns false if there was one.
 template <class... Writers>
-bool flush_writers(const char* node, std::chrono::nanoseconds timeout, Writers&... writers) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
+bool flush_writers(const char* node, std::chrono::steady_clock::time_point deadline, Writers&... writers) {
   bool all = true;
   const auto flush = [&](auto& w) {
     const auto left = std::max(std::chrono::nanoseconds(0), deadline - std::chrono::steady_clock::now());
@@ -177,6 +176,11 @@ bool flush_writers(const char* node, std::chrono::nanoseconds timeout, Writers&.
   };
   (flush(writers), ...);
   return all;
+}
+// The same, with the deadline `timeout` from now.
+template <class... Writers>
+bool flush_writers(const char* node, std::chrono::nanoseconds timeout, Writers&... writers) {
+  return flush_writers(node, std::chrono::steady_clock::now() + timeout, writers...);
 }
 
 enum class Severity : std::uint8_t { kInfo = 0, kWarning = 1, kError = 2 };
