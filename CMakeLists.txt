@@ -23,6 +23,7 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 
 add_subdirectory(common/core)
+add_subdirectory(common/security)
 add_subdirectory(idl)
 add_subdirectory(common/dds)
 add_subdirectory(common/app)

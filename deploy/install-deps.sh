@@ -11,6 +11,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev          # core: linear algebra, scenario files
   libspdlog-dev libcli11-dev             # logging, command lines
   libgtest-dev                           # unit and integration tests
+  libssl-dev openssl libtinyxml2-dev     # DDS-Security credentials: checks (common/security), making them
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools   # DDS and IDL code generation
   python3-numpy python3-matplotlib       # plots (used through /usr/bin/python3)
   iproute2 procps                        # network namespaces in multi-host tests; pkill/pgrep
