@@ -88,7 +88,8 @@ Bio memory_of(const std::string& content) {
 
 std::string read_pem(const std::string& path, const std::string& expected) {
   std::string content = read_file(path);
-  if (content.find("-----BEGIN ") == std::string::npos) fail(path, "not PEM (no -----BEGIN line); expected " + expected);
+  if (content.find("-----BEGIN ") == std::string::npos)
+    fail(path, "not PEM (no -----BEGIN line); expected " + expected);
   return content;
 }
 
@@ -100,11 +101,15 @@ std::string utc_date(const ASN1_TIME* time) {
   return text;
 }
 
+void check_dates(const std::string& path, X509* cert, std::time_t now) {
+  if (X509_cmp_time(X509_get0_notBefore(cert), &now) > 0)
+    fail(path, "not valid before " + utc_date(X509_get0_notBefore(cert)));
+  if (X509_cmp_time(X509_get0_notAfter(cert), &now) < 0) fail(path, "expired on " + utc_date(X509_get0_notAfter(cert)));
+}
+
 // Fast DDS 2.9.1 (PKIDH.cpp / Permissions.cpp get_signature_algorithm) knows these three
 // only; a CA signed otherwise is silently left out of its store, and nothing verifies.
-void check_certificate(const std::string& path, X509* cert, std::time_t now) {
-  if (X509_cmp_time(X509_get0_notBefore(cert), &now) > 0) fail(path, "not valid before " + utc_date(X509_get0_notBefore(cert)));
-  if (X509_cmp_time(X509_get0_notAfter(cert), &now) < 0) fail(path, "expired on " + utc_date(X509_get0_notAfter(cert)));
+void check_signature_algorithm(const std::string& path, X509* cert) {
   const X509_ALGOR* algorithm = nullptr;
   X509_get0_signature(nullptr, &algorithm, cert);
   const ASN1_OBJECT* object = nullptr;
@@ -112,11 +117,15 @@ void check_certificate(const std::string& path, X509* cert, std::time_t now) {
   char name[128];
   OBJ_obj2txt(name, sizeof name, object, 0);  // the name Fast DDS compares (i2a_ASN1_OBJECT)
   const std::string signature = name;
-  if (signature != "ecdsa-with-SHA256" && signature != "sha256WithRSAEncryption" && signature != "sha1WithRSAEncryption")
-    fail(path, "signed with " + signature + "; Fast DDS 2.9.1 accepts only ecdsa-with-SHA256, sha256WithRSAEncryption or sha1WithRSAEncryption");
+  if (signature != "ecdsa-with-SHA256" && signature != "sha256WithRSAEncryption" &&
+      signature != "sha1WithRSAEncryption")
+    fail(path, "signed with " + signature +
+                   "; Fast DDS 2.9.1 accepts only ecdsa-with-SHA256, sha256WithRSAEncryption or sha1WithRSAEncryption");
 }
 
-// A CA file as Fast DDS loads it (FileProvider::load_ca): every certificate and CRL in it.
+// A CA file as Fast DDS loads it (FileProvider::load_ca): every certificate and CRL in it,
+// the signature algorithm checked on the first certificate only. Unlike Fast DDS, every
+// certificate in it must be valid at `now`: a dead one in a trust file is a mistake.
 struct Authority {
   std::string path;
   Store store;
@@ -133,7 +142,8 @@ Authority load_authority(const std::string& path, std::time_t now) {
   for (int i = 0; i < sk_X509_INFO_num(infos.get()); ++i) {
     const X509_INFO* info = sk_X509_INFO_value(infos.get(), i);
     if (info->x509 != nullptr) {
-      check_certificate(path, info->x509, now);
+      check_dates(path, info->x509, now);
+      if (certificates == 0) check_signature_algorithm(path, info->x509);
       X509_STORE_add_cert(ca.store.get(), info->x509);
       ++certificates;
     }
@@ -153,14 +163,16 @@ Certificate load_certificate(const std::string& path, std::time_t now) {
   Bio bio = memory_of(content);
   Certificate cert(PEM_read_bio_X509_AUX(bio.get(), nullptr, nullptr, nullptr));
   if (!cert) fail(path, "holds no PEM certificate");
-  check_certificate(path, cert.get(), now);
+  check_dates(path, cert.get(), now);
+  check_signature_algorithm(path, cert.get());
   return cert;
 }
 
 // As PKIDH.cpp verify_certificate: the same verification flags.
 void check_issued_by(const Authority& ca, const std::string& path, X509* cert) {
   StoreContext context(X509_STORE_CTX_new());
-  if (X509_STORE_CTX_init(context.get(), ca.store.get(), cert, nullptr) != 1) fail(path, "cannot be verified (" + openssl_reason() + ")");
+  if (X509_STORE_CTX_init(context.get(), ca.store.get(), cert, nullptr) != 1)
+    fail(path, "cannot be verified (" + openssl_reason() + ")");
   X509_STORE_CTX_set_flags(context.get(), (ca.has_crls ? X509_V_FLAG_CRL_CHECK : 0) | X509_V_FLAG_CHECK_SS_SIGNATURE |
                                               X509_V_FLAG_POLICY_CHECK);
   if (X509_verify_cert(context.get()) != 1)
@@ -193,7 +205,8 @@ std::string verified_content(const Authority& ca, const std::string& path) {
   Bio out(BIO_new(BIO_s_mem()));
   if (PKCS7_verify(p7.get(), nullptr, ca.store.get(), detached.get(), out.get(), PKCS7_TEXT) != 1) {
     const OpensslErrors errors = take_openssl_errors();
-    if (errors.data_of(ERR_LIB_PKCS7, PKCS7_R_DIGEST_FAILURE) || errors.data_of(ERR_LIB_PKCS7, PKCS7_R_SIGNATURE_FAILURE))
+    if (errors.data_of(ERR_LIB_PKCS7, PKCS7_R_DIGEST_FAILURE) ||
+        errors.data_of(ERR_LIB_PKCS7, PKCS7_R_SIGNATURE_FAILURE))
       fail(path, "changed after signing (the content does not match its signature)");
     if (const std::string* data = errors.data_of(ERR_LIB_PKCS7, PKCS7_R_CERTIFICATE_VERIFY_ERROR)) {
       const std::string prefix = "Verify error: ";  // then X509_verify_cert_error_string
@@ -215,7 +228,8 @@ const tinyxml2::XMLElement* first_element(tinyxml2::XMLDocument& document, const
   if (document.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS)
     fail(path, std::string("signed content is not XML (") + document.ErrorStr() + ")");
   const tinyxml2::XMLElement* root = document.RootElement();
-  if (root == nullptr || std::strcmp(root->Name(), "dds") != 0) fail(path, "signed content's root element is not <dds>");
+  if (root == nullptr || std::strcmp(root->Name(), "dds") != 0)
+    fail(path, "signed content's root element is not <dds>");
   const tinyxml2::XMLElement* element = root->FirstChildElement();
   if (element == nullptr || std::strcmp(element->Name(), first) != 0)
     fail(path, std::string("the first element in <dds> is not <") + first + ">");
@@ -228,15 +242,16 @@ struct Grant {
 };
 
 // As PermissionsParser::parse_validity: get_time "%Y-%m-%dT%T", then mktime (local time).
-std::time_t grant_time(const std::string& path, const Grant& grant, const tinyxml2::XMLElement* element, const char* name,
-                       std::string& text) {
+std::time_t grant_time(const std::string& path, const Grant& grant, const tinyxml2::XMLElement* element,
+                       const char* name, std::string& text) {
   if (element == nullptr || std::strcmp(element->Name(), name) != 0 || element->GetText() == nullptr)
     fail(path, "grant \"" + grant.name + "\": <validity> lacks <" + name + ">");
   text = element->GetText();
   std::tm tm{};
   std::istringstream stream(text);
   stream >> std::get_time(&tm, "%Y-%m-%dT%T");
-  if (stream.fail()) fail(path, "grant \"" + grant.name + "\": <" + name + "> \"" + text + "\" is not YYYY-MM-DDThh:mm:ss");
+  if (stream.fail())
+    fail(path, "grant \"" + grant.name + "\": <" + name + "> \"" + text + "\" is not YYYY-MM-DDThh:mm:ss");
   return std::mktime(&tm);
 }
 
@@ -323,7 +338,8 @@ void check_credentials(const CredentialFiles& files, std::chrono::system_clock::
   check_private_key(files.private_key, cert.get(), files.identity_cert);
   const Authority permissions_ca = load_authority(files.permissions_ca, at);
   tinyxml2::XMLDocument governance;
-  first_element(governance, files.governance, verified_content(permissions_ca, files.governance), "domain_access_rules");
+  first_element(governance, files.governance, verified_content(permissions_ca, files.governance),
+                "domain_access_rules");
   const auto grants = read_grants(files.permissions, verified_content(permissions_ca, files.permissions));
   check_grant(files.permissions, grants, cert.get(), files.identity_cert, at);
 }

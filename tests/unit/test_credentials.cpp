@@ -1,8 +1,6 @@
 // The credential check against files the openssl command line makes
 // (tests/security/make_test_credentials.sh): one good set, then one bad variant per rule,
 // each refused with a message naming the file and the reason.
-#include "security/credentials.hpp"
-
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -12,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include "security/credentials.hpp"
 
 namespace {
 
@@ -40,7 +40,7 @@ class Credentials : public ::testing::Test {
     dir = pattern;
     const std::string command = "bash " DDMR_SOURCE_DIR "/tests/security/make_test_credentials.sh " + dir.string();
     ASSERT_EQ(std::system(command.c_str()), 0) << command;
-    files = {path("identity_ca/cert.pem"), path("cert.pem"),       path("key.pem"),
+    files = {path("identity_ca/cert.pem"),    path("cert.pem"),       path("key.pem"),
              path("permissions_ca/cert.pem"), path("governance.p7s"), path("permissions.p7s")};
   }
   void TearDown() override { fs::remove_all(dir); }
@@ -167,7 +167,8 @@ TEST_F(Credentials, permissions_tampered_after_signing_are_refused) {
 
 TEST_F(Credentials, permissions_for_another_subject_are_refused) {
   files.permissions = path("permissions_for_robot_2.p7s");
-  EXPECT_EQ(refusal(files), files.permissions + ": no grant has the <subject_name> \"CN=robot-1,O=ddmr test,C=ES\" of " +
+  EXPECT_EQ(refusal(files), files.permissions +
+                                ": no grant has the <subject_name> \"CN=robot-1,O=ddmr test,C=ES\" of " +
                                 files.identity_cert + " (compared as written, part by part, in this order)");
 }
 
@@ -178,7 +179,8 @@ TEST_F(Credentials, a_subject_name_in_openssl_print_order_is_refused_as_fast_dds
 
 TEST_F(Credentials, permissions_whose_validity_is_over_are_refused) {
   const std::string message = refusal(files, utc(2031, 1, 1));
-  const std::string reason = ": grant \"robot-1\" is valid from 2021-01-01T00:00:00 to 2030-01-01T00:00:00, not at 2031-01-0";
+  const std::string reason =
+      ": grant \"robot-1\" is valid from 2021-01-01T00:00:00 to 2030-01-01T00:00:00, not at 2031-01-0";
   EXPECT_EQ(message.rfind(files.permissions + reason, 0), 0u) << message;  // the day depends on the time zone
 }
 
