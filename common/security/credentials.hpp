@@ -1,9 +1,10 @@
 #pragma once
 // Checks a participant's DDS-Security credential files before any DDS entity is made:
-// Fast DDS 2.9.1's builtin plugins (PKI-DH, Access-Permissions) refuse bad files with
-// obscure errors, some only at the first handshake, and read the clock themselves.
-// This check reads the same files the same way (same OpenSSL calls and flags, same
-// subject-name and date rules) at an injected `now`, and names the file and the rule.
+// Fast DDS 2.9.1's builtin plugins (PKI-DH, Access-Permissions) refuse bad files at
+// participant creation with an empty or a generic error ("Cannot create participant due
+// to initialization error"), and a signed permissions document that is just <dds/>
+// crashes them. This check reads the same files the same way (same OpenSSL calls and
+// flags, same subject-name and date rules) at an injected `now`, and names file and rule.
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -23,6 +24,7 @@ struct CredentialFiles {
 // Thrown with one line "<path>: <reason>", e.g.
 // "/x/robot-1/cert.pem: expired on 2026-01-02 10:00:00 UTC".
 class CredentialError : public std::runtime_error {
+ public:
   using std::runtime_error::runtime_error;
 };
 

@@ -140,6 +140,9 @@ sign permissions_ca permissions.xml permissions.p7s -text
 sed 's/2030-01-01T00:00:00/2099-01-01T00:00:00/' permissions.p7s >permissions_tampered.p7s
 permissions_xml "CN=robot-2,O=ddmr test,C=ES" >permissions_robot_2.xml
 sign permissions_ca permissions_robot_2.xml permissions_for_robot_2.p7s -text
+# Signed, but no <permissions> in it: Fast DDS 2.9.1 dereferences a null element on it.
+printf '<?xml version="1.0"?>\n<dds/>\n' >empty_permissions.xml
+sign permissions_ca empty_permissions.xml permissions_empty.p7s -text
 # The subject in the order `openssl x509 -subject` prints it: Fast DDS does not match it.
 permissions_xml "C=ES, O=ddmr test, CN=robot-1" >permissions_reversed.xml
 sign permissions_ca permissions_reversed.xml permissions_reversed_subject.p7s -text

@@ -169,6 +169,11 @@ TEST_F(Credentials, permissions_tampered_after_signing_are_refused) {
             "changed after signing (the content does not match its signature)");
 }
 
+TEST_F(Credentials, an_empty_permissions_document_is_refused_where_fast_dds_would_crash) {
+  EXPECT_EQ(reason_with(&CredentialFiles::permissions, "permissions_empty.p7s"),
+            "the first element in <dds> is not <permissions>");
+}
+
 TEST_F(Credentials, permissions_for_another_subject_are_refused) {
   EXPECT_EQ(reason_with(&CredentialFiles::permissions, "permissions_for_robot_2.p7s"),
             "no grant has the <subject_name> \"CN=robot-1,O=ddmr test,C=ES\" of " + files.identity_cert +
