@@ -18,6 +18,7 @@ packages=(
 )
 [ "$runtime_only" -eq 1 ] || packages+=(
   docker-compose                         # validates deploy/docker-compose.yml (no engine needed)
+  tcpdump                                # the eavesdropper of the DDS-Security capture test
 )
 
 missing=()

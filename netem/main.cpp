@@ -278,6 +278,13 @@ class NetemNode {
       std::printf("netem: ignored %llu samples whose robot_id is not their partition's robot\n",
                   static_cast<unsigned long long>(foreign_));
     }
+    for (auto& [id, r] : served_) {
+      const std::string who = served_.size() > 1 ? "netem: robot " + std::to_string(id) + ": " : "netem: ";
+      std::printf("%s%llu raw headings and %llu raw commands from unexpected writers (%s)\n", who.c_str(),
+                  static_cast<unsigned long long>(r->io.raw_heading.unexpected_samples()),
+                  static_cast<unsigned long long>(r->io.raw_command.unexpected_samples()),
+                  r->io.raw_command.refuses_unexpected() ? "refused" : "used: plain DDS");
+    }
   }
 
  private:
@@ -360,6 +367,9 @@ class NetemNode {
   // time a robot's samples count only once it has announced its run.
   void drain(Served& r, bool lockstep) {
     if (!lockstep) take_run_starts(r);  // before the samples: the first ones may come with it
+    const TimeNs now = r.epoch ? app::steady_now() - *r.epoch : 0;
+    dds::report_unexpected_writers(r.io.raw_heading, r.io.events, r.id, now, "netem");
+    dds::report_unexpected_writers(r.io.raw_command, r.io.events, r.id, now, "netem");
     r.io.raw_heading.take(headings_);
     for (const auto& w : headings_) {
       if (!ours(r, w) || (!lockstep && !r.epoch)) continue;
@@ -372,9 +382,14 @@ class NetemNode {
     r.io.raw_command.take(commands_);
     for (const auto& w : commands_) {
       if (!ours(r, w) || (!lockstep && !r.epoch)) continue;
-      r.commands_by_stamp[w.stamp_ns()] = w;
       const TimeNs received = lockstep ? w.stamp_ns() : app::steady_now() - *r.epoch;
-      log(r, dds::LinkId::kDownlink, w.stamp_ns(), r.links.downlink().offer(w.stamp_ns(), dds::from_wire(w), received));
+      const auto offered = r.links.downlink().offer(w.stamp_ns(), dds::from_wire(w), received);
+      log(r, dds::LinkId::kDownlink, w.stamp_ns(), offered);
+      // Only a scheduled command is kept for its release. A second sample with a stamp
+      // already offered is a duplicate (the link counts it) and never replaces the first.
+      if (offered.fate == core::PlayoutBuffer<core::CommandSample>::Fate::kScheduled) {
+        r.commands_by_stamp.emplace(w.stamp_ns(), w);
+      }
       r.op.on_samples(1);
     }
     r.io.markers.take(markers_);

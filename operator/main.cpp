@@ -221,6 +221,7 @@ class OperatorNode {
 
   // A netem restarted with other delays would break the loop the design was checked for.
   void check_link_config(TimeNs t) {
+    dds::report_unexpected_writers(io_.uplink, io_.events, id_, t, "operator");
     io_.link_config.take(configs_);
     for (const auto& c : configs_) {
       if (c.robot_id() != id_) continue;
@@ -460,6 +461,9 @@ int operator_main(int argc, char** argv) {
         std::printf("  uplink headings %s\n", core::describe(node.screened()).c_str());
         std::printf("  ignored %llu uplink headings for other robot ids\n",
                     static_cast<unsigned long long>(node.foreign_headings()));
+        std::printf("  %llu uplink headings from unexpected writers (%s)\n",
+                    static_cast<unsigned long long>(io.uplink.unexpected_samples()),
+                    io.uplink.refuses_unexpected() ? "refused" : "used: plain DDS");
         if (node.withheld() > 0) {
           std::printf("  withheld %llu commands (link configuration refused)\n",
                       static_cast<unsigned long long>(node.withheld()));

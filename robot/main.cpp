@@ -221,6 +221,10 @@ class RobotNode {
                 static_cast<unsigned long long>(io_.loopback.deadlines_missed() + io_.downlink.deadlines_missed()),
                 static_cast<unsigned long long>(io_.loopback.liveliness_lost() + io_.downlink.liveliness_lost()),
                 static_cast<unsigned long long>(io_.loopback.samples_lost() + io_.downlink.samples_lost()));
+    std::printf("robot: %llu loop-back headings and %llu commands from unexpected writers (%s)\n",
+                static_cast<unsigned long long>(io_.loopback.unexpected_samples()),
+                static_cast<unsigned long long>(io_.downlink.unexpected_samples()),
+                io_.downlink.refuses_unexpected() ? "refused" : "used: plain DDS");
     log_.close();
   }
 
@@ -293,6 +297,8 @@ class RobotNode {
       dds::publish_event(io_.events, id_, t, "robot", dds::Severity::kInfo, "config_mismatch",
                          "the configuration in force matches again");
     }
+    dds::report_unexpected_writers(io_.loopback, io_.events, id_, t, "robot");
+    dds::report_unexpected_writers(io_.downlink, io_.events, id_, t, "robot");
     // DDS's own view of the streams, next to the watchdog's (which acts on the stamps).
     const std::uint64_t lost = io_.loopback.liveliness_lost() + io_.downlink.liveliness_lost();
     if (lost > reported_lost_) {

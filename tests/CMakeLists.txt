@@ -27,6 +27,7 @@ ddmr_unit_test(test_loop_timing unit/test_loop_timing.cpp)
 ddmr_unit_test(test_sample_screen unit/test_sample_screen.cpp)
 ddmr_unit_test(test_watchdog unit/test_watchdog.cpp)
 ddmr_unit_test(test_safe_mode unit/test_safe_mode.cpp)
+ddmr_unit_test(test_single_writer unit/test_single_writer.cpp)
 # The DDS-Security credential check, on files the openssl command line makes.
 add_executable(test_credentials unit/test_credentials.cpp)
 target_link_libraries(test_credentials PRIVATE ddmr_security GTest::gtest_main)
@@ -57,3 +58,4 @@ gtest_discover_tests(test_dds_layer PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_T
 # The three processes together (label integration): tests/integration/.
 add_subdirectory(integration)
 add_subdirectory(inject)
+add_subdirectory(intruder)

@@ -61,6 +61,12 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_option("--dds-participant", o.dds_participant,
                  "participant profile of the profiles file (else DDMR_DDS_PARTICIPANT, else ddmr_default in lockstep, "
                  "ddmr_udp_loopback in real time)");
+  app.add_option("--security", o.security_dir,
+                 "DDS-Security: this process's credentials folder (deploy/security/make-credentials.sh; else "
+                 "DDMR_SECURITY, else plain DDS)");
+  app.add_option("--security-level", o.security_level,
+                 "auth | sign | encrypt: what protects the traffic besides authentication and access control (else "
+                 "DDMR_SECURITY_LEVEL, else sign)");
   app.add_flag("--quiet", o.quiet, "log warnings and errors only");
 }
 

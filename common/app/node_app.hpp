@@ -29,11 +29,14 @@ struct NodeOptions {
   std::optional<std::uint32_t> robot_id;
   std::string dds_profiles;            // empty: DDMR_DDS_PROFILES or the default
   std::string dds_participant;         // participant profile; empty: DDMR_DDS_PARTICIPANT or by clock
+  std::string security_dir;            // DDS-Security credentials folder; empty: DDMR_SECURITY or none
+  std::string security_level;          // auth | sign | encrypt; empty: DDMR_SECURITY_LEVEL or sign
   bool quiet = false;
 };
 
 // Registers the options every node has on `app` (--scenario, --set, --duration,
-// --domain, --clock, --robot-id, --output, --dds-profiles, --dds-participant, --quiet).
+// --domain, --clock, --robot-id, --output, --dds-profiles, --dds-participant, --security,
+// --security-level, --quiet).
 void add_node_options(CLI::App& app, NodeOptions& options);
 
 // The scenario file with the command line applied and validated (ConfigError on bad input).

@@ -35,6 +35,7 @@ inline ParticipantOptions node_participant(const app::NodeOptions& options, cons
   po.partition = robot_partition(scenario.run.robot_id);  // a netem serving several robots names each one's
   po.data_sharing = scenario.run.clock == core::ClockMode::kLockstep;    // see ParticipantOptions
   po.infinite_lease = scenario.run.clock == core::ClockMode::kLockstep;  // see ParticipantOptions
+  po.security = resolve_security(options.security_dir, options.security_level);
   // By clock: lockstep on shared memory (fastest); real time on UDP over loopback, because
   // a real-time run must ride out a peer killed and restarted, and Fast DDS 2.9's shared
   // memory transport does not (measured: a restarted netem got no state samples 2 runs in 4).
@@ -107,13 +108,19 @@ class LookAround {
 
 // Why nobody answered for our robot: "no <what> for robot_id 7 within run.discovery_timeout
 // (4 s); on domain 5 the <who> serves robot_id 1, 2" (or "... no <who> answered at all").
+// Without `look` (secure mode, where a process may read its own robot's partition only)
+// it says so instead of naming the robots served.
 template <class PubSubType>
 std::string unserved(const char* what, const char* who, std::uint32_t robot_id, std::uint32_t domain,
-                     std::chrono::nanoseconds timeout, LookAround<PubSubType>& look) {
-  const std::set<std::uint32_t>& others = look.ids();
+                     std::chrono::nanoseconds timeout, LookAround<PubSubType>* look) {
   std::string text = std::string("no ") + what + " for robot_id " + std::to_string(robot_id) +
                      " within run.discovery_timeout (" +
                      std::to_string(std::chrono::duration<double>(timeout).count()) + " s); ";
+  if (look == nullptr) {
+    return text + "no " + who + " answered on domain " + std::to_string(domain) +
+           " (DDS-Security: only a peer whose credentials and permissions are valid for this robot can)";
+  }
+  const std::set<std::uint32_t>& others = look->ids();
   if (others.empty()) return text + "no " + who + " answered on domain " + std::to_string(domain) + " at all";
   text += "on domain " + std::to_string(domain) + " the " + who + " serves robot_id ";
   bool first = true;
@@ -126,16 +133,19 @@ std::string unserved(const char* what, const char* who, std::uint32_t robot_id, 
 
 // Our robot's newest sample on state topic `spec` (read by `reader`, in our partition),
 // waiting up to `timeout`; nullopt if a stop was requested. At the timeout, throws a
-// runtime_error saying which robot ids the <who> serves (unserved, LookAround).
+// runtime_error saying which robot ids the <who> serves (unserved, LookAround; not in
+// secure mode, whose permissions keep a process out of other robots' partitions).
 template <class PubSubType>
 std::optional<typename PubSubType::type> await_state(Participant& participant, const TopicSpec<PubSubType>& spec,
                                                      Reader<PubSubType>& reader, Inbox& inbox, std::uint32_t robot_id,
                                                      std::chrono::nanoseconds timeout, const char* what,
                                                      const char* who) {
-  LookAround<PubSubType> look(participant, spec);
+  std::optional<LookAround<PubSubType>> look;
+  if (!participant.secure()) look.emplace(participant, spec);
   auto found = wait_for_state(reader, inbox, robot_id, timeout, app::stop_flag());
   if (!found && !app::stop_requested()) {
-    throw std::runtime_error(unserved(what, who, robot_id, participant.domain_id(), timeout, look));
+    throw std::runtime_error(
+        unserved(what, who, robot_id, participant.domain_id(), timeout, look ? &*look : nullptr));
   }
   return found;
 }
@@ -207,6 +217,22 @@ inline void publish_event(Writer<EventPubSubType>& writer, std::uint32_t robot_i
   e.kind(kind);
   e.message(message);
   writer.write(e);
+}
+
+// Samples from a writer other than the one in use on a command or heading stream
+// (Reader::unexpected_samples) are reported as an event: the first, then every 1000th.
+template <class PubSubType>
+void report_unexpected_writers(Reader<PubSubType>& reader, Writer<EventPubSubType>& events, std::uint32_t robot_id,
+                               core::TimeNs t, const char* source) {
+  const std::optional<std::uint64_t> n = reader.unexpected_to_report();
+  if (!n) return;
+  publish_event(events, robot_id, t, source, Severity::kError, "unexpected_writer",
+                reader.topic_name() + ": " + std::to_string(*n) +
+                    " samples so far from a writer other than the one in use (" +
+                    std::to_string(reader.unexpected_writers()) + " such writer(s) matched now); " +
+                    (reader.refuses_unexpected()
+                         ? "refused"
+                         : "used, since plain DDS cannot tell who wrote them (--security refuses them)"));
 }
 
 // True for a sample the control law may use. A rejected one is already counted by its

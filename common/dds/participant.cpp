@@ -5,9 +5,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/publisher/qos/PublisherQos.hpp>
@@ -45,9 +47,30 @@ std::atomic<bool> any_writer_abandoned{false};
 
 }  // namespace
 
-Participant::Participant(const ParticipantOptions& options) : options_(options) {
+// Counts (and logs, the first time) the remote participants that DDS-Security refused:
+// with security on, an outsider on the domain is otherwise invisible.
+class Participant::Listener : public fdds::DomainParticipantListener {
+ public:
+  explicit Listener(std::atomic<std::uint64_t>& refused) : refused_(refused) {}
+  void onParticipantAuthentication(fdds::DomainParticipant*,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) return;
+    if (refused_.fetch_add(1) == 0) {
+      std::ostringstream guid;
+      guid << info.guid;
+      std::fprintf(stderr, "DDS-Security: refused participant %s: it failed authentication\n", guid.str().c_str());
+    }
+  }
+
+ private:
+  std::atomic<std::uint64_t>& refused_;
+};
+
+Participant::Participant(const ParticipantOptions& options)
+    : options_(options), listener_(std::make_unique<Listener>(refused_participants_)) {
   if (options_.domain_id > static_cast<std::uint32_t>(kMaxDomainId))
     fail("participant", "domain id " + std::to_string(options_.domain_id) + " is not in [0, 232]");
+  if (options_.security.enabled()) check_credentials(options_.security);  // before any DDS entity
 
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   if (factory == nullptr) fail("factory", "DomainParticipantFactory::get_instance() returned null");
@@ -66,8 +89,13 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
     fail("load profiles", "participant profile '" + options_.participant_profile + "' not found in '" + file + "'");
   qos.name(options_.name);
   if (options_.infinite_lease) qos.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::c_TimeInfinite;
+  if (options_.security.enabled()) {
+    for (const auto& [name, value] : security_properties(options_.security))
+      qos.properties().properties().emplace_back(name, value);
+  }
 
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options_.domain_id), qos);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options_.domain_id), qos, listener_.get(),
+                                             fdds::StatusMask::none());
   if (participant_ == nullptr)
     fail("participant", "create_participant on domain " + std::to_string(options_.domain_id) + " with profile '" +
                             options_.participant_profile + "'");

@@ -12,10 +12,12 @@
 #include <atomic>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 
 #include "dds/config.hpp"
+#include "dds/security.hpp"
 #include "dds/topics.hpp"
 
 namespace eprosima::fastdds::dds {
@@ -52,6 +54,9 @@ struct ParticipantOptions {
   // lockstep run anyway, and the others report the stall. Real time keeps it: there a
   // killed peer must be dropped within 2 s, or its readers hold back our writers.
   bool infinite_lease = false;
+  // DDS-Security (security.hpp): off when security.dir is empty. With it, the credentials
+  // are checked before any DDS entity is made (core::ConfigError naming the file).
+  SecurityOptions security;
 };
 
 // The partition of one robot's traffic: "ddmr/robot/<robot_id>".
@@ -97,6 +102,10 @@ class Participant {
   // through end_process(), which skips the library's own teardown.
   void abandon_writer(const std::string& topic_name);
 
+  // Remote participants that DDS-Security refused (failed authentication), cumulative.
+  std::uint64_t refused_participants() const { return refused_participants_.load(); }
+  bool secure() const { return options_.security.enabled(); }
+
  private:
   eprosima::fastdds::dds::Topic& topic(const std::string& name, const std::string& type_name);
   void teardown() noexcept;
@@ -109,6 +118,9 @@ class Participant {
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::atomic<int> endpoints_{0};
   bool abandoned_ = false;
+  std::atomic<std::uint64_t> refused_participants_{0};
+  class Listener;
+  std::unique_ptr<Listener> listener_;  // outlives participant_ (deleted after it)
 };
 
 // The last call of a node's main(): returns `exit_code`, or, if a writer was abandoned

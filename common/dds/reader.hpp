@@ -26,6 +26,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include "core/single_writer.hpp"
 #include "dds/inbox.hpp"
 #include "dds/participant.hpp"
 #include "dds/peer_count.hpp"
@@ -53,7 +54,8 @@ class Reader {
         topic_name_(participant.topic_name(spec)),
         peers_(participant.native().guid().guidPrefix),
         listener_(*this),
-        inbox_(inbox) {
+        inbox_(inbox),
+        refuse_unexpected_(participant.secure()) {
     namespace fdds = eprosima::fastdds::dds;
     using eprosima::fastrtps::types::ReturnCode_t;
     fdds::Subscriber& sub = participant.subscriber(partition);
@@ -71,9 +73,13 @@ class Reader {
       qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(s.count()),
                                                              static_cast<std::uint32_t>((*deadline - s).count()));
     }
+    if (spec.one_writer) gate_.emplace();
     reader_ = sub.create_datareader(&participant.topic(spec), qos, &listener_);
     if (reader_ == nullptr)
-      throw DdsError("DDS: create_datareader on topic " + topic_name_ + " with profile '" + spec.profile + "' failed");
+      throw DdsError("DDS: create_datareader on topic " + topic_name_ + " with profile '" + spec.profile + "' failed" +
+                     (participant.secure() ? " (DDS-Security: do this participant's permissions grant it in partition '" +
+                                                 partition + "'?)"
+                                           : ""));
     participant_.attach();
   }
 
@@ -122,6 +128,29 @@ class Reader {
     return detail::poll_until(timeout, [&] { return matched() >= n; });
   }
 
+  // On a one-writer stream (TopicSpec::one_writer): samples that came from a writer other
+  // than the one in use, and such writers still matched (core::SingleWriterGate). They
+  // are refused with DDS-Security on and passed on (but counted) without it.
+  std::uint64_t unexpected_samples() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return gate_ ? gate_->unexpected_samples() : 0;
+  }
+  std::size_t unexpected_writers() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return gate_ ? gate_->unexpected_writers() : 0;
+  }
+  bool refuses_unexpected() const { return refuse_unexpected_; }
+  // The unexpected-sample count when it is news worth an event (the first one, then every
+  // 1000th), else nullopt: a flood of them does not flood the log.
+  std::optional<std::uint64_t> unexpected_to_report() {
+    const std::uint64_t n = unexpected_samples();
+    if (n == reported_unexpected_) return std::nullopt;
+    const bool news = reported_unexpected_ == 0 || n / 1000 > reported_unexpected_ / 1000;
+    if (!news) return std::nullopt;
+    reported_unexpected_ = n;
+    return n;
+  }
+
   const std::string& topic_name() const { return topic_name_; }
   eprosima::fastdds::dds::DataReader& native() { return *reader_; }
 
@@ -133,6 +162,7 @@ class Reader {
     void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                  const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
       owner_.peers_.on_matched(s.last_publication_handle, s.current_count_change);
+      if (s.current_count_change < 0) owner_.writer_gone(s.last_publication_handle);
     }
     // Reliable samples the writer could no longer repair (it removed them): a real loss.
     void on_sample_lost(eprosima::fastdds::dds::DataReader*, const eprosima::fastdds::dds::SampleLostStatus& s) override {
@@ -159,13 +189,28 @@ class Reader {
     Reader& owner_;
   };
 
+  void writer_gone(const eprosima::fastrtps::rtps::InstanceHandle_t& writer) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (gate_) gate_->on_writer_gone(eprosima::fastrtps::rtps::iHandle2GUID(writer));
+  }
+
+  // Whether a sample of `writer` goes to the node (the one-writer rule; mutex_ held).
+  bool admit_writer(const eprosima::fastrtps::rtps::InstanceHandle_t& writer) {
+    if (!gate_) return true;
+    const auto verdict = gate_->on_sample(eprosima::fastrtps::rtps::iHandle2GUID(writer));
+    return verdict == core::SingleWriterGate<eprosima::fastrtps::rtps::GUID_t>::Verdict::kExpected ||
+           !refuse_unexpected_;
+  }
+
   // On the middleware's thread: take every sample (skipping dispose/unregister notices).
   void drain(eprosima::fastdds::dds::DataReader& reader) {
     std::vector<Sample> batch;
     Sample sample;
     eprosima::fastdds::dds::SampleInfo info;
     while (reader.take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) batch.push_back(sample);
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (admit_writer(info.publication_handle)) batch.push_back(sample);
     }
     if (batch.empty()) return;
     {
@@ -189,6 +234,9 @@ class Reader {
   std::vector<Sample> queue_;
   std::uint64_t received_ = 0;
   std::atomic<std::uint64_t> deadlines_missed_{0}, liveliness_lost_{0}, samples_lost_{0};
+  const bool refuse_unexpected_;
+  std::optional<core::SingleWriterGate<eprosima::fastrtps::rtps::GUID_t>> gate_;  // guarded by mutex_
+  std::uint64_t reported_unexpected_ = 0;  // the node's thread only
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
 };

@@ -33,20 +33,23 @@ using WireTypes =
              EventPubSubType, StepMarkerPubSubType, LoopTimingPubSubType>;
 
 // A topic: its name (before the participant's suffix), its type and its QoS profile.
+// `one_writer`: a command or heading stream, which has one legitimate writer at a time;
+// its readers watch for others (core::SingleWriterGate, Reader).
 template <class PubSubType>
 struct TopicSpec {
   const char* name;
   const char* profile;
+  bool one_writer = false;
 };
 
 namespace topic {
 // Heading samples: as taken, delayed tau_up to the operator, delayed tau_up + tau_down back to the robot.
-inline constexpr TopicSpec<HeadingSamplePubSubType> kHeadingRaw{"ddmr/heading/raw", profile::kStream};
-inline constexpr TopicSpec<HeadingSamplePubSubType> kHeadingUplink{"ddmr/heading/uplink", profile::kStream};
-inline constexpr TopicSpec<HeadingSamplePubSubType> kHeadingLoopback{"ddmr/heading/loopback", profile::kStream};
+inline constexpr TopicSpec<HeadingSamplePubSubType> kHeadingRaw{"ddmr/heading/raw", profile::kStream, true};
+inline constexpr TopicSpec<HeadingSamplePubSubType> kHeadingUplink{"ddmr/heading/uplink", profile::kStream, true};
+inline constexpr TopicSpec<HeadingSamplePubSubType> kHeadingLoopback{"ddmr/heading/loopback", profile::kStream, true};
 // Commands: as computed, delayed tau_down to the robot.
-inline constexpr TopicSpec<CommandPubSubType> kCommandRaw{"ddmr/command/raw", profile::kStream};
-inline constexpr TopicSpec<CommandPubSubType> kCommandDownlink{"ddmr/command/downlink", profile::kStream};
+inline constexpr TopicSpec<CommandPubSubType> kCommandRaw{"ddmr/command/raw", profile::kStream, true};
+inline constexpr TopicSpec<CommandPubSubType> kCommandDownlink{"ddmr/command/downlink", profile::kStream, true};
 // Recorded signals.
 inline constexpr TopicSpec<RobotTelemetryPubSubType> kRobotTelemetry{"ddmr/telemetry/robot", profile::kTelemetry};
 inline constexpr TopicSpec<OperatorTelemetryPubSubType> kOperatorTelemetry{"ddmr/telemetry/operator",

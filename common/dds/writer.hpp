@@ -52,7 +52,10 @@ class Writer {
     publisher_ = &pub;
     writer_ = pub.create_datawriter(&participant.topic(spec), qos, &listener_);
     if (writer_ == nullptr)
-      throw DdsError("DDS: create_datawriter on topic " + topic_name_ + " with profile '" + spec.profile + "' failed");
+      throw DdsError("DDS: create_datawriter on topic " + topic_name_ + " with profile '" + spec.profile + "' failed" +
+                     (participant.secure() ? " (DDS-Security: do this participant's permissions grant it in partition '" +
+                                                 partition + "'?)"
+                                           : ""));
     participant_.attach();
   }
 

@@ -32,3 +32,7 @@ ddmr_integration_test(fault_late_burst                      56     120 RUN_SERIA
 ddmr_integration_test(four_robots                          58     120 RUN_SERIAL TRUE)
 ddmr_integration_test(hosts_netns                          59     120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 ddmr_integration_test(compose                              60     120 RUN_SERIAL TRUE)
+ddmr_integration_test(security_refusals                     61     60)
+ddmr_integration_test(security_levels                       62     150 RUN_SERIAL TRUE)
+ddmr_integration_test(security_intruder                     63     150 RUN_SERIAL TRUE)
+ddmr_integration_test(security_capture                      64     120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
