@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# An outsider tries to steer the robot. ddmr-intruder (tests/intruder) forges commands
+# and headings, each a genuine sample's copy stamped 1 us after it with a wrong value, on
+# every command and heading topic of robot 1 (raw and delayed), during a real-time paper
+# run (3 s, tau split 0.295 / 0.005):
+#   1. plain DDS (the control: the test can fail): the forged samples reach the robot,
+#      which reports them (unexpected_writer events) and is steered off the model;
+#   2. secure (default level), the same intruder without credentials: no process ever
+#      matches it, nothing reaches the loop, the run holds the plain bounds; beside it an
+#      intruder with the observer's credentials (authenticated, read-only) is refused
+#      every writer by DDS-Security;
+#   3. robot 1's operator credentials cannot write robot 2's commands.
+#   tests/integration/test_security_intruder.sh BUILD_DIR DOMAIN_ID
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+
+intruder="$build/tests/intruder/ddmr-intruder"
+[ -x "$intruder" ] || { echo "missing executable $intruder (build first)"; echo "0 passed, 1 failed"; exit 1; }
+creds="$tmp/credentials"
+check "make-credentials.sh makes the credentials for robots 1 and 2" \
+  "$root/deploy/security/make-credentials.sh" --out "$creds" --robots 1,2 --days 2
+tau=(--set links.tau_up=0.295 --set links.tau_down=0.005)
+rt=(--duration 3 "${tau[@]}")
+topics=(ddmr/command/raw ddmr/command/downlink ddmr/heading/raw ddmr/heading/loopback ddmr/heading/uplink)
+
+# intrude LOG [options...]: ddmr-intruder in the background for the run's 3 s (+1 s of
+# start-up slack), started just before the processes.
+intrude() {
+  local log="$1"
+  shift
+  timeout --signal=TERM 30 "$intruder" --scenario "$paper" --domain "$domain" --clock realtime "${tau[@]}" \
+    --duration 4 --quiet "$@" > "$log" 2>&1 &
+  started_pids+=("$!")
+  intruder_pids+=("$!")
+}
+
+# 1. Plain DDS: the intruder steers the robot.
+intruder_pids=()
+intrude "$tmp/plain-intruder.log"
+launch "$tmp/plain" "$paper" realtime "${rt[@]}" --timeout 60
+wait "${intruder_pids[@]}"
+sed 's/^/  plain: /' "$tmp/plain-intruder.log"
+grep -hE 'unexpected writers' "$tmp/plain/logs/robot.log" "$tmp/plain/logs/netem.log" "$tmp/plain/logs/operator.log" |
+  sed 's/^ */  plain: /'
+forged=$(sed -nE 's/^robot: ([0-9]+) loop-back headings and ([0-9]+) commands from unexpected writers.*/\2/p' \
+  "$tmp/plain/logs/robot.log")
+check "plain: the robot got forged commands from the intruder ($forged)" test "${forged:-0}" -gt 100
+check "plain: the robot reported them as unexpected_writer events" grep -q unexpected_writer "$tmp/plain/events.csv"
+err=$("$py" "$tools" json "$tmp/plain/summary.json" max_abs_err_y2)
+echo "  plain: max |y2 - y_m| = $err rad"
+check "plain: the intruder steered the robot off the model (max |y2 - y_m| = $err rad >= 0.01)" le 0.01 "$err"
+
+# 2. Secure: neither intruder gets anything in.
+intruder_pids=()
+intrude "$tmp/outsider.log"
+intrude "$tmp/observer.log" --security "$creds/observer"
+launch "$tmp/secure" "$paper" realtime "${rt[@]}" --timeout 60 --security "$creds"
+wait "${intruder_pids[@]}"
+check "secure: all three exit 0 (${launch_wall} s wall for 3 s)" test "$launch_rc" -eq 0
+grep '^intruder:' "$tmp/outsider.log" | sed 's/^/  outsider: /'
+grep '^intruder:' "$tmp/observer.log" | sed 's/^/  observer: /' 
+for t in "${topics[@]}"; do
+  check "secure: the outsider's writer on $t matched no reader" \
+    grep -qE "^intruder: $t: [0-9]+ forged, 0 reader\(s\) matched" "$tmp/outsider.log"
+  check "secure: the observer (read-only) was refused a writer on $t" \
+    grep -qxF "intruder: $t: refused by DDS" "$tmp/observer.log"
+done
+check "secure: the outsider did forge (it was not idle)" \
+  grep -qE '^intruder: ddmr/command/downlink: [1-9][0-9]* forged' "$tmp/outsider.log"
+check "secure: the robot got 0 samples from unexpected writers" \
+  grep -qE '^robot: 0 loop-back headings and 0 commands from unexpected writers' "$tmp/secure/logs/robot.log"
+check "secure: the netem got 0 samples from unexpected writers" \
+  grep -qE '^netem: 0 raw headings and 0 raw commands from unexpected writers' "$tmp/secure/logs/netem.log"
+check "secure: the operator got 0 samples from unexpected writers" \
+  grep -qE '^ *0 uplink headings from unexpected writers' "$tmp/secure/logs/operator.log"
+for pattern in '^robot: loop-back headings accepted' '^robot: commands accepted'; do
+  check "secure: robot.log: '$pattern ...' rejects 0" grep -qE "$pattern [0-9]+, rejected 0 " "$tmp/secure/logs/robot.log"
+done
+err=$("$py" "$tools" json "$tmp/secure/summary.json" max_abs_err_y2)
+check "secure: the loop tracks its model (max |y2 - y_m| = $err rad < 1e-3)" le "$err" 1e-3
+
+# 3. Robot 1's operator may not command robot 2: DDS-Security refuses its writers there.
+"$intruder" --scenario "$paper" --domain "$domain" --clock realtime "${tau[@]}" --robot-id 2 --duration 0.2 --quiet \
+  --security "$creds/operator-1" > "$tmp/cross.log" 2>&1
+grep '^intruder:' "$tmp/cross.log" | sed 's/^/  operator-1 as robot 2: /' 
+for t in ddmr/command/raw ddmr/command/downlink; do
+  check "operator-1's credentials are refused a writer on robot 2's $t" \
+    grep -qxF "intruder: $t: refused by DDS" "$tmp/cross.log"
+done
+"$operator" --scenario "$paper" --domain "$domain" --clock realtime "${tau[@]}" --robot-id 2 --security "$creds/operator-1" \
+  --output "$tmp/cross-operator" --quiet > "$tmp/cross-operator.log" 2>&1
+rc=$?
+sed 's/^/  ddmr-operator --robot-id 2 with operator-1: /' "$tmp/cross-operator.log" | tail -n 2
+check "ddmr-operator with operator-1's credentials for robot 2 exits 1 (got $rc)" test "$rc" -eq 1
+check "... saying DDS-Security did not grant it" grep -q "DDS-Security" "$tmp/cross-operator.log"
+finish

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# DDS-Security end to end: the paper scenario in real time, 3 s, tau split 0.295 up /
+# 0.005 down, with credentials made by deploy/security/make-credentials.sh, at each
+# protection level (auth, sign, encrypt). Each run must hold the plain real-time bounds
+# (test_realtime_smoke.sh: all three exit 0, max |y2 - y_m| < 1e-3 rad) and see no
+# writer other than the expected one on any command or heading stream.
+#   tests/integration/test_security_levels.sh BUILD_DIR DOMAIN_ID
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+
+creds="$tmp/credentials"
+check "make-credentials.sh makes the credentials" "$root/deploy/security/make-credentials.sh" --out "$creds" --days 2
+rt=(--duration 3 --set links.tau_up=0.295 --set links.tau_down=0.005 --timeout 60)
+for level in auth sign encrypt; do
+  out="$tmp/$level"
+  launch "$out" "$paper" realtime "${rt[@]}" --security "$creds" --security-level "$level"
+  check "$level: all three exit 0 (${launch_wall} s wall for 3 s)" test "$launch_rc" -eq 0
+  err=$("$py" "$tools" json "$out/summary.json" max_abs_err_y2)
+  echo "  $level: max |y2 - y_m| = $err rad; $(grep -hE '^netem: downlink +received' "$out/logs/netem.log")"
+  check "$level: max |y2 - y_m| = $err rad < 1e-3 rad" le "$err" 1e-3
+  check "$level: the robot refused no writer (0 unexpected, 'refused')" \
+    grep -qE '^robot: 0 loop-back headings and 0 commands from unexpected writers \(refused\)' "$out/logs/robot.log"
+  check "$level: the netem refused no writer" \
+    grep -qE '^netem: 0 raw headings and 0 raw commands from unexpected writers \(refused\)' "$out/logs/netem.log"
+done
+finish
