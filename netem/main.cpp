@@ -17,7 +17,6 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <map>
 #include <memory>
@@ -501,7 +500,7 @@ int netem_main(int argc, char** argv) {
         const bool lockstep = first.run.clock == core::ClockMode::kLockstep;
         for (const core::Scenario& s : robots) {
           if (!lockstep) core::validate_for_realtime(s);
-          std::filesystem::create_directories(s.output);
+          core::require_writable_folder(s.output, "output");
         }
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
         const auto timeout = app::discovery_timeout(first);

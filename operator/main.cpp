@@ -22,6 +22,7 @@
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
 #include "core/config_error.hpp"
+#include "core/csv_writer.hpp"
 #include "core/lockstep.hpp"
 #include "core/loop_timing.hpp"
 #include "core/stations.hpp"
@@ -79,12 +80,7 @@ void adopt_link_config(core::Scenario& s, const ::ddmr::LinkConfig& c, bool forc
   }
   s.links.tau_up = core::to_seconds(c.tau_up_ns());
   s.links.tau_down = core::to_seconds(c.tau_down_ns());
-  const double tau = s.links.total(), bound = core::tau_max(s.design);
-  if (tau >= bound && !force) {
-    throw core::ConfigError("links", "the netem's delay tau = tau_up + tau_down = " + std::to_string(tau) +
-                                         " s is not below tau_max = " + std::to_string(bound) +
-                                         " s: the loop would be unstable (use --force to engage anyway)");
-  }
+  if (!force) core::refuse_tau_beyond_tau_max(s, "the netem's", "use --force to engage anyway");
 }
 
 ::ddmr::DesignParameters design_parameters(const core::Scenario& s) {
@@ -124,7 +120,7 @@ class OperatorNode {
         id_(s.run.robot_id),
         end_(core::seconds_to_ns(s.duration, "duration")),
         timing_(station_.period()),
-        uplink_screen_(s.safety.screen, core::seconds_to_ns(s.links.tau_up, "links.tau_up")) {}
+        uplink_screen_(core::uplink_screen(s)) {}
 
   void run_lockstep() {
     const TimeNs period = station_.period();
@@ -383,6 +379,9 @@ int operator_main(int argc, char** argv) {
         core::Scenario scenario = app::resolve_scenario(options);
         const bool realtime = scenario.run.clock == core::ClockMode::kRealTime;
         if (realtime) core::validate_for_realtime(scenario);  // our own delays now, the adopted ones below
+        // Our own tau and output at once, not only after a netem answered or the run engaged.
+        if (!force) core::refuse_tau_beyond_tau_max(scenario, "the scenario's", "use --force to engage anyway");
+        core::require_writable_folder(scenario.output, "output");
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
         const std::uint32_t id = scenario.run.robot_id;
         const auto timeout = app::discovery_timeout(scenario);

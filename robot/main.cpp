@@ -17,7 +17,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <limits>
 #include <optional>
 #include <set>
@@ -131,8 +130,8 @@ class RobotNode {
         record_period_(core::period_from_rate(s.rates.record, "rates.record")),
         end_(core::seconds_to_ns(s.duration, "duration")),
         timing_(sensor_period_),
-        loopback_screen_(s.safety.screen, core::seconds_to_ns(s.links.total(), "links.tau_up")),
-        downlink_screen_(s.safety.screen, core::seconds_to_ns(s.links.tau_down, "links.tau_down")) {}
+        loopback_screen_(core::loopback_screen(s)),
+        downlink_screen_(core::downlink_screen(s)) {}
 
   void run_lockstep() {
     const TimeNs h = robot_.inner_period();
@@ -390,7 +389,7 @@ int robot_main(int argc, char** argv) {
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
         const std::uint32_t id = scenario.run.robot_id;
         const auto timeout = app::discovery_timeout(scenario);
-        std::filesystem::create_directories(scenario.output);
+        core::require_writable_folder(scenario.output, "output");
 
         // DDS. Deadlines only mean something on the steady clock.
         dds::Participant participant(dds::node_participant(options, scenario, "robot"));

@@ -3,9 +3,34 @@
 #include <cerrno>
 #include <charconv>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
+#include <system_error>
+
+#include <unistd.h>
+
+#include "core/config_error.hpp"
 
 namespace ddmr::core {
+
+void require_writable_folder(const std::string& dir, const std::string& field) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw ConfigError(field, "cannot create the folder '" + dir + "': " + ec.message());
+  if (!std::filesystem::is_directory(dir, ec)) throw ConfigError(field, "'" + dir + "' is not a folder");
+  // A probe file: permissions, a read-only mount and a full disk all show here.
+  const std::string probe = dir + "/.ddmr-write-probe-" + std::to_string(::getpid());
+  std::FILE* f = std::fopen(probe.c_str(), "w");
+  if (f == nullptr) throw ConfigError(field, "cannot write into the folder '" + dir + "': " + std::strerror(errno));
+  const bool put = std::fputc('\n', f) != EOF;
+  const bool closed = std::fclose(f) == 0;  // the flush: a full disk fails here
+  const std::string reason = std::strerror(errno);
+  if (!put || !closed) {
+    std::filesystem::remove(probe, ec);
+    throw ConfigError(field, "cannot write into the folder '" + dir + "': " + reason);
+  }
+  std::filesystem::remove(probe, ec);
+}
 
 CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& columns)
     : path_(path), columns_(columns.size()) {

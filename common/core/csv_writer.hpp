@@ -7,6 +7,11 @@
 
 namespace ddmr::core {
 
+// Creates the folder `dir` and proves that files can be written into it, so that an
+// unusable output is a configuration error at start (ConfigError(field), exit 2), not
+// a failure after the other processes have engaged.
+void require_writable_folder(const std::string& dir, const std::string& field);
+
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::vector<std::string>& columns);  // throws on open failure

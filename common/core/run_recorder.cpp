@@ -76,8 +76,8 @@ void RunRecorder::take_rows(std::vector<RecordRow>& out) {
     summary_.peak_voltage = std::max({summary_.peak_voltage, std::abs(row.voltage_l), std::abs(row.voltage_r)});
     summary_.peak_current = std::max({summary_.peak_current, std::abs(row.current_l), std::abs(row.current_r)});
     summary_.peak_wheel_speed = std::max({summary_.peak_wheel_speed, std::abs(row.omega_l), std::abs(row.omega_r)});
-    summary_.all_finite = summary_.all_finite && std::isfinite(row.y1) && std::isfinite(row.y2) &&
-                          std::isfinite(row.voltage_l) && std::isfinite(row.voltage_r);
+    // Every column, as written to run.csv: a NaN command or law output counts too.
+    for (const double v : record_values(row)) summary_.all_finite = summary_.all_finite && std::isfinite(v);
     summary_.duration = row.time;
     robot_.pop_front();
     // No later row looks before its own reference time.

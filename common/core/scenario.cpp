@@ -1,5 +1,6 @@
 #include "core/scenario.hpp"
 
+#include <yaml-cpp/depthguard.h>  // YAML::DeepRecursion
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -182,6 +183,45 @@ void Scenario::validate() const {
           rates.inner);
   require(!output.empty(), "output", "must not be empty", "\"\"");
   hold_gains(safety, derive_gains(design).layer2);  // the safe mode's heading loop exists for this design
+
+  // Headings and speeds that the robot's sample screen rejects as out of physical range
+  // cannot be tracked; finite but absurd values (1e308) also overflow the law. Refused
+  // here, so the in-process simulator and the processes never meet them.
+  const ScreenParams& screen = safety.screen;
+  const auto within = [](double bound, const char* bound_name, const char* unit, const char* what) {
+    return [=](double v, const std::string& field) {
+      require(std::abs(v) <= bound, field,
+              std::string("must be at most safety.screen.") + bound_name + " = " + show(bound) + " " + unit +
+                  " in magnitude (the robot's sample screen rejects " + what + " beyond it)",
+              v);
+    };
+  };
+  const auto heading_rule = within(screen.max_abs_heading, "max_abs_heading", "rad", "headings");
+  const auto speed_rule = within(screen.max_abs_speed_command, "max_abs_speed_command", "m/s", "speed commands");
+  heading_rule(operating_point.heading, "operating_point.heading");
+  speed_rule(operating_point.linear_velocity, "operating_point.linear_velocity");
+  for (std::size_t i = 0; i < commands.heading.steps.size(); ++i) {
+    heading_rule(commands.heading.steps[i].value, indexed("commands.heading", i) + ".value");
+  }
+  for (std::size_t i = 0; i < commands.linear_velocity.steps.size(); ++i) {
+    speed_rule(commands.linear_velocity.steps[i].value, indexed("commands.linear_velocity", i) + ".value");
+  }
+  // The delayed-heading histories start at this heading (stations.cpp, resting_heading).
+  require(std::abs(operating_point.heading + disturbance.heading_history_offset) <= screen.max_abs_heading,
+          "disturbance.heading_history_offset",
+          "must keep operating_point.heading + heading_history_offset at most safety.screen.max_abs_heading = " +
+              show(screen.max_abs_heading) + " rad in magnitude (the robot's sample screen rejects headings beyond it)",
+          disturbance.heading_history_offset);
+}
+
+void refuse_tau_beyond_tau_max(const Scenario& s, const std::string& whose, const std::string& remedy) {
+  const double tau = s.links.total(), bound = tau_max(s.design);
+  if (tau < bound) return;
+  // Shortest round-trip digits: tau = 0.5 against tau_max = 0.50000000000000011 shows
+  // the difference that %f's six digits hid ("0.500000 is not below 0.500000").
+  throw ConfigError("links", whose + " delay tau = tau_up + tau_down = " + format_double(tau) +
+                                 " s is not below tau_max = " + format_double(bound) +
+                                 " s: the loop would be unstable (" + remedy + ")");
 }
 
 // ---------------------------------------------------------------------------
@@ -314,8 +354,17 @@ std::string read_text(const YAML::Node& n, const std::string& path) {
   return n.Scalar();
 }
 
+// Before a list is read item by item (a million torque pulses took minutes and GBs).
+void require_list_length(const YAML::Node& n, const std::string& path) {
+  if (n.size() > kMaxListItems) {
+    throw ConfigError(path, "has " + std::to_string(n.size()) + " items; a list may have at most " +
+                                std::to_string(kMaxListItems));
+  }
+}
+
 std::vector<double> read_numbers(const YAML::Node& n, const std::string& path) {
   if (!n.IsSequence()) throw ConfigError(path, "must be a list of numbers" + got(n));
+  require_list_length(n, path);
   std::vector<double> out;
   std::size_t i = 0;
   for (const YAML::Node& item : n) out.push_back(read_number(item, indexed(path, i++)));
@@ -435,6 +484,7 @@ void write_mapping(YAML::Emitter& e, const Table<S>& table, const S& s, bool flo
 template <typename Item>
 void read_items(const YAML::Node& n, const std::string& path, const Table<Item>& table, std::vector<Item>& out) {
   if (!n.IsSequence()) throw ConfigError(path, "must be a list" + got(n));
+  require_list_length(n, path);
   std::vector<Item> items;
   std::size_t i = 0;
   for (const YAML::Node& node : n) {
@@ -846,9 +896,18 @@ std::string one_line(const std::string& text) {
 
 // One YAML document; syntax errors become ConfigError(`field`) with line and column.
 YAML::Node load_document(const std::string& text, const std::string& field, const std::string& what) {
+  if (text.size() > kMaxScenarioBytes) {
+    throw ConfigError(field, what + " is " + std::to_string(text.size()) + " bytes; at most " +
+                                 std::to_string(kMaxScenarioBytes) + " (1 MiB) are accepted");
+  }
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);
+  } catch (const YAML::DeepRecursion& e) {  // its own message is "bad file"
+    throw ConfigError(field, what + " is not valid YAML: line " + std::to_string(e.mark.line + 1) + ", column " +
+                                 std::to_string(e.mark.column + 1) +
+                                 ": lists or mappings nested too deeply for the YAML reader (a scenario nests at "
+                                 "most 5 levels)");
   } catch (const YAML::Exception& e) {
     throw ConfigError(field, what + " is not valid YAML: " + yaml_error(e));
   }
@@ -943,8 +1002,15 @@ Scenario load_scenario(const std::string& path) {
   if (std::filesystem::is_directory(path, ec)) throw ConfigError("scenario", "cannot read '" + path + "': a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError("scenario", "cannot read '" + path + "'");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // At most one byte past the limit is read (a pipe or /dev/zero has no size to ask for).
+  std::string text(kMaxScenarioBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw ConfigError("scenario", "cannot read '" + path + "'");
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxScenarioBytes) {
+    throw ConfigError("scenario", "'" + path + "' is larger than " + std::to_string(kMaxScenarioBytes) +
+                                      " bytes (1 MiB), the most a scenario file may have");
+  }
   std::string stem = std::filesystem::path(path).stem().string();
   return parse_named(text, path, stem.empty() ? "scenario" : stem);
 }
@@ -953,7 +1019,8 @@ void apply_override(Scenario& scenario, const std::string& key, const std::strin
   const std::vector<KeyPart> parts = split_key(key);
   // The value is YAML too, so "0.45", "[0.04, 0.05, 0.06]" and "{tau_up: 0.1, tau_down: 0}"
   // all work and meet the same type checks as in a file.
-  const YAML::Node parsed = load_document(value, key, "the value '" + one_line(value) + "'");
+  const std::string shown = value.size() > 60 ? value.substr(0, 60) + "..." : value;  // one short line
+  const YAML::Node parsed = load_document(value, key, "the value '" + one_line(shown) + "'");
   YAML::Node root = YAML::Load(to_yaml(scenario));
   set_at(root, parts, parsed);
   // Assign only on success: a rejected override leaves the scenario as it was.

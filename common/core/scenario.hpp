@@ -2,6 +2,7 @@
 // One YAML file describes a run (architecture.md, "Configuration"). Loading checks
 // every key: unknown keys (with the nearest valid name), missing required keys, wrong
 // types and violated rules are ConfigErrors naming the key, e.g. "links.tau_up".
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -135,6 +136,17 @@ struct Scenario {
 // every hold must leave the netem its release lead, and the lead must cover a sensor
 // and an operator period (the robot runs a period's inner steps as one burst).
 void validate_for_realtime(const Scenario& scenario);
+
+// Bounds on the input itself, so that a huge or garbage file is refused at once instead
+// of being parsed for minutes into gigabytes (paper.yaml is 4 KB with lists of 3 items).
+constexpr std::size_t kMaxScenarioBytes = 1024 * 1024;  // a scenario file, and a --set value
+constexpr std::size_t kMaxListItems = 10000;            // every list: steps, pulses, episodes, coefficients
+
+// tau = tau_up + tau_down >= tau_max: the loop is unstable (spec §7). Throws
+// ConfigError("links") naming `whose` delay ("the scenario's", "the netem's"), tau and
+// tau_max with enough digits to tell them apart, and `remedy` (e.g. "use --force to
+// engage anyway").
+void refuse_tau_beyond_tau_max(const Scenario& scenario, const std::string& whose, const std::string& remedy);
 
 // Parse and validate; `source` names the text in messages (usually the file path).
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/netem_links.hpp"
 #include "core/run_recorder.hpp"
@@ -38,6 +39,11 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
   OperatorStation op(scenario);
   RunRecorder recorder(scenario);
   NetemLinks links(scenario);
+  // Every delivered sample meets the screen its consumer process applies (without a
+  // clock, as in lockstep): what the robot would reject never reaches the law here either.
+  SampleScreen uplink_screen = core::uplink_screen(scenario);
+  SampleScreen loopback_screen = core::loopback_screen(scenario);
+  SampleScreen downlink_screen = core::downlink_screen(scenario);
   std::vector<PlayoutBuffer<HeadingSample>::Released> released_headings;
   std::vector<PlayoutBuffer<CommandSample>::Released> released_commands;
   const Plant& plant = robot.plant();
@@ -71,17 +77,29 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
       links.loopback().offer(t, sample, t);
       released_headings.clear();
       links.uplink().release_due(t + links.uplink_hold(), released_headings);
-      for (const auto& r : released_headings) op.receive_heading(r.stamp, r.payload);
+      for (const auto& r : released_headings) {
+        if (uplink_screen.check(r.stamp, r.payload, std::nullopt) == Rejection::kNone) {
+          op.receive_heading(r.stamp, r.payload);
+        }
+      }
       released_headings.clear();
       links.loopback().release_due(t + links.loopback_hold(), released_headings);
-      for (const auto& r : released_headings) robot.station().receive_heading(r.stamp, r.payload);
+      for (const auto& r : released_headings) {
+        if (loopback_screen.check(r.stamp, r.payload, std::nullopt) == Rejection::kNone) {
+          robot.station().receive_heading(r.stamp, r.payload);
+        }
+      }
     }
     if (t % op.period() == 0) {
       const OuterLayerOutput out = op.tick(t);
       links.downlink().offer(t, out.command, t);
       released_commands.clear();
       links.downlink().release_due(t + links.downlink_hold(), released_commands);
-      for (const auto& r : released_commands) robot.station().receive_command(r.stamp, r.payload);
+      for (const auto& r : released_commands) {
+        if (downlink_screen.check(r.stamp, r.payload, std::nullopt) == Rejection::kNone) {
+          robot.station().receive_command(r.stamp, r.payload);
+        }
+      }
       recorder.on_operator(OperatorReport{t, out.r, out.command.w1, out.g});
     }
     const SimulatedRobot::Step step = robot.step(t);
@@ -130,6 +148,9 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
   summary.uplink = links.uplink().stats();
   summary.loopback = links.loopback().stats();
   summary.downlink = links.downlink().stats();
+  summary.uplink_screen = uplink_screen.counts();
+  summary.loopback_screen = loopback_screen.counts();
+  summary.downlink_screen = downlink_screen.counts();
   if (hooks.on_progress) hooks.on_progress(1.0);
   return summary;
 }

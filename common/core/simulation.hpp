@@ -10,6 +10,7 @@
 #include "core/design.hpp"
 #include "core/growth_fit.hpp"
 #include "core/netem.hpp"
+#include "core/sample_screen.hpp"
 #include "core/scenario.hpp"
 #include "core/watchdog.hpp"
 
@@ -48,10 +49,12 @@ struct SimulationSummary {
   double peak_voltage = 0;      // [V] max |V_l|, |V_r|
   double peak_current = 0;      // [A]
   double peak_wheel_speed = 0;  // [rad/s]
-  bool all_finite = true;       // false if any state or voltage became NaN/Inf
+  bool all_finite = true;       // false if any value of a recorded row, the state or a voltage became NaN/Inf
   std::int64_t saturated_steps = 0;  // inner steps whose voltage hit safety.voltage_limit
   StabilityReport stability;    // tau vs tau_max, delay margin, rightmost root
   LinkStats uplink, loopback, downlink;  // what the emulated network did
+  // What the consumers' sample screens let through (the processes' screens, stations.hpp).
+  ScreenCounts uplink_screen, loopback_screen, downlink_screen;
   // The safe mode (issue: faults).
   std::int64_t mode_changes = 0;       // watchdog transitions
   std::int64_t reengagements = 0;      // transitions from the stop back to closed loop

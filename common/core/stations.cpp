@@ -21,6 +21,16 @@ CommandSample resting_command(const Scenario& scenario, const DesignGains& gains
   return c;
 }
 
+SampleScreen loopback_screen(const Scenario& s) {
+  return SampleScreen(s.safety.screen, seconds_to_ns(s.links.total(), "links.tau_up"));
+}
+SampleScreen downlink_screen(const Scenario& s) {
+  return SampleScreen(s.safety.screen, seconds_to_ns(s.links.tau_down, "links.tau_down"));
+}
+SampleScreen uplink_screen(const Scenario& s) {
+  return SampleScreen(s.safety.screen, seconds_to_ns(s.links.tau_up, "links.tau_up"));
+}
+
 namespace {
 TimeNs link_ns(double seconds, const char* field) { return seconds_to_ns(seconds, field); }
 

@@ -12,6 +12,7 @@
 #include "core/outer_layer.hpp"
 #include "core/plant.hpp"
 #include "core/safe_mode.hpp"
+#include "core/sample_screen.hpp"
 #include "core/scenario.hpp"
 
 namespace ddmr::core {
@@ -147,6 +148,13 @@ class SimulatedRobot {
   int substeps_;
   PlantState x_;
 };
+
+// The sample screens of the three consumers, each with its link's hold: the robot and
+// operator processes and the in-process simulator build theirs here, so that they
+// reject the same samples.
+SampleScreen loopback_screen(const Scenario& scenario);  // the robot's loop-back headings (hold tau)
+SampleScreen downlink_screen(const Scenario& scenario);  // the robot's commands (hold tau_down)
+SampleScreen uplink_screen(const Scenario& scenario);    // the operator's headings (hold tau_up)
 
 // The states, samples and commands of a system resting at the operating point.
 HeadingSample resting_heading(const Scenario& scenario);

@@ -15,7 +15,7 @@ reference_model:
   time_constants: [0.04, 0.05, 0.06]  # [s], paper
 
 links:
-  tau_up: 0.55                      # [s] a single run: beyond tau_max = 0.5 s
+  tau_up: 0.55                      # [s] a single run: beyond tau_max = 0.5 s (needs --force)
   tau_down: 0.0                     # [s]
 
 rates:

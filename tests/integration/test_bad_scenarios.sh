@@ -30,8 +30,8 @@
 #   - from_root's "scenario: SOURCE: <yaml-cpp exception>" (scenario.cpp): defensive, the
 #     readers check every node's type before use.
 #   - Cross-process rules that need a peer: the robot's design and sensor period against
-#     the operator's/netem's, the operator's operator period and tau >= tau_max (see
-#     test_robot_refuses_a_different_design.sh, test_operator_refuses_tau_beyond_tau_max.sh).
+#     the operator's/netem's, the operator's operator period and the netem's tau >= tau_max
+#     (see test_robot_refuses_a_different_design.sh, test_operator_refuses_tau_beyond_tau_max.sh).
 #   - An unreadable (mode 000) file when the test runs as root (root reads it anyway):
 #     the case runs only for other users.
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
@@ -434,6 +434,102 @@ launch 3 "$sim" --scenario "$p" --output "$out" --quiet --sweep-tau 0.1
 wait
 judge 3 cli_sweep_range sim '--sweep-tau|FIRST:LAST:STEP'
 
+# --- 17. Finite but absurd values, and input too large (issue: bad input, the remaining holes)
+# 1e308 overflowed the law into NaN in ddmr-sim, which the robot process rejected: now
+# every executable refuses it, by the sample screen's bound.
+bad command_heading_absurd 'commands.heading[1].value|at most safety.screen.max_abs_heading = 10000 rad' "$p" \
+  --set 'commands.heading[1].value=1e308'
+bad command_speed_absurd 'commands.linear_velocity[1].value|at most safety.screen.max_abs_speed_command = 10 m/s' \
+  "$p" --set 'commands.linear_velocity[1].value=-1e308'
+bad operating_heading_absurd 'operating_point.heading|max_abs_heading' "$p" --set operating_point.heading=1e300
+bad heading_history_offset_absurd 'disturbance.heading_history_offset|operating_point.heading + heading_history_offset' \
+  "$p" --set disturbance.heading_history_offset=1e308
+# 1e9 / 10000.5 Hz = 99995.00025 ns was rounded, and the error then blamed rates.sensor.
+bad rates_inner_nearly_whole_ns 'rates.inner|whole number of nanoseconds (1e9 / 10000.5 Hz = 99995.00025 ns)' "$p" \
+  --set rates.inner=10000.5
+# The size limits, checked before the file is parsed: a 50 MB file (it ran for more
+# than 30 s and grew to 3-4 GB) is refused at once.
+{ cat "$p"; echo 'junk: ['; yes '1,' | head -c 50000000; echo '1]'; } > "$tmp/huge.yaml"
+t_huge=$(date +%s.%N)
+bad file_too_large "scenario|huge.yaml' is larger than 1048576 bytes (1 MiB)" "$tmp/huge.yaml"
+t_huge=$(awk -v a="$t_huge" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
+check "file_too_large: all four refused the 50 MB file within 10 s ($t_huge s)" le "$t_huge" 10
+rm -f "$tmp/huge.yaml"
+{ sed '/^  torque_pulses:/d' "$p" | sed '/^disturbance:/a\  torque_pulses:'
+  for _ in $(seq 10001); do echo '    - {start: 1.0, duration: 0.001}'; done; } > "$tmp/pulses.yaml"
+bad list_too_long 'disturbance.torque_pulses|has 10001 items; a list may have at most 10000' "$tmp/pulses.yaml"
+{ cat "$p"; printf 'junk: '; printf '[%.0s' $(seq 3000); printf ']%.0s' $(seq 3000); echo; } > "$tmp/deep.yaml"
+bad nesting_too_deep 'not valid YAML|nested too deeply for the YAML reader' "$tmp/deep.yaml"
+
+# --- 18. The output folder, checked at start by every executable --------------------
+# (The operator used to find out only after engaging: the robot and the netem then
+# stalled for 10 s and exited 1 with "lockstep stalled".) A file where the folder
+# should be stops root too.
+: > "$tmp/a_file"
+bad_cli output_unwritable "output|cannot create the folder '$tmp/a_file/out'" processes \
+  --scenario "$p" --domain "$domain" --clock lockstep --set run.discovery_timeout=0.5 --output "$tmp/a_file/out"
+launch 3 "$sim" --scenario "$p" --quiet --output "$tmp/a_file/out"
+wait
+judge 3 output_unwritable sim "output|cannot create the folder '$tmp/a_file/out'"
+if [ "$(id -u)" -ne 0 ]; then
+  mkdir -p "$tmp/read_only" && chmod 555 "$tmp/read_only"
+  bad_cli output_read_only "output|cannot write into the folder '$tmp/read_only'" processes \
+    --scenario "$p" --domain "$domain" --clock lockstep --set run.discovery_timeout=0.5 --output "$tmp/read_only"
+fi
+# ddmr-sim wrote into ./out/paper when given --output "" (the processes refused it).
+bad_cli output_empty_flag 'output|must not be empty' all --scenario "$p" --output ""
+
+# --- 19. tau >= tau_max: the operator (at once, from its own scenario) and ddmr-sim ---
+# refuse it unless --force; robot and netem do not judge stability. The values are
+# shown with the digits that tell them apart (six digits printed "0.500000 is not below
+# 0.500000").
+operator_and_sim() {  # operator_and_sim CASE FRAGMENTS ARGS...
+  local case="$1" frags="$2"
+  shift 2
+  launch 2 "$operator" --scenario "$p" --domain "$domain" --output "$out" --set run.discovery_timeout=5 \
+    --set run.robot_id=3 "$@"
+  launch 3 "$sim" --scenario "$p" --output "$out" --quiet "$@"
+  wait
+  judge 2 "$case" operator "$frags"
+  judge 3 "$case" sim "$frags"
+}
+operator_and_sim tau_beyond_tau_max "links|the scenario's delay tau = tau_up + tau_down = 0.55 s|tau_max|--force" \
+  --set links.tau_up=0.55
+operator_and_sim tau_at_tau_max "links|tau = tau_up + tau_down = 0.5 s is not below tau_max = 0.4999999908642113 s" \
+  --set links.tau_up=0.5
+launch 3 "$sim" --scenario "$stability" --output "$out" --quiet
+wait
+judge 3 tau_beyond_tau_max_stability_yaml sim "links|tau_max|use --force to run anyway; --sweep-tau may cross tau_max"
+
+# --- 20. ddmr-sim's sweep options -------------------------------------------------------
+launch 3 "$sim" --scenario "$stability" --output "$out" --quiet --sweep-tau 0.45:0.55:0.1 --fit-start 100
+wait
+judge 3 sweep_fit_start_beyond_the_end sim '--fit-start|must be a time in [0, duration = 30 s)'
+launch 3 "$sim" --scenario "$stability" --output "$out" --quiet --sweep-tau 0.45:0.55:0.1 --fit-floor 0
+wait
+judge 3 sweep_fit_floor_zero sim '--fit-floor|must be a finite error > 0'
+
+# --- 21. Accepted, but every command out of the screen's range: ddmr-sim and the processes
+# screen alike (they diverged: the simulator let such samples reach the law). Below every
+# command of the paper run, the bound starves the robot of commands, and it stops.
+starve=(--set safety.screen.max_abs_heading_command=0.001 --set duration=1)
+"$root/deploy/launch.sh" --scenario "$p" --output "$tmp/starved" --domain "$domain" --clock lockstep --timeout 60 \
+  --quiet "${starve[@]}" > "$tmp/starved.launch" 2>&1
+check "starved of commands, lockstep: the three processes exit 0" test $? -eq 0
+"$sim" --scenario "$p" --output "$tmp/starved_sim" --quiet "${starve[@]}" > "$tmp/starved_sim.out" 2>&1
+check "starved of commands: ddmr-sim exits 0" test $? -eq 0
+for what in 'robot: commands' 'robot: loop-back headings'; do
+  want=$(grep -o "$what accepted .*" "$tmp/starved/logs/robot.log")
+  got=$(grep -o "$what accepted .*" "$tmp/starved_sim.out")
+  check "starved of commands: ddmr-sim's '$got' is the robot's" test -n "$want" -a "$got" = "$want"
+done
+check "starved of commands: the robot rejected every command as out of range" \
+  grep -q 'robot: commands accepted 0, rejected 1000 (non-finite 0, out of range 1000' "$tmp/starved/logs/robot.log"
+check "starved of commands: ddmr-sim's run.csv equals the processes' (the stop included, 1e-9)" \
+  "$py" "$tools" compare "$tmp/starved/run.csv" "$tmp/starved_sim/run.csv" 1e-9
+for f in "$tmp/starved_sim.out" "$tmp/starved/logs/robot.log"; do
+  check "starved of commands: $(basename "$f") ends stopped" grep -q 'final mode stopped' "$f"
+done
 
 t1=$(date +%s.%N)
 echo "  $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }') s for $((passed + failed)) checks"

@@ -20,8 +20,8 @@ done
 for case in 0.45:-0.1630 0.55:0.1215; do  # tau_up : the rightmost root of control-spec section 10
   tau=${case%%:*} spec_root=${case#*:}
   force=()
-  [ "$tau" = 0.55 ] && force=(--force)  # beyond tau_max the operator engages only when forced
-  root=$("$sim" --scenario "$stability" --set links.tau_up=$tau --set duration=0.01 --output "$tmp/root_$tau" --quiet \
+  [ "$tau" = 0.55 ] && force=(--force)  # beyond tau_max ddmr-sim runs and the operator engages only when forced
+  root=$("$sim" --scenario "$stability" --set links.tau_up=$tau --set duration=0.01 --output "$tmp/root_$tau" --quiet "${force[@]}" \
     | sed -n 's/^ *rightmost root of p_a at tau: \([-+0-9.eE]*\) .*/\1/p')
   echo "  tau $tau: rightmost root of p_a (ddmr-sim): ${root:-?} 1/s"
   check "stability, tau_up $tau: ddmr-sim's rightmost root ${root:-?} is the spec's $spec_root (within 1e-3)" \

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/run_recorder.hpp"
 #include "core/scenario.hpp"
 #include "core/simulation.hpp"
 
@@ -151,6 +152,26 @@ TEST(ClosedLoop, voltage_saturation_is_counted_and_costs_model_matching_only_whi
     if (r.time >= 7.0) late = std::max(late, std::abs(r.err_y2));
   }
   EXPECT_LT(late, 0.05 * clipped.max_abs_err_y2);
+}
+
+// all_finite speaks for every column written to run.csv: it claimed "true" while w2,
+// w2_tilde and g were NaN (only y1, y2 and the voltages were looked at).
+TEST(ClosedLoop, all_finite_is_false_when_any_recorded_column_is_not_finite) {
+  const Scenario s = paper();
+  const auto summary_of = [&s](double g, double w2) {
+    RunRecorder recorder(s);
+    recorder.on_operator(OperatorReport{0, 1.0, 0.5, g});
+    RobotReport robot;
+    robot.w2 = w2;
+    recorder.on_robot(robot);
+    std::vector<RecordRow> rows;
+    recorder.take_rows(rows);
+    EXPECT_EQ(rows.size(), 1u);
+    return recorder.summary();
+  };
+  EXPECT_TRUE(summary_of(1.0, 0.0).all_finite);
+  EXPECT_FALSE(summary_of(std::nan(""), 0.0).all_finite);
+  EXPECT_FALSE(summary_of(1.0, -INFINITY).all_finite);
 }
 
 TEST(ClosedLoop, a_torque_pulse_is_rejected_and_the_loop_returns_to_the_model) {

@@ -158,5 +158,29 @@ TEST(FaultsClosedLoop, a_late_burst_drops_exactly_the_samples_it_delays_beyond_t
   EXPECT_LT(r.summary.max_reengage_voltage_step, 0.01);
 }
 
+// The simulator screens what it delivers exactly as the processes do (stations.hpp):
+// a bound that every command breaks starves the robot of commands, and it stops, as
+// the robot process does.
+TEST(FaultsClosedLoop, the_simulator_rejects_the_samples_the_robot_process_rejects) {
+  Scenario s = paper();
+  s.duration = 1.0;
+  const FaultRun clean = run(s);
+  for (const ScreenCounts* c :
+       {&clean.summary.uplink_screen, &clean.summary.loopback_screen, &clean.summary.downlink_screen}) {
+    EXPECT_EQ(c->rejected(), 0u);
+    EXPECT_GT(c->accepted, 0u);
+  }
+  EXPECT_EQ(clean.summary.downlink_screen.accepted, 1000u);  // one command per ms
+
+  ASSERT_GT(std::abs(clean.rows.front().w2_tilde), 1e-3);
+  s.safety.screen.max_abs_heading_command = 1e-3;  // [rad] below every command of the run
+  const FaultRun starved = run(s);
+  EXPECT_EQ(starved.summary.downlink_screen.accepted, 0u);
+  EXPECT_EQ(starved.summary.downlink_screen.out_of_range, 1000u);
+  EXPECT_EQ(starved.summary.loopback_screen.rejected(), 0u);
+  EXPECT_EQ(starved.summary.final_mode, RobotMode::kStopped);
+  EXPECT_TRUE(starved.summary.all_finite);
+}
+
 }  // namespace
 }  // namespace ddmr::core

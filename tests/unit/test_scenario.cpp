@@ -263,7 +263,7 @@ TEST(Scenario, every_value_round_trips_exactly_through_to_yaml) {
   s.schemes.command_hold = HoldOrder::kZero;
   s.schemes.heading_hold = HoldOrder::kFirst;
   s.operating_point.heading = -3.0e-300;
-  s.commands.heading.steps = {{0.0, 1.0}, {0.25, 1.1}, {1.0 / 3.0, -1.0e10}};
+  s.commands.heading.steps = {{0.0, 1.0}, {0.25, 1.1}, {1.0 / 3.0, -1.0e4 / 7.0}};
   s.commands.linear_velocity.steps.clear();
   s.disturbance.heading_history_offset = 0.01;
   s.disturbance.torque_pulses = {{1.0, 0.05, 0.2, -0.2}, {2.0, 1e-3, 0.0, 0.7}};
@@ -736,6 +736,135 @@ TEST(Scenario, safety_rules_each_name_their_key) {
                       ">= 0 s");
   EXPECT_CONFIG_ERROR(error_of(with_extra("safety: {screen: {max_abs_heading_rat: 5}}\n")),
                       "safety.screen.max_abs_heading_rat", "did you mean 'max_abs_heading_rate'");
+}
+
+}  // namespace
+}  // namespace ddmr::core
+
+// Bad input that is finite, or merely large (issue: bad input, the remaining holes).
+namespace ddmr::core {
+namespace {
+
+TEST(Scenario, a_commanded_heading_beyond_the_screens_bound_is_refused) {
+  // 1e308 passed the reader and overflowed the law into NaN in ddmr-sim, while the robot
+  // process rejected every command.
+  EXPECT_CONFIG_ERROR(error_of(edited("{at: 0.5, value: 1.2}", "{at: 0.5, value: 1e308}")),
+                      "commands.heading[0].value", "at most safety.screen.max_abs_heading = 10000 rad");
+  EXPECT_CONFIG_ERROR(error_of(edited("{at: 0.5, value: 1.2}", "{at: 0.5, value: -10000.5}")),
+                      "commands.heading[0].value", "max_abs_heading");
+  EXPECT_NO_THROW(parse_scenario(edited("{at: 0.5, value: 1.2}", "{at: 0.5, value: -10000}"), "t.yaml"));
+}
+
+TEST(Scenario, a_commanded_speed_beyond_the_screens_bound_is_refused) {
+  EXPECT_CONFIG_ERROR(error_of(edited("{at: 0.5, value: 0.55}", "{at: 0.5, value: 11}")),
+                      "commands.linear_velocity[0].value", "at most safety.screen.max_abs_speed_command = 10 m/s");
+}
+
+TEST(Scenario, an_operating_point_beyond_the_screens_bounds_is_refused) {
+  EXPECT_CONFIG_ERROR(error_of(with_extra("operating_point: {heading: 2e4}\n")), "operating_point.heading",
+                      "max_abs_heading");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("operating_point: {linear_velocity: -1e300}\n")),
+                      "operating_point.linear_velocity", "max_abs_speed_command");
+}
+
+TEST(Scenario, a_heading_history_offset_that_leaves_the_screens_bound_is_refused) {
+  // The histories start at operating_point.heading + offset (1 rad + offset here).
+  EXPECT_CONFIG_ERROR(error_of(with_extra("disturbance: {heading_history_offset: 1e308}\n")),
+                      "disturbance.heading_history_offset", "operating_point.heading + heading_history_offset");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("disturbance: {heading_history_offset: 9999.5}\n")),
+                      "disturbance.heading_history_offset", "max_abs_heading");
+  EXPECT_NO_THROW(parse_scenario(with_extra("disturbance: {heading_history_offset: 9998.5}\n"), "t.yaml"));
+}
+
+TEST(Scenario, the_command_bounds_follow_the_screens_settings) {
+  EXPECT_NO_THROW(parse_scenario(edited("{at: 0.5, value: 1.2}", "{at: 0.5, value: 5e4}") +
+                                     "safety: {screen: {max_abs_heading: 1e5}}\n",
+                                 "t.yaml"));
+  EXPECT_CONFIG_ERROR(error_of(with_extra("safety: {screen: {max_abs_speed_command: 0.5}}\n")),
+                      "commands.linear_velocity[0].value", "max_abs_speed_command = 0.5 m/s");
+}
+
+TEST(Scenario, a_file_larger_than_the_limit_is_refused_at_once_naming_the_limit) {
+  const std::string path = ::testing::TempDir() + "/huge_scenario.yaml";
+  {
+    std::ofstream out(path);
+    out << kMinimal;
+    const std::string comment(99, '#');
+    while (static_cast<std::size_t>(out.tellp()) <= kMaxScenarioBytes) out << comment << '\n';
+  }
+  try {
+    load_scenario(path);
+    ADD_FAILURE() << "a file above " << kMaxScenarioBytes << " bytes was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "scenario");
+    EXPECT_NE(e.rule().find("larger than 1048576 bytes (1 MiB)"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+  EXPECT_CONFIG_ERROR(error_of(kMinimal + std::string(kMaxScenarioBytes, '\n')), "scenario", "at most 1048576");
+}
+
+TEST(Scenario, a_list_longer_than_the_limit_is_refused_naming_the_list_and_the_limit) {
+  std::string pulses = "disturbance:\n  torque_pulses:\n";
+  for (std::size_t i = 0; i <= kMaxListItems; ++i) pulses += "    - {start: 1, duration: 1}\n";
+  EXPECT_CONFIG_ERROR(error_of(with_extra(pulses)), "disturbance.torque_pulses",
+                      "has 10001 items; a list may have at most 10000");
+  std::string numbers = "[0.04";
+  for (std::size_t i = 0; i < kMaxListItems; ++i) numbers += ", 0.05";
+  EXPECT_CONFIG_ERROR(error_of(edited("[0.04, 0.05, 0.06]", numbers + "]")), "reference_model.time_constants",
+                      "at most 10000");
+  std::string pulses_at_limit = "disturbance:\n  torque_pulses:\n";
+  for (std::size_t i = 0; i < kMaxListItems; ++i) pulses_at_limit += "    - {start: 1, duration: 1}\n";
+  EXPECT_NO_THROW(parse_scenario(with_extra(pulses_at_limit), "t.yaml"));
+}
+
+TEST(Scenario, nesting_too_deep_for_the_yaml_reader_is_named_as_such) {
+  const std::string deep = "design: " + std::string(3000, '[') + std::string(3000, ']') + "\n";
+  const ConfigError e = error_of(deep);
+  EXPECT_EQ(e.field(), "scenario");
+  EXPECT_NE(e.rule().find("nested too deeply"), std::string::npos) << e.what();
+  EXPECT_EQ(e.rule().find("bad file"), std::string::npos) << e.what();
+}
+
+TEST(Scenario, a_rate_whose_period_is_nearly_a_whole_ns_is_refused_as_itself) {
+  // 1e9 / 10000.5 = 99995.00025 ns: it was rounded to 99995 ns, and the error then fell
+  // on rates.sensor.
+  EXPECT_CONFIG_ERROR(error_of(with_extra("rates: {inner: 10000.5}\n")), "rates.inner",
+                      "whole number of nanoseconds (1e9 / 10000.5 Hz = 99995.00025 ns)");
+  // Round-off is not a fraction: 1001001.001001001 Hz is 999 ns, as 1e9 / 999 is.
+  EXPECT_EQ(period_from_rate(1001001.001001001, "r"), 999);
+  EXPECT_EQ(period_from_rate(1e9 / 999.0, "r"), 999);
+  EXPECT_EQ(period_from_rate(1e9 / 3.0, "r"), 3);
+}
+
+TEST(Scenario, a_tau_at_tau_max_is_refused_with_digits_that_tell_them_apart) {
+  Scenario s = parse_scenario(kMinimal, "t.yaml");
+  const double bound = tau_max(s.design);  // 0.4999999908642113 s for the paper's design
+  s.links.tau_up = std::nextafter(bound, 0.0);
+  EXPECT_NO_THROW(refuse_tau_beyond_tau_max(s, "the scenario's", "use --force"));
+  for (const double tau : {bound, 0.5}) {
+    s.links.tau_up = tau;
+    try {
+      refuse_tau_beyond_tau_max(s, "the scenario's", "use --force");
+      ADD_FAILURE() << "tau = " << tau << " >= tau_max was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.field(), "links");
+      EXPECT_NE(e.rule().find("the scenario's delay tau = tau_up + tau_down = "), std::string::npos) << e.what();
+      EXPECT_NE(e.rule().find("(use --force)"), std::string::npos) << e.what();
+    }
+  }
+  // Six digits printed "0.500000 is not below 0.500000".
+  try {
+    refuse_tau_beyond_tau_max(s, "the scenario's", "use --force");
+  } catch (const ConfigError& e) {
+    EXPECT_NE(e.rule().find("= 0.5 s is not below tau_max = 0.4999999908642113 s"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Scenario, a_long_override_value_is_cut_short_in_its_message) {
+  Scenario s = parse_scenario(kMinimal, "t.yaml");
+  const ConfigError e = override_error(s, "links.tau_up", "[" + std::string(5000, '1'));
+  EXPECT_LT(e.rule().size(), 300u) << e.what();
+  EXPECT_NE(e.rule().find("..."), std::string::npos) << e.what();
 }
 
 }  // namespace

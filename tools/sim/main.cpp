@@ -9,10 +9,12 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -57,6 +59,14 @@ void write_summary_json(const std::string& path, const core::Scenario& s, const 
       << "  \"final_mode\": \"" << core::to_string(r.final_mode) << "\",\n"
       << "  \"max_voltage_step\": " << r.max_voltage_step << ",\n"
       << "  \"max_reengage_voltage_step\": " << r.max_reengage_voltage_step << ",\n";
+  const std::pair<const char*, const core::ScreenCounts*> screens[] = {
+      {"uplink_screen", &r.uplink_screen}, {"loopback_screen", &r.loopback_screen},
+      {"downlink_screen", &r.downlink_screen}};
+  for (const auto& [name, c] : screens) {
+    out << "  \"" << name << "\": {\"accepted\": " << c->accepted << ", \"rejected\": " << c->rejected()
+        << ", \"non_finite\": " << c->non_finite << ", \"out_of_range\": " << c->out_of_range
+        << ", \"duplicate\": " << c->duplicate << "},\n";
+  }
   const std::pair<const char*, const core::LinkStats*> links[] = {
       {"uplink", &r.uplink}, {"loopback", &r.loopback}, {"downlink", &r.downlink}};
   for (const auto& [name, link] : links) {
@@ -89,6 +99,10 @@ void print_summary(const core::Scenario& s, const core::SimulationSummary& r, do
   std::printf("\n  safe mode: %lld mode changes, %lld re-engagements, final mode %s\n",
               static_cast<long long>(r.mode_changes), static_cast<long long>(r.reengagements),
               core::to_string(r.final_mode));
+  // The processes' final lines, by the same screens (stations.hpp).
+  std::printf("  robot: loop-back headings %s\n", core::describe(r.loopback_screen).c_str());
+  std::printf("  robot: commands %s\n", core::describe(r.downlink_screen).c_str());
+  std::printf("  operator: uplink headings %s\n", core::describe(r.uplink_screen).c_str());
 }
 
 }  // namespace
@@ -103,6 +117,7 @@ int main(int argc, char** argv) {
   bool print_scenario = false;
   bool quiet = false;
   bool progress = false;
+  bool force = false;
   ddmr::sim::SweepOptions sweep_options;
   app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
   app.add_option("--set", overrides, "override one value, KEY=VALUE (dotted key, e.g. links.tau_up=0.45)");
@@ -111,6 +126,8 @@ int main(int argc, char** argv) {
   app.add_option("--sweep-tau", sweep, "sweep the loop delay FIRST:LAST:STEP [s] (e.g. 0:0.8:0.01)");
   app.add_option("--fit-start", sweep_options.fit_start, "sweep: fit the rate from this time on [s]");
   app.add_option("--fit-floor", sweep_options.fit_floor, "sweep: ignore |y2 - y_m| below this [rad]");
+  app.add_flag("--force", force,
+               "run even when tau >= tau_max (the loop is then unstable); a --sweep-tau may cross tau_max without it");
   app.add_flag("--print-scenario", print_scenario, "print the resolved scenario and exit");
   app.add_flag("--quiet", quiet, "no progress output");
   app.add_flag("--progress", progress, "show progress even when stderr is not a terminal");
@@ -126,13 +143,31 @@ int main(int argc, char** argv) {
       core::apply_override(scenario, kv.substr(0, eq), kv.substr(eq + 1));
     }
     if (app.count("--duration") > 0) core::apply_override(scenario, "duration", std::to_string(duration));
-    if (!output.empty()) scenario.output = output;
+    if (app.count("--output") > 0) scenario.output = output;  // "" too: validate() refuses it
     scenario.validate();
     if (print_scenario) {
       std::fputs(core::to_yaml(scenario).c_str(), stdout);
       return 0;
     }
-    std::filesystem::create_directories(scenario.output);
+    // As the operator: an unstable loop only on request. A sweep sets its own delays.
+    if (sweep.empty() && !force) {
+      core::refuse_tau_beyond_tau_max(scenario, "the scenario's",
+                                      "use --force to run anyway; --sweep-tau may cross tau_max without it");
+    }
+    if (!sweep.empty()) {
+      if (!(sweep_options.fit_start >= 0.0 && sweep_options.fit_start < scenario.duration)) {
+        std::ostringstream rule;
+        rule.precision(10);
+        rule << "must be a time in [0, duration = " << scenario.duration
+             << " s): the rate is fitted from there to the run's end (got " << sweep_options.fit_start << ")";
+        throw core::ConfigError("--fit-start", rule.str());
+      }
+      if (!(std::isfinite(sweep_options.fit_floor) && sweep_options.fit_floor > 0.0)) {
+        throw core::ConfigError("--fit-floor", "must be a finite error > 0 rad (got " +
+                                                   std::to_string(sweep_options.fit_floor) + ")");
+      }
+    }
+    core::require_writable_folder(scenario.output, "output");
     {
       std::ofstream resolved(scenario.output + "/scenario.yaml");
       resolved << core::to_yaml(scenario);
