@@ -455,7 +455,7 @@ bad file_too_large "scenario|huge.yaml' is larger than 1048576 bytes (1 MiB)" "$
 t_huge=$(awk -v a="$t_huge" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
 check "file_too_large: all four refused the 50 MB file within 10 s ($t_huge s)" le "$t_huge" 10
 rm -f "$tmp/huge.yaml"
-{ sed '/^  torque_pulses:/d' "$p" | sed '/^disturbance:/a\  torque_pulses:'
+{ sed '/^disturbance:/,/^$/d' "$p"; printf 'disturbance:\n  torque_pulses:\n'
   for _ in $(seq 10001); do echo '    - {start: 1.0, duration: 0.001}'; done; } > "$tmp/pulses.yaml"
 bad list_too_long 'disturbance.torque_pulses|has 10001 items; a list may have at most 10000' "$tmp/pulses.yaml"
 { cat "$p"; printf 'junk: '; printf '[%.0s' $(seq 3000); printf ']%.0s' $(seq 3000); echo; } > "$tmp/deep.yaml"
@@ -486,8 +486,8 @@ bad_cli output_empty_flag 'output|must not be empty' all --scenario "$p" --outpu
 operator_and_sim() {  # operator_and_sim CASE FRAGMENTS ARGS...
   local case="$1" frags="$2"
   shift 2
-  launch 2 "$operator" --scenario "$p" --domain "$domain" --output "$out" --set run.discovery_timeout=5 \
-    --set run.robot_id=3 "$@"
+  launch 2 "$operator" --scenario "$p" --domain "$domain" --output "$out" --clock lockstep \
+    --set run.discovery_timeout=5 --set run.robot_id=3 "$@"
   launch 3 "$sim" --scenario "$p" --output "$out" --quiet "$@"
   wait
   judge 2 "$case" operator "$frags"
@@ -518,11 +518,11 @@ starve=(--set safety.screen.max_abs_heading_command=0.001 --set duration=1)
 check "starved of commands, lockstep: the three processes exit 0" test $? -eq 0
 "$sim" --scenario "$p" --output "$tmp/starved_sim" --quiet "${starve[@]}" > "$tmp/starved_sim.out" 2>&1
 check "starved of commands: ddmr-sim exits 0" test $? -eq 0
-for what in 'robot: commands' 'robot: loop-back headings'; do
-  want=$(grep -o "$what accepted .*" "$tmp/starved/logs/robot.log")
-  got=$(grep -o "$what accepted .*" "$tmp/starved_sim.out")
-  check "starved of commands: ddmr-sim's '$got' is the robot's" test -n "$want" -a "$got" = "$want"
-done
+# (The loop-back counts differ by design: ddmr-sim hands every heading over at once, the
+# netem releases them as the lockstep promises go, and the robot stops at the end.)
+want=$(grep -o "robot: commands accepted .*" "$tmp/starved/logs/robot.log")
+got=$(grep -o "robot: commands accepted .*" "$tmp/starved_sim.out")
+check "starved of commands: ddmr-sim's '$got' is the robot's" test -n "$want" -a "$got" = "$want"
 check "starved of commands: the robot rejected every command as out of range" \
   grep -q 'robot: commands accepted 0, rejected 1000 (non-finite 0, out of range 1000' "$tmp/starved/logs/robot.log"
 check "starved of commands: ddmr-sim's run.csv equals the processes' (the stop included, 1e-9)" \

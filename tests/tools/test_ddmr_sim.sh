@@ -28,6 +28,10 @@ check "summary reports tau_max = 0.5 s" awk -v t="$(json_value "$tmp/paper/summa
   'BEGIN { exit !(t > 0.499999 && t < 0.500001) }'
 check "the summary is printed" grep -q 'max |y2 - y_m|' "$tmp/paper.out"
 check "the resolved scenario is saved" grep -q 'tau_up: 0.3' "$tmp/paper/scenario.yaml"
+check "summary.json reports the robot's command screen (4000 accepted, 0 rejected)" \
+  grep -q '"downlink_screen": {"accepted": 4000, "rejected": 0' "$tmp/paper/summary.json"
+check "the screens' counts are printed as the robot prints them" \
+  grep -q '^  robot: commands accepted 4000, rejected 0 (non-finite 0' "$tmp/paper.out"
 
 # Long runs show their progress.
 "$sim" --scenario "$root/deploy/scenarios/paper.yaml" --duration 25 --progress --output "$tmp/long" \
@@ -59,11 +63,23 @@ expect_error "a bad override is named" "links.tau_up" --scenario "$root/deploy/s
 expect_error "a bad sweep range is explained" "FIRST:LAST:STEP" --scenario "$root/deploy/scenarios/paper.yaml" --sweep-tau 0.1-0.2
 printf 'design: [1, 2\n' > "$tmp/broken.yaml"
 expect_error "malformed YAML is reported with its line" "line" --scenario "$tmp/broken.yaml"
+expect_error "tau >= tau_max is refused without --force, naming both" \
+  "tau = tau_up + tau_down = 0.55 s is not below tau_max = 0.4999999908642113 s.*--force" \
+  --scenario "$root/deploy/scenarios/paper.yaml" --set links.tau_up=0.55 --output "$tmp/beyond"
+check "... and nothing is written" test ! -e "$tmp/beyond"
+expect_error "an empty --output is refused" "output: must not be empty" \
+  --scenario "$root/deploy/scenarios/paper.yaml" --output ""
+expect_error "a sweep's --fit-start beyond the run's end is refused" "--fit-start: must be a time in \[0, duration = 12 s)" \
+  --scenario "$root/deploy/scenarios/stability.yaml" --set duration=12 --sweep-tau 0.45:0.55:0.1 --fit-start 12
+"$sim" --scenario "$root/deploy/scenarios/paper.yaml" --set links.tau_up=0.55 --force --output "$tmp/forced" \
+  > "$tmp/forced.out" 2>&1
+check "--force runs tau >= tau_max (exit 0)" test $? -eq 0
+check "... and says the loop is unstable" grep -q 'tau >= tau_max: unstable' "$tmp/forced.out"
 
 # 4. A short sweep writes the chart's data, and the fitted rate has the root's sign.
 "$sim" --scenario "$root/deploy/scenarios/stability.yaml" --set duration=12 --output "$tmp/stab" \
   --sweep-tau 0.45:0.55:0.1 --quiet > "$tmp/sweep.out" 2>&1
-check "sweep exits 0" test $? -eq 0
+check "a sweep across tau_max exits 0 without --force" test $? -eq 0
 check "sweep.csv has two delays" test "$(wc -l < "$tmp/stab/sweep/sweep.csv")" -eq 3
 check "roots.csv is written" test -s "$tmp/stab/sweep/roots.csv"
 check "tau 0.45 decays, tau 0.55 grows" awk -F, 'NR==2 { d = ($2 < 0) } NR==3 { g = ($2 > 0) } END { exit !(d && g) }' \
