@@ -217,8 +217,8 @@ void Scenario::validate() const {
 void refuse_tau_beyond_tau_max(const Scenario& s, const std::string& whose, const std::string& remedy) {
   const double tau = s.links.total(), bound = tau_max(s.design);
   if (tau < bound) return;
-  // Shortest round-trip digits: tau = 0.5 against tau_max = 0.50000000000000011 shows
-  // the difference that %f's six digits hid ("0.500000 is not below 0.500000").
+  // Shortest round-trip digits: "0.5 s is not below tau_max = 0.4999999908642113 s" (the
+  // paper's design) shows the difference that six digits hid ("0.500000 ... 0.500000").
   throw ConfigError("links", whose + " delay tau = tau_up + tau_down = " + format_double(tau) +
                                  " s is not below tau_max = " + format_double(bound) +
                                  " s: the loop would be unstable (" + remedy + ")");

@@ -93,7 +93,8 @@ void print_summary(const core::Scenario& s, const core::SimulationSummary& r, do
   std::printf("  max |y2 - y_m|      = %.3e rad\n", r.max_abs_err_y2);
   std::printf("  max |y1 - y1_model| = %.3e m/s\n", r.max_abs_err_y1);
   std::printf("  peak |V| = %.3f V   peak |i| = %.3f A   peak |omega| = %.3f rad/s%s\n", r.peak_voltage,
-              r.peak_current, r.peak_wheel_speed, r.all_finite ? "" : "   NOT FINITE (NaN or Inf in the state or run.csv)");
+              r.peak_current, r.peak_wheel_speed,
+              r.all_finite ? "" : "   NOT FINITE (NaN or Inf in the state or run.csv)");
   std::printf("  largest voltage step between inner periods %.4f V", r.max_voltage_step);
   if (r.reengagements > 0) std::printf(", at re-engagement %.4f V", r.max_reengage_voltage_step);
   std::printf("\n  safe mode: %lld mode changes, %lld re-engagements, final mode %s\n",
