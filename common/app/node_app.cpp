@@ -66,7 +66,7 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
                  "DDMR_SECURITY, else plain DDS)");
   app.add_option("--security-level", o.security_level,
                  "auth | sign | encrypt: what protects the traffic besides authentication and access control (else "
-                 "DDMR_SECURITY_LEVEL, else sign)");
+                 "DDMR_SECURITY_LEVEL, else encrypt)");
   app.add_flag("--quiet", o.quiet, "log warnings and errors only");
 }
 

@@ -30,7 +30,7 @@ struct NodeOptions {
   std::string dds_profiles;            // empty: DDMR_DDS_PROFILES or the default
   std::string dds_participant;         // participant profile; empty: DDMR_DDS_PARTICIPANT or by clock
   std::string security_dir;            // DDS-Security credentials folder; empty: DDMR_SECURITY or none
-  std::string security_level;          // auth | sign | encrypt; empty: DDMR_SECURITY_LEVEL or sign
+  std::string security_level;          // auth | sign | encrypt; empty: DDMR_SECURITY_LEVEL or encrypt
   bool quiet = false;
 };
 

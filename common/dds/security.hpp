@@ -30,7 +30,9 @@ ProtectionLevel parse_protection_level(const std::string& text, const char* sour
 
 struct SecurityOptions {
   std::string dir;  // the process's credentials folder; empty: plain DDS, no security
-  ProtectionLevel level = ProtectionLevel::kSign;
+  // The strongest level, the default: on a 2-core host it holds the plain run's bounds,
+  // at about twice the CPU and hop latency (bench/security_cost.sh; docs/security.md).
+  ProtectionLevel level = ProtectionLevel::kEncrypt;
   bool enabled() const { return !dir.empty(); }
 
   // The files of `dir` for `level`, as absolute paths.
