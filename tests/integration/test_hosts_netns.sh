@@ -4,7 +4,9 @@
 # sees only its eth0 and lo: traffic goes over UDP between addresses the test created,
 # as between hosts. Shared memory cannot be used (profile ddmr_udp_only).
 #  1. multicast discovery (the SPDP default) on the bridge;
-#  2. a Fast DDS Discovery Server (fast-discovery-server, in the netem's namespace) with
+#  2. the same with DDS-Security (the default level), each host holding only its own
+#     credentials folder;
+#  3. a Fast DDS Discovery Server (fast-discovery-server, in the netem's namespace) with
 #     multicast off, the processes its clients (ROS_DISCOVERY_SERVER).
 # Each must pass the paper scenario in real time with the bounds of the loopback runs.
 # Needs root and `ip netns`; exits 77 (skipped) with the reason where it cannot create them.
@@ -23,6 +25,8 @@ bridged_namespaces "$prefix" "v$$" 10.231.0 "${hosts[@]}"
 # rx_bytes HOST: bytes received on its eth0 so far.
 rx_bytes() { ip netns exec "$prefix-$1" cat /sys/class/net/eth0/statistics/rx_bytes; }
 extra=()  # more options for every process of the next run
+secure="" # a credentials folder (make-credentials.sh): each host gets its own part of it
+declare -A identity=([robot]=robot-1 [netem]=netem [operator]=operator-1)
 
 # run NAME [env...]: the three processes, one per namespace, real time; sets rcs, wall.
 run() {
@@ -31,8 +35,10 @@ run() {
   mkdir -p "$out"
   t0=$(date +%s.%N)
   for h in netem operator robot; do
+    local own=()
+    [ -z "$secure" ] || own=(--security "$secure/${identity[$h]}")
     ip netns exec "$prefix-$h" env "$@" "$(eval echo "\$$h")" --scenario "$root/deploy/scenarios/paper-network.yaml" \
-      --domain "$domain" --dds-participant ddmr_udp_only --output "$out" --quiet "${extra[@]}" > "$out/$h.log" 2>&1 &
+      --domain "$domain" --dds-participant ddmr_udp_only --output "$out" --quiet "${extra[@]}" "${own[@]}" > "$out/$h.log" 2>&1 &
     pids+=($!)
   done
   started_pids+=("${pids[@]}")
@@ -63,7 +69,14 @@ results multicast
 received=$(( $(rx_bytes operator) - before ))
 check "multicast: the operator's eth0 received the run's traffic ($received bytes; >= 1 MB)" test "$received" -ge 1000000
 
-# 2. Discovery Server, no multicast (SIMPLE discovery finds nobody: the control run).
+# 2. The same with DDS-Security: each host holds only its own credentials.
+check "make-credentials.sh makes the credentials" "$root/deploy/security/make-credentials.sh" --out "$tmp/creds" --days 2
+secure="$tmp/creds"
+run secure
+results secure
+secure=""
+
+# 3. Discovery Server, no multicast (SIMPLE discovery finds nobody: the control run).
 # No multicast at all: the bridge forwards none (no snooping, no flooding to any port).
 ip -n "$prefix-br" link set br0 type bridge mcast_snooping 0
 for h in "${hosts[@]}"; do
