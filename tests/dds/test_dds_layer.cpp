@@ -6,7 +6,9 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <cstdint>
 #include <map>
 #include <mutex>
@@ -485,5 +487,92 @@ TEST(ProfilesPath, flag_then_env_then_default) {
 TEST(ProfilesPath, default_is_the_source_tree_file) {
   EXPECT_EQ(ddmr::dds::default_profiles_path(), DDMR_SOURCE_DIR "/deploy/dds/profiles.xml");
 }
+
+// Credentials for the secure tests, made once per test process by the project's script
+// (empty if it failed) and removed when the process ends.
+const std::string& test_credentials() {
+  struct Made {
+    std::string dir;
+    ~Made() {
+      std::error_code ec;
+      if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+    }
+  };
+  static const Made made = [] {
+    const std::string d = "/tmp/ddmr-test-credentials-" + std::to_string(getpid());
+    const std::string cmd = std::string(DDMR_SOURCE_DIR) + "/deploy/security/make-credentials.sh --force --days 1 --out " +
+                            d + " > /dev/null";
+    return Made{std::system(cmd.c_str()) == 0 ? d : std::string()};
+  }();
+  return made.dir;
+}
+
+// A participant of robot 1's partition on the UDP loopback profile, secure with the
+// credentials of `identity` when that is not empty. No topic suffix: the grants name
+// the real topics (the domain id from the PID still isolates parallel runs).
+ParticipantOptions robot1_options(const std::string& name, const std::string& identity) {
+  ParticipantOptions o = test_options(name);
+  o.topic_suffix.clear();
+  o.partition = ddmr::dds::robot_partition(1);
+  o.participant_profile = ddmr::dds::profile::kParticipantUdpLoopback;
+  o.data_sharing = false;
+  if (!identity.empty()) o.security.dir = test_credentials() + "/" + identity;
+  return o;
+}
+
+// Two writers on one command stream, both permitted (two netems): the reader keeps to the
+// one whose sample came first. Secure, it refuses the other's samples; plain, it passes
+// them on. Either way it counts them.
+class OneWriterPerStream : public ::testing::TestWithParam<bool> {};
+
+TEST_P(OneWriterPerStream, samples_of_a_second_writer_are_counted_and_refused_only_when_secure) {
+  const bool secure = GetParam();
+  if (secure) {
+    ASSERT_FALSE(test_credentials().empty()) << "make-credentials.sh failed";
+  }
+  Participant robot(robot1_options("robot", secure ? "robot-1" : ""));
+  Participant first(robot1_options("netem-a", secure ? "netem" : ""));
+  Participant second(robot1_options("netem-b", secure ? "netem" : ""));
+  Inbox inbox;
+  Reader<ddmr::CommandPubSubType> reader(robot, topic::kCommandDownlink, inbox);
+  Writer<ddmr::CommandPubSubType> a(first, topic::kCommandDownlink);
+  Writer<ddmr::CommandPubSubType> b(second, topic::kCommandDownlink);
+  ASSERT_TRUE(reader.wait_for_matched(2, 20s));
+  ASSERT_TRUE(a.wait_for_matched(1, 20s) && b.wait_for_matched(1, 20s));
+  const auto write = [](Writer<ddmr::CommandPubSubType>& w, std::int64_t first_stamp) {
+    for (std::int64_t i = 0; i < 10; ++i) {
+      ddmr::Command c;
+      c.robot_id(1);
+      c.stamp_ns(first_stamp + i);
+      ASSERT_TRUE(w.write(c));
+    }
+  };
+  std::vector<ddmr::Command> got, batch;
+  const auto collect_until = [&](auto done) {
+    return ddmr::dds::detail::poll_until(10s, [&] {
+      reader.take(batch);
+      got.insert(got.end(), batch.begin(), batch.end());
+      return done();
+    });
+  };
+  write(a, 1000);
+  ASSERT_TRUE(collect_until([&] { return got.size() >= 10; }));  // a holds the stream now
+  write(b, 2000);
+  write(a, 1010);
+  ASSERT_TRUE(collect_until([&] {
+    return reader.unexpected_samples() >= 10 && got.size() >= (secure ? 20u : 30u);
+  }));
+  std::size_t from_a = 0, from_b = 0;
+  for (const auto& c : got) (c.stamp_ns() < 2000 ? from_a : from_b) += 1;
+  EXPECT_EQ(from_a, 20u);
+  EXPECT_EQ(from_b, secure ? 0u : 10u);
+  EXPECT_EQ(reader.unexpected_samples(), 10u);
+  EXPECT_EQ(reader.unexpected_writers(), 1u);
+  EXPECT_EQ(reader.refuses_unexpected(), secure);
+  ASSERT_TRUE(a.wait_for_acknowledgments(5s) && b.wait_for_acknowledgments(5s));
+}
+
+INSTANTIATE_TEST_SUITE_P(PlainAndSecure, OneWriterPerStream, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "secure" : "plain"; });
 
 }  // namespace
