@@ -2,7 +2,7 @@
 #   source common.sh BUILD_DIR DOMAIN
 # Sets: root, build, domain, tmp (a fresh folder, removed on exit), sim, robot, netem,
 # operator, py (/usr/bin/python3), tools (csvtools.py), paper, stability.
-# Counts checks and prints "N passed, N failed" at the end (finish).
+# Counts checks and prints "N passed, N failed" at the end (finish, or skip).
 set -u
 if [ $# -lt 2 ]; then
   echo "usage: $0 BUILD_DIR DOMAIN_ID" >&2
@@ -66,6 +66,14 @@ finish() {
   echo "$passed passed, $failed failed"
   [ "$failed" -eq 0 ]
   exit $?
+}
+# skip REASON: the rest of the test cannot run here. Exit 77, which ctest counts as
+# skipped (SKIP_RETURN_CODE 77), never as passed; 1 if a check before it failed.
+skip() {
+  echo "SKIP: $1"
+  echo "$passed passed, $failed failed"
+  [ "$failed" -eq 0 ] || exit 1
+  exit 77
 }
 
 # launch OUT SCENARIO CLOCK [launch.sh options...]: the three processes through

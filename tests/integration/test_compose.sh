@@ -7,7 +7,8 @@
 #     its own on a bridge, as containers on the compose network: the paper scenario passes;
 #  3. `docker-compose down` sends SIGTERM: all three stop within the grace period with
 #     status 130, the operator's files complete.
-# Not run here: building the image and a Docker engine (none on this machine).
+# Exit 77 (ctest: skipped) where network namespaces cannot be made. The same compose file
+# on a real Docker engine, image build included: test_compose_engine.sh (label engine).
 #   tests/integration/test_compose.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -29,10 +30,7 @@ check "every service uses the UDP-only participant (no shared memory across cont
   test "$(grep -c 'DDMR_DDS_PARTICIPANT=ddmr_udp_only' "$tmp/services")" -eq 3
 check "every service stops on SIGTERM" test "$(cut -d'|' -f2 "$tmp/services" | grep -c SIGTERM)" -eq 3
 
-if ! why=$(netns_possible); then
-  echo "SKIP: running the services: $why"
-  finish
-fi
+why=$(netns_possible) || skip "running the services: $why"
 prefix="ddmrc$$"
 names=(netem operator robot)
 bridged_namespaces "$prefix" "c$$" 10.232.0 "${names[@]}"

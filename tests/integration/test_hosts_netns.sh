@@ -11,10 +11,7 @@
 #   tests/integration/test_hosts_netns.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
-if ! why=$(netns_possible); then
-  echo "SKIP: $why"
-  exit 77
-fi
+why=$(netns_possible) || skip "$why"
 prefix="ddmr$$"
 hosts=(robot netem operator)
 declare -A addr=([robot]=10.231.0.1 [netem]=10.231.0.2 [operator]=10.231.0.3)
