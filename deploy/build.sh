@@ -5,7 +5,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${DDMR_BUILD_DIR:-$root/build}"
 
-"$root/deploy/install-deps.sh" "$@"   # --runtime: see install-deps.sh
+"$root/deploy/install-deps.sh" "$@"   # --build: see install-deps.sh
 if [ ! -f "$build/CMakeCache.txt" ]; then
   cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release
 fi

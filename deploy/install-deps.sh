@@ -1,23 +1,34 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages ddmr-remote needs to build, test and plot.
-# Does nothing (and needs no network) when they are all present already.
-#   deploy/install-deps.sh [--runtime]   (--runtime: not the tools only tests use; the container image)
+# Installs the Debian 12 packages ddmr-remote needs. Does nothing (and needs no network)
+# when they are all present already.
+#   deploy/install-deps.sh            everything: build, tests, plots, the Docker engine test
+#   deploy/install-deps.sh --build    only what compiles the executables (the image's builder stage)
+#   deploy/install-deps.sh --runtime  only the shared libraries the executables load (the image's
+#                                     runtime stage; its build fails if one is missing here)
 set -euo pipefail
-runtime_only=0
-[ "${1:-}" = --runtime ] && runtime_only=1
-
-packages=(
+build=(
   build-essential cmake pkg-config       # compiler and build
   libeigen3-dev libyaml-cpp-dev          # core: linear algebra, scenario files
   libspdlog-dev libcli11-dev             # logging, command lines
+  libfastrtps-dev libfastcdr-dev fastddsgen   # DDS and IDL code generation
+)
+runtime=(
+  libfastrtps2.9 libfastcdr1             # DDS
+  libyaml-cpp0.7 libspdlog1.10 libfmt9   # scenario files, logging
+)
+tests=(
   libgtest-dev                           # unit and integration tests
-  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools   # DDS and IDL code generation
+  fastdds-tools                          # fast-discovery-server (multi-host test)
   python3-numpy python3-matplotlib       # plots (used through /usr/bin/python3)
   iproute2 procps                        # network namespaces in multi-host tests; pkill/pgrep
+  docker.io docker-compose debootstrap   # the compose demo on a Docker engine (tests label engine)
 )
-[ "$runtime_only" -eq 1 ] || packages+=(
-  docker-compose                         # validates deploy/docker-compose.yml (no engine needed)
-)
+case "${1:-}" in
+  --build) packages=("${build[@]}") ;;
+  --runtime) packages=("${runtime[@]}") ;;
+  "") packages=("${build[@]}" "${tests[@]}") ;;
+  *) echo "install-deps.sh: unknown option '$1' (--build or --runtime)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
