@@ -16,9 +16,19 @@ WORKDIR /ddmr
 # The packages first, in a layer of their own: editing the sources does not reinstall them.
 COPY deploy/install-deps.sh deploy/
 RUN deploy/install-deps.sh --build && rm -rf /var/lib/apt/lists/*
-COPY . .
-RUN rm -rf build out \
- && cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
+# Only what the executables are built from: editing tests, docs or compose files keeps the
+# compiled layer.
+COPY CMakeLists.txt ./
+COPY common common
+COPY idl idl
+COPY robot robot
+COPY netem netem
+COPY operator operator
+COPY tools/sim tools/sim
+COPY bench bench
+COPY deploy/dds deploy/dds
+COPY deploy/container-entry.sh deploy/
+RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
  && cmake --build build -j"$(nproc)" --target ddmr-robot ddmr-netem ddmr-operator ddmr-sim \
  && for exe in robot/ddmr-robot netem/ddmr-netem operator/ddmr-operator tools/sim/ddmr-sim; do \
       install -D -s "build/$exe" "/stage/ddmr/build/$exe"; done \

@@ -1,10 +1,17 @@
 #!/usr/bin/env bash
-# Installs and builds what is missing, then runs every test (ctest, in parallel).
-#   deploy/run-tests.sh [extra ctest options, e.g. -L unit]
+# Installs and builds what is missing, then runs every test in two passes:
+#  1. everything but the engine test, in parallel (ctest -LE engine);
+#  2. the engine test (label engine: the compose demo on a Docker engine) alone: its docker
+#     build takes both cores for minutes and would upset the real-time tests' timing.
+# Both passes run; the status is the first failure's.
+#   deploy/run-tests.sh [extra ctest options, e.g. -L unit]   (given to both passes)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${DDMR_BUILD_DIR:-$root/build}"
 
 "$root/deploy/build.sh"
 cd "$build"
-ctest --output-on-failure -j"$(nproc)" "$@"
+status=0
+ctest --output-on-failure -j"$(nproc)" -LE engine "$@" || status=$?
+ctest --output-on-failure --no-tests=ignore -L engine "$@" || { rc=$?; [ "$status" -ne 0 ] || status=$rc; }
+exit "$status"

@@ -1,0 +1,46 @@
+# Robot 1 of deploy/docker-compose.two-robots.yml: the paper scenario over the emulated
+# network (as ../paper-network.yaml), with tau = 0.3 s and link seed 1 of its own. One netem
+# serves both robots; each robot has its own operator. output is relative: the compose
+# file runs every process in its results folder.
+name: robot1
+
+design:
+  chi1: 1.42662                     # [1/s], paper
+  chi2: 217.2061                    # [1/s], paper
+  chi3: 676.2171                    # [1/s^2], paper
+  k2: 0.1                           # [s], paper
+
+reference_model:
+  time_constants: [0.04, 0.05, 0.06]  # [s], paper
+
+links:
+  tau_up: 0.295                     # [s] hold of heading samples robot -> operator
+  tau_down: 0.005                   # [s] hold of commands operator -> robot
+  uplink:                           # raw network delay 20-250 ms, as a WAN might
+    delay: 0.135                    # [s] mean
+    jitter: 0.115                   # [s] half-width (uniform)
+    loss_model: bernoulli
+    loss: 0.01                      # [-] 1 % of the samples lost
+  loopback:
+    delay: 0.135
+    jitter: 0.115
+    loss_model: bernoulli
+    loss: 0.01
+  downlink:                         # commands: a short, clean hop
+    delay: 0.001                    # [s]
+  seed: 1
+
+commands:                           # the paper's steps, at 0.5 s
+  linear_velocity:
+    - {at: 0.0, value: 0.5}
+    - {at: 0.5, value: 0.55}
+  heading:
+    - {at: 0.0, value: 1.0}
+    - {at: 0.5, value: 1.2}
+
+run:
+  clock: lockstep                   # see docker-compose.two-robots.yml
+  robot_id: 1
+
+duration: 4.0                       # [s]
+output: robot1
