@@ -143,9 +143,6 @@ rcs=$(statuses "$project" docker-compose.yml "$out")
 check "paper: docker-compose up returns 0 ($up_rc, $up_s s) and each container exits 0 ($rcs)" \
   test "$up_rc/$rcs" = "0/netem=0 operator=0 robot=0"
 [ "$rcs" = "netem=0 operator=0 robot=0" ] || tail -n 20 "$tmp/paper.up" | sed 's/^/    /'
-for id in $(compose "$project" docker-compose.yml "$out" ps -q); do
-  docker inspect -f '  {{index .Config.Labels "com.docker.compose.service"}}: {{range .NetworkSettings.Networks}}{{.IPAddress}}{{end}}' "$id"
-done
 tracks "paper (three containers)" "$out/summary.json"
 check "paper: run.csv is complete" tool complete "$out/run.csv"
 check "paper: the operator never used a sample before stamp + tau_up" \
@@ -181,22 +178,38 @@ compose "${project}two" docker-compose.two-robots.yml "$two" down > "$tmp/two.do
 check "two robots: down leaves no container or network" test "$(leftovers "${project}two" | tr '\n' ' ')" = "0 0 "
 
 # --- 5. docker-compose down while the run goes on ----------------------------------------
+# The paper run lasts 4 s, and down stops the netem only after the others: a netem that
+# reached its scheduled end first would exit 0. An override file (as a user's would be)
+# gives every service's command --duration 60, so the run is surely on when down comes.
 down="$tmp/down"
 mkdir -p "$down"
-compose "$project" docker-compose.yml "$down" up -d --no-build > "$tmp/down.up" 2>&1
-ids=$(compose "$project" docker-compose.yml "$down" ps -q | tr '\n' ' ')
+compose "$project" docker-compose.yml "$down" config > "$tmp/config.yml"
+"$py" - "$tmp/config.yml" > "$tmp/long.yml" << 'PY'
+import sys, yaml
+services = yaml.safe_load(open(sys.argv[1]))["services"]
+print(yaml.safe_dump({"version": "3.8", "services": {
+    name: {"command": s["command"] + ["--duration", "60"]} for name, s in services.items()}}))
+PY
+long() { compose "$project" docker-compose.yml "$down" -f "$tmp/long.yml" "$@"; }
+long up -d --no-build > "$tmp/down.up" 2>&1
+ids=$(long ps -q | tr '\n' ' ')
 for _ in $(seq 100); do [ -s "$down/run.csv" ] && break; sleep 0.1; done
-docker wait $ids > "$tmp/down.codes" 2>&1 &   # the exit codes, before down removes the containers
-wait_pid=$!
-sleep 0.5
+sleep 1
+for id in $ids; do  # the compose network's addresses, over which DDS runs (UDP)
+  docker inspect -f '  {{index .Config.Labels "com.docker.compose.service"}}: {{.State.Status}} at {{range .NetworkSettings.Networks}}{{.IPAddress}}{{end}}' "$id"
+done
+# The exit codes, name=code, taken before down removes the containers.
+for id in $ids; do
+  (echo "$(docker inspect -f '{{index .Config.Labels "com.docker.compose.service"}}' "$id")=$(docker wait "$id")" > "$tmp/code.$id") &
+done
 t0=$(date +%s.%N)
-compose "$project" docker-compose.yml "$down" down > "$tmp/down.down" 2>&1
+long down > "$tmp/down.down" 2>&1
 down_rc=$?
 took=$(elapsed "$t0")
-wait "$wait_pid"
-codes=$(sort -u "$tmp/down.codes" | tr '\n' ' ')
-check "down mid-run: docker-compose down returns 0 ($down_rc) and all three exit 130 (got: $codes) in $took s (< 15 s grace)" \
-  sh -c "[ '$down_rc/$codes' = '0/130 ' ] && awk -v t=$took 'BEGIN { exit !(t < 15) }'"
+wait
+codes=$(cat "$tmp"/code.* | sort | tr '\n' ' ' | sed 's/ $//')
+check "down mid-run: docker-compose down returns 0 ($down_rc) and all three exit 130 ($codes) in $took s (< 15 s grace)" \
+  sh -c "[ '$down_rc/$codes' = '0/netem=130 operator=130 robot=130' ] && awk -v t=$took 'BEGIN { exit !(t < 15) }'"
 check "down mid-run: the operator's summary and run.csv are complete" \
   sh -c "'$py' -c \"import json; json.load(open('$down/summary.json'))\" && '$py' '$tools' complete '$down/run.csv' > /dev/null"
 check "down mid-run: no container or network of the project is left" \
