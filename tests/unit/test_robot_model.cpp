@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ostream>
 #include <random>
 
 #include "core/config_error.hpp"
@@ -71,6 +72,14 @@ RobotParams odd_robot() {
 double relative_error(double lhs, double rhs, double scale) { return std::abs(lhs - rhs) / std::max(scale, 1e-300); }
 
 class IoRelation : public ::testing::TestWithParam<RobotParams> {};
+}  // namespace
+
+// How gtest (and so ctest) shows a robot: a few of its parameters, not a byte dump.
+void PrintTo(const RobotParams& p, std::ostream* os) {
+  *os << "robot(r_W " << p.wheel_radius << " m, b_W " << p.half_track << " m, m_c " << p.chassis_mass << " kg)";
+}
+
+namespace {
 
 TEST_P(IoRelation, holds_at_random_states_and_inputs_to_1e9) {
   const Plant plant(GetParam());
@@ -94,7 +103,11 @@ TEST_P(IoRelation, holds_at_random_states_and_inputs_to_1e9) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(DefaultAndOddRobot, IoRelation, ::testing::Values(RobotParams{}, odd_robot()));
+// Named by robot ("default_robot", "odd_robot"), not by gtest's byte dump of the struct.
+INSTANTIATE_TEST_SUITE_P(DefaultAndOddRobot, IoRelation, ::testing::Values(RobotParams{}, odd_robot()),
+                         [](const ::testing::TestParamInfo<RobotParams>& p) {
+                           return p.index == 0 ? "default_robot" : "odd_robot";
+                         });
 
 TEST(IoCoefficients, a26_is_negative_because_vl_minus_vr_turns_clockwise) {
   EXPECT_LT(io_coefficients(RobotParams{}).a26, 0.0);
