@@ -10,6 +10,8 @@
 #  3. docker-compose.yml up --no-build: all three containers exit 0, the model is tracked
 #     (max |y2 - y_m| <= 1e-3 rad, as the real-time tests), the operator never used a sample
 #     early, every file is complete; the netem's release errors are printed.
+#  3b. the same with docker-compose.security.yml on top (DDS-Security, default level): each
+#     container mounts only its own credentials, read-only; all exit 0 and track the model.
 #  4. docker-compose.two-robots.yml up (lockstep): five containers exit 0, each robot's run
 #     equals ddmr-sim's for its scenario, and no robot or operator saw the other's samples.
 #  5. up -d, then docker-compose down mid-run: all three exit 130 within the grace period
@@ -155,6 +157,33 @@ compose "$project" docker-compose.yml "$out" down > "$tmp/paper.down" 2>&1
 check "paper: docker-compose down leaves no container or network ($(leftovers "$project" | tr '\n' ' '))" \
   test "$(leftovers "$project" | tr '\n' ' ')" = "0 0 "
 
+# --- 3b. the paper scenario with DDS-Security ---------------------------------------------
+# docker-compose.security.yml on top: each container mounts its own credentials folder
+# read-only (and nothing of the others'), at the default protection level.
+secure="$tmp/secure"
+mkdir -p "$secure"
+"$root/deploy/security/make-credentials.sh" --out "$tmp/creds" --days 2 > /dev/null
+sec() { DDMR_CREDENTIALS="$tmp/creds" compose "$project" docker-compose.yml "$secure" -f "$root/deploy/docker-compose.security.yml" "$@"; }
+t0=$(date +%s.%N)
+sec up --no-build > "$tmp/secure.up" 2>&1
+up_rc=$?
+up_s=$(elapsed "$t0")
+declare -A own=([netem]=netem [operator]=operator-1 [robot]=robot-1)
+for id in $(sec ps -q); do
+  name=$(docker inspect -f '{{index .Config.Labels "com.docker.compose.service"}}' "$id")
+  mount=$(docker inspect -f '{{range .Mounts}}{{if eq .Destination "/security"}}{{.Source}} rw={{.RW}}{{end}}{{end}}' "$id")
+  check "secure: $name mounts only its own credentials, read-only ($mount)" test "$mount" = "$tmp/creds/${own[$name]} rw=false"
+done
+rcs=$(DDMR_CREDENTIALS="$tmp/creds" statuses "$project" docker-compose.yml "$secure" -f "$root/deploy/docker-compose.security.yml")
+check "secure: docker-compose up returns 0 ($up_rc, $up_s s) and each container exits 0 ($rcs)" \
+  test "$up_rc/$rcs" = "0/netem=0 operator=0 robot=0"
+[ "$rcs" = "netem=0 operator=0 robot=0" ] || tail -n 20 "$tmp/secure.up" | sed 's/^/    /'
+tracks "secure paper (three containers, encrypt)" "$secure/summary.json"
+check "secure: the robot ran with DDS-Security (its readers refuse unexpected writers)" \
+  grep -q "^robot: 0 loop-back headings and 0 commands from unexpected writers (refused)" "$secure/logs/robot.log"
+sec down > "$tmp/secure.down" 2>&1
+check "secure: docker-compose down leaves no container or network" test "$(leftovers "$project" | tr '\n' ' ')" = "0 0 "
+
 # --- 4. two robots, each with its operator -------------------------------------------------
 two="$tmp/two"
 mkdir -p "$two"
@@ -199,14 +228,18 @@ for id in $ids; do  # the compose network's addresses, over which DDS runs (UDP)
   docker inspect -f '  {{index .Config.Labels "com.docker.compose.service"}}: {{.State.Status}} at {{range .NetworkSettings.Networks}}{{.IPAddress}}{{end}}' "$id"
 done
 # The exit codes, name=code, taken before down removes the containers.
+# Only these waiters are waited for: a plain `wait` would also wait for this test's own
+# dockerd, a child of this shell too, and never return.
+waiters=()
 for id in $ids; do
   (echo "$(docker inspect -f '{{index .Config.Labels "com.docker.compose.service"}}' "$id")=$(docker wait "$id")" > "$tmp/code.$id") &
+  waiters+=($!)
 done
 t0=$(date +%s.%N)
 long down > "$tmp/down.down" 2>&1
 down_rc=$?
 took=$(elapsed "$t0")
-wait
+wait "${waiters[@]}"
 codes=$(cat "$tmp"/code.* | sort | tr '\n' ' ' | sed 's/ $//')
 check "down mid-run: docker-compose down returns 0 ($down_rc) and all three exit 130 ($codes) in $took s (< 15 s grace)" \
   sh -c "[ '$down_rc/$codes' = '0/netem=130 operator=130 robot=130' ] && awk -v t=$took 'BEGIN { exit !(t < 15) }'"
