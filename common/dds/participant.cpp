@@ -130,6 +130,9 @@ Participant::Participant(const ParticipantOptions& options)
 Participant::~Participant() {
   assert(endpoints_ == 0 && "a Writer or Reader outlived its Participant");
   teardown();
+  // A participant left undeleted (abandon_writer) may still call its listener until the
+  // process ends (end_process): the listener must outlive it too.
+  if (abandoned_) (void)listener_.release();
 }
 
 void Participant::abandon_writer(const std::string& topic_name) {

@@ -22,13 +22,14 @@ tau=(--set links.tau_up=0.295 --set links.tau_down=0.005)
 rt=(--duration 3 "${tau[@]}")
 topics=(ddmr/command/raw ddmr/command/downlink ddmr/heading/raw ddmr/heading/loopback ddmr/heading/uplink)
 
-# intrude LOG [options...]: ddmr-intruder in the background for the run's 3 s (+1 s of
-# start-up slack), started just before the processes.
+# intrude LOG [options...]: ddmr-intruder in the background, started just before the
+# processes; it forges until shortly before the run's end (6 s at most: start-up and the
+# 3 s run), then waits for them to leave.
 intrude() {
   local log="$1"
   shift
-  timeout --signal=TERM 30 "$intruder" --scenario "$paper" --domain "$domain" --clock realtime "${tau[@]}" \
-    --duration 4 --quiet "$@" > "$log" 2>&1 &
+  timeout --kill-after=5 60 "$intruder" --scenario "$paper" --domain "$domain" --clock realtime "${tau[@]}" \
+    --duration 6 --quiet "$@" > "$log" 2>&1 &
   started_pids+=("$!")
   intruder_pids+=("$!")
 }
@@ -43,6 +44,10 @@ grep -hE 'unexpected writers' "$tmp/plain/logs/robot.log" "$tmp/plain/logs/netem
   sed 's/^ */  plain: /'
 forged=$(sed -nE 's/^robot: ([0-9]+) loop-back headings and ([0-9]+) commands from unexpected writers.*/\2/p' \
   "$tmp/plain/logs/robot.log")
+for t in "${topics[@]}"; do
+  check "plain: the intruder's writer on $t matched a reader" \
+    grep -qE "^intruder: $t: [1-9][0-9]* forged, at most [1-9][0-9]* reader\(s\) matched" "$tmp/plain-intruder.log"
+done
 check "plain: the robot got forged commands from the intruder ($forged)" test "${forged:-0}" -gt 100
 check "plain: the robot reported them as unexpected_writer events" grep -q unexpected_writer "$tmp/plain/events.csv"
 err=$("$py" "$tools" json "$tmp/plain/summary.json" max_abs_err_y2)
@@ -60,7 +65,7 @@ grep '^intruder:' "$tmp/outsider.log" | sed 's/^/  outsider: /'
 grep '^intruder:' "$tmp/observer.log" | sed 's/^/  observer: /' 
 for t in "${topics[@]}"; do
   check "secure: the outsider's writer on $t matched no reader" \
-    grep -qE "^intruder: $t: [0-9]+ forged, 0 reader\(s\) matched" "$tmp/outsider.log"
+    grep -qE "^intruder: $t: [0-9]+ forged, at most 0 reader\(s\) matched" "$tmp/outsider.log"
   check "secure: the observer (read-only) was refused a writer on $t" \
     grep -qxF "intruder: $t: refused by DDS" "$tmp/observer.log"
 done

@@ -13,12 +13,15 @@
 // with --security it uses the credentials given (e.g. the observer's, which grant no
 // writes: DDS-Security must then refuse its writers).
 //
-// It prints one line per topic: "intruder: ddmr/command/downlink: 1234 forged, 1 reader
-// matched" (or "refused by DDS" when DDS would not make the writer). Exit status: 0 when
-// it ran for --duration, 2 on bad input, 130 on SIGINT/SIGTERM.
+// It forges until shortly before the run's announced end (or --duration), waits for the
+// run's processes to leave, then prints one line per topic: "intruder: ddmr/command/downlink:
+// 1234 forged, at most 1 reader(s) matched" (or "refused by DDS" when DDS would not make
+// the writer). Exit status: 0 when it ran, 2 on bad input, 130 on SIGINT/SIGTERM.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
@@ -36,6 +39,9 @@ namespace {
 
 using core::TimeNs;
 
+constexpr TimeNs kStopBeforeEnd = 300'000'000;                    // [ns] forging ends before the run's end
+constexpr std::chrono::seconds kWaitForPeersToLeave{30};          // then it waits for the run's processes to go
+
 // A writer DDS may refuse to make (DDS-Security: no permission); then it stays empty.
 template <class PubSubType>
 struct ForgedTopic {
@@ -47,19 +53,23 @@ struct ForgedTopic {
     }
   }
   void write(const typename PubSubType::type& sample) {
-    if (writer && writer->write(sample)) ++forged;
+    if (!writer) return;
+    peak_matched = std::max(peak_matched, writer->matched());
+    if (writer->write(sample)) ++forged;
   }
+  std::size_t matched() const { return writer ? writer->matched() : 0; }
   void print() const {
     if (!writer) {
       std::printf("intruder: %s: refused by DDS\n", name.c_str());
       return;
     }
-    std::printf("intruder: %s: %llu forged, %zu reader(s) matched\n", name.c_str(),
-                static_cast<unsigned long long>(forged), writer->matched());
+    std::printf("intruder: %s: %llu forged, at most %zu reader(s) matched\n", name.c_str(),
+                static_cast<unsigned long long>(forged), peak_matched);
   }
   std::string name;
   std::unique_ptr<dds::Writer<PubSubType>> writer;
   std::uint64_t forged = 0;
+  std::size_t peak_matched = 0;  // readers of other participants, the most seen at a write
 };
 
 // A reader DDS may refuse to make; an empty one reads nothing.
@@ -79,6 +89,11 @@ void take(const std::unique_ptr<dds::Reader<PubSubType>>& reader, std::vector<ty
   if (reader) reader->take(out);
 }
 
+template <class PubSubType>
+std::size_t matched(const std::unique_ptr<dds::Reader<PubSubType>>& reader) {
+  return reader ? reader->matched() : 0;
+}
+
 int run(int argc, char** argv) {
   app::NodeOptions options;
   return app::run_node(
@@ -86,7 +101,7 @@ int run(int argc, char** argv) {
       "ddmr-intruder: forges commands and headings on every command and heading topic of a running real-time run "
       "(a test tool)",
       [&](CLI::App& cli) { app::add_node_options(cli, options); },
-      [&] {
+      [&]() -> int {
         const core::Scenario scenario = app::resolve_scenario(options);
         if (scenario.run.clock != core::ClockMode::kRealTime)
           throw core::ConfigError("run.clock", "ddmr-intruder needs the real-time clock");
@@ -120,22 +135,34 @@ int run(int argc, char** argv) {
           heading_uplink.write(h);
         };
 
-        // The run's epoch if it can be read; else its own start.
+        // The run's epoch if it can be read; else its own start. Forging stops a little
+        // before the run's announced end (or at --duration): then the processes leave
+        // while the intruder writes nothing. Fast DDS 2.9.1 can deadlock a writer whose
+        // reader leaves while it sends (deploy/dds/profiles.xml, telemetry), and this
+        // tool must not be what hangs a test.
         TimeNs epoch = app::steady_now();
+        TimeNs stop_at = app::steady_now() + end;
         std::vector<::ddmr::RunStart> starts;
         std::vector<::ddmr::Command> commands;
         std::vector<::ddmr::HeadingSample> headings;
-        const TimeNs stop_at = app::steady_now() + end;
         for (TimeNs next = app::steady_now(); next < stop_at && !app::stop_requested(); next += period) {
           app::sleep_until(next);
           take(run_start, starts);
           for (const auto& s : starts) {
-            if (s.robot_id() == id) epoch = s.epoch_ns();
+            if (s.robot_id() != id) continue;
+            epoch = s.epoch_ns();
+            stop_at = std::min(stop_at, epoch + s.duration_ns() - kStopBeforeEnd);
           }
           take(raw_commands, commands);
           take(raw_headings, headings);
-          for (const auto& c : commands) forge_command(c);
-          for (const auto& h : headings) forge_heading(h);
+          // Genuine stamps lie on the period's grid; off-grid ones are our own forgeries,
+          // which our readers get back too.
+          for (const auto& c : commands) {
+            if (c.stamp_ns() % period == 0) forge_command(c);
+          }
+          for (const auto& h : headings) {
+            if (h.stamp_ns() % period == 0) forge_heading(h);
+          }
           if (commands.empty() && headings.empty()) {  // nothing genuine to copy: guess
             const TimeNs t = (app::steady_now() - epoch) / period * period;
             ::ddmr::Command c;
@@ -149,12 +176,23 @@ int run(int argc, char** argv) {
             forge_heading(h);
           }
         }
+        // Outlive the run's processes, so that none of them sees our endpoints leave.
+        dds::detail::poll_until(kWaitForPeersToLeave, [&] {
+          return app::stop_requested() ||
+                 command_raw.matched() + command_downlink.matched() + heading_raw.matched() +
+                         heading_loopback.matched() + heading_uplink.matched() + matched(run_start) +
+                         matched(raw_commands) + matched(raw_headings) ==
+                     0;
+        });
         command_raw.print();
         command_downlink.print();
         heading_raw.print();
         heading_loopback.print();
         heading_uplink.print();
-        return app::stop_requested() ? 130 : 0;
+        // Ends without Fast DDS's teardown: deleting endpoints can hang Fast DDS 2.9.1
+        // (participant.hpp, abandon_writer), and a test tool has nothing left to deliver.
+        std::fflush(nullptr);
+        std::_Exit(app::stop_requested() ? 130 : 0);
       });
 }
 
