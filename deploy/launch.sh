@@ -11,6 +11,7 @@
 # deploy/security/make-credentials.sh wrote into CREDENTIALS_DIR; each process gets its
 # own folder of it (netem, operator-K, robot-K for the scenario's robot_id K).
 # Logs: OUTPUT/logs/{netem,operator,robot}.log. SIGINT/SIGTERM stop all three cleanly.
+# --timeout bounds each process: SIGTERM at the bound, SIGKILL 10 s later if it is still there.
 # Exit status: 0 when all three exit 0; otherwise the first non-zero status.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -58,12 +59,12 @@ stop_all() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done; }
 trap 'stop_all' INT TERM
 
 # The netem first: it publishes the link configuration the others adopt.
-timeout --signal=TERM "$timeout" "$build/netem/ddmr-netem" "${common[@]}" "${netem_security[@]}" > "$output/logs/netem.log" 2>&1 &
+timeout --signal=TERM --kill-after=10 "$timeout" "$build/netem/ddmr-netem" "${common[@]}" "${netem_security[@]}" > "$output/logs/netem.log" 2>&1 &
 pids+=($!)
-timeout --signal=TERM "$timeout" "$build/operator/ddmr-operator" "${common[@]}" "${operator_only[@]}" "${operator_security[@]}" \
+timeout --signal=TERM --kill-after=10 "$timeout" "$build/operator/ddmr-operator" "${common[@]}" "${operator_only[@]}" "${operator_security[@]}" \
   > "$output/logs/operator.log" 2>&1 &
 pids+=($!)
-timeout --signal=TERM "$timeout" "$build/robot/ddmr-robot" "${common[@]}" "${robot_security[@]}" > "$output/logs/robot.log" 2>&1 &
+timeout --signal=TERM --kill-after=10 "$timeout" "$build/robot/ddmr-robot" "${common[@]}" "${robot_security[@]}" > "$output/logs/robot.log" 2>&1 &
 pids+=($!)
 
 # The first process to fail decides the status; the others are stopped then, rather
