@@ -23,8 +23,8 @@ check "tau 0.55: the operator never engaged (no run.csv, no summary.json)" \
 # before it means the robot and the netem gave up by themselves (discovery timeout).
 check "tau 0.55: all three ended within the timeout (${launch_wall} s < $timeout_s s)" \
   awk -v w="$launch_wall" -v t="$timeout_s" 'BEGIN { exit !(w + 0 < t - 5) }'
-check "tau 0.55: no process was killed by the launch's timeout (no status 124)" \
-  bash -c "! grep -q 'exited with status 124' '$out.launch'"
+check "tau 0.55: no process was stopped by the launch's timeout (no status 124 or 137)" \
+  bash -c "! grep -qE 'exited with status (124|137)' '$out.launch'"
 no_process_left() { ! pgrep -f -- "--output $1( |\$)" > /dev/null; }  # pgrep never lists itself
 check "tau 0.55: no process of this run is left" no_process_left "$out"
 
