@@ -30,8 +30,9 @@ ProtectionLevel parse_protection_level(const std::string& text, const char* sour
 
 struct SecurityOptions {
   std::string dir;  // the process's credentials folder; empty: plain DDS, no security
-  // The strongest level, the default: on a 2-core host it holds the plain run's bounds,
-  // at about twice the CPU and hop latency (bench/security_cost.sh; docs/security.md).
+  // The strongest level, the default: on one 2-core host it holds the plain run's bounds,
+  // at about twice the CPU and hop latency (bench/security_cost.sh); across containers
+  // less surely (docs/security.md, "In containers").
   ProtectionLevel level = ProtectionLevel::kEncrypt;
   bool enabled() const { return !dir.empty(); }
 
