@@ -14,8 +14,6 @@ namespace ddmr::dds {
 
 namespace {
 
-bool is_set(const char* s) { return s != nullptr && *s != '\0'; }
-
 std::uint32_t checked_domain_id(long long id, const char* source) {
   core::require(id >= 0 && id <= kMaxDomainId, source, "must be a DDS domain id in [0, 232]", id);
   return static_cast<std::uint32_t>(id);

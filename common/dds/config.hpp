@@ -20,6 +20,9 @@ class DdsError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Whether an environment value is given: set and not empty (an empty one counts as unset).
+inline bool is_set(const char* env_value) { return env_value != nullptr && *env_value != '\0'; }
+
 // The domain id to use. `env_value` is the content of $DDMR_DOMAIN_ID (nullptr or empty:
 // unset). Throws core::ConfigError naming the source ("--domain", "DDMR_DOMAIN_ID",
 // "run.domain_id") unless the chosen value is an integer in [0, 232].

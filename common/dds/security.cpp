@@ -4,13 +4,12 @@
 #include <filesystem>
 
 #include "core/config_error.hpp"
+#include "dds/config.hpp"
 #include "security/credentials.hpp"
 
 namespace ddmr::dds {
 
 namespace {
-bool is_set(const char* s) { return s != nullptr && *s != '\0'; }
-
 std::string in_dir(const SecurityOptions& s, const std::string& file) {
   return (std::filesystem::absolute(s.dir) / file).lexically_normal().string();
 }
