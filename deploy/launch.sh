@@ -29,7 +29,7 @@ while [ $# -gt 0 ]; do
     --quiet) common+=("$1"); shift ;;
     --force|--record-all) operator_only+=("$1"); shift ;;
     --timeout) timeout="$2"; shift 2 ;;
-    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *) echo "launch.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
