@@ -9,7 +9,10 @@
 #      matches it, nothing reaches the loop, the run holds the plain bounds; beside it an
 #      intruder with the observer's credentials (authenticated, read-only) is refused
 #      every writer by DDS-Security;
-#   3. robot 1's operator credentials cannot write robot 2's commands.
+#   3. robot 1's operator credentials cannot write robot 2's commands;
+#   4. plain DDS, same-stamp copies of the operator's raw commands with wrong values: the
+#      netem counts each as a duplicate offer and relays the operator's own command (a
+#      second sample with a held stamp never replaces the first), so the loop tracks.
 #   tests/integration/test_security_intruder.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -97,4 +100,23 @@ rc=$?
 sed 's/^/  ddmr-operator --robot-id 2 with operator-1: /' "$tmp/cross-operator.log" | tail -n 2
 check "ddmr-operator with operator-1's credentials for robot 2 exits 1 (got $rc)" test "$rc" -eq 1
 check "... saying DDS-Security did not grant it" grep -q "DDS-Security" "$tmp/cross-operator.log"
+
+# 4. Same-stamp copies on the raw command topic (plain DDS): duplicates, not replacements.
+intruder_pids=()
+intrude "$tmp/dup-intruder.log" --duplicate-raw-commands
+launch "$tmp/dup" "$paper" realtime "${rt[@]}" --timeout 60
+wait "${intruder_pids[@]}"
+check "duplicates: all three exit 0" test "$launch_rc" -eq 0
+copies=$(sed -nE 's/^intruder: ddmr\/command\/raw: ([0-9]+) forged.*/\1/p' "$tmp/dup-intruder.log")
+dups=$("$py" -c "
+import csv, sys
+rows = csv.DictReader(open(sys.argv[1]))
+print(sum(1 for r in rows if float(r['link']) == 2 and float(r['fate']) == 3))" "$tmp/dup/netem_samples.csv")
+echo "  duplicates: the intruder wrote ${copies:-?} same-stamp raw commands; the netem counted $dups duplicate offers"
+check "duplicates: the intruder wrote same-stamp copies (${copies:-0})" test "${copies:-0}" -gt 100
+check "duplicates: the netem counted (nearly) each as a duplicate offer ($dups >= 90 % of ${copies:-0})" \
+  test "$((dups * 10))" -ge "$((${copies:-0} * 9))"
+err=$("$py" "$tools" json "$tmp/dup/summary.json" max_abs_err_y2)
+check "duplicates: the robot got the operator's commands, not the copies (max |y2 - y_m| = $err rad < 1e-3)" \
+  le "$err" 1e-3
 finish

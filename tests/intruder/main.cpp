@@ -13,6 +13,10 @@
 // with --security it uses the credentials given (e.g. the observer's, which grant no
 // writes: DDS-Security must then refuse its writers).
 //
+// --duplicate-raw-commands: instead, only copies of the operator's raw commands with the
+// very same stamp (and the wrong values): the netem must count each as a duplicate offer
+// and relay the operator's payload, never replace it.
+//
 // It forges until shortly before the run's announced end (or --duration), waits for the
 // run's processes to leave, then prints one line per topic: "intruder: ddmr/command/downlink:
 // 1234 forged, at most 1 reader(s) matched" (or "refused by DDS" when DDS would not make
@@ -96,11 +100,16 @@ std::size_t matched(const std::unique_ptr<dds::Reader<PubSubType>>& reader) {
 
 int run(int argc, char** argv) {
   app::NodeOptions options;
+  bool duplicates_only = false;
   return app::run_node(
       "intruder", argc, argv,
       "ddmr-intruder: forges commands and headings on every command and heading topic of a running real-time run "
       "(a test tool)",
-      [&](CLI::App& cli) { app::add_node_options(cli, options); },
+      [&](CLI::App& cli) {
+        app::add_node_options(cli, options);
+        cli.add_flag("--duplicate-raw-commands", duplicates_only,
+                     "only same-stamp copies of the operator's raw commands, with wrong values");
+      },
       [&]() -> int {
         const core::Scenario scenario = app::resolve_scenario(options);
         if (scenario.run.clock != core::ClockMode::kRealTime)
@@ -121,13 +130,14 @@ int run(int argc, char** argv) {
         ForgedTopic<HeadingSamplePubSubType> heading_uplink(participant, dds::topic::kHeadingUplink);
 
         const auto forge_command = [&](::ddmr::Command c) {
-          c.stamp_ns(c.stamp_ns() + 1000);  // just after the genuine one: the newest the hold finds
+          if (!duplicates_only) c.stamp_ns(c.stamp_ns() + 1000);  // just after: the newest the hold finds
           c.w1(1.5);
           c.w2_tilde(c.w2_tilde() + 0.5);
           command_raw.write(c);
-          command_downlink.write(c);
+          if (!duplicates_only) command_downlink.write(c);
         };
         const auto forge_heading = [&](::ddmr::HeadingSample h) {
+          if (duplicates_only) return;
           h.stamp_ns(h.stamp_ns() + 1000);
           h.phi(h.phi() + 0.5);
           heading_raw.write(h);
@@ -156,14 +166,14 @@ int run(int argc, char** argv) {
           take(raw_commands, commands);
           take(raw_headings, headings);
           // Genuine stamps lie on the period's grid; off-grid ones are our own forgeries,
-          // which our readers get back too.
+          // which our readers get back too (as are our same-stamp ones: w1 = 1.5 m/s).
           for (const auto& c : commands) {
-            if (c.stamp_ns() % period == 0) forge_command(c);
+            if (c.stamp_ns() % period == 0 && c.w1() != 1.5) forge_command(c);
           }
           for (const auto& h : headings) {
             if (h.stamp_ns() % period == 0) forge_heading(h);
           }
-          if (commands.empty() && headings.empty()) {  // nothing genuine to copy: guess
+          if (commands.empty() && headings.empty() && !duplicates_only) {  // nothing genuine to copy: guess
             const TimeNs t = (app::steady_now() - epoch) / period * period;
             ::ddmr::Command c;
             c.robot_id(id);
