@@ -9,7 +9,8 @@
 #      matches it, nothing reaches the loop, the run holds the plain bounds; beside it an
 #      intruder with the observer's credentials (authenticated, read-only) is refused
 #      every writer by DDS-Security;
-#   3. robot 1's operator credentials cannot write robot 2's commands;
+#   3. robot 1's operator credentials cannot write robot 2's commands, and each identity
+#      may make exactly the command and heading writers its grant names;
 #   4. plain DDS, same-stamp copies of the operator's raw commands with wrong values: the
 #      netem counts each as a duplicate offer and relays the operator's own command (a
 #      second sample with a held stamp never replaces the first), so the loop tracks.
@@ -94,6 +95,26 @@ for t in ddmr/command/raw ddmr/command/downlink; do
   check "operator-1's credentials are refused a writer on robot 2's $t" \
     grep -qxF "intruder: $t: refused by DDS" "$tmp/cross.log"
 done
+# The grants, topic by topic: which of the five command and heading writers each identity
+# may make in its own robot's partition (and robot 1's identity none in robot 2's).
+# grants IDENTITY ROBOT_ID TOPIC...: exactly these TOPICs get a writer, the others are refused.
+grants() {
+  local who="$1" id="$2" t
+  shift 2
+  "$intruder" --scenario "$paper" --domain "$domain" --clock realtime "${tau[@]}" --robot-id "$id" --duration 0.2 \
+    --quiet --security "$creds/$who" > "$tmp/grants-$who-$id.log" 2>&1
+  for t in "${topics[@]}"; do
+    if [[ " $* " == *" $t "* ]]; then
+      check "grants: $who may write $t of robot $id" grep -qE "^intruder: $t: [0-9]+ forged" "$tmp/grants-$who-$id.log"
+    else
+      check "grants: $who may not write $t of robot $id" grep -qxF "intruder: $t: refused by DDS" "$tmp/grants-$who-$id.log"
+    fi
+  done
+}
+grants robot-1 1 ddmr/heading/raw
+grants operator-1 1 ddmr/command/raw
+grants netem 1 ddmr/command/downlink ddmr/heading/loopback ddmr/heading/uplink
+grants robot-1 2
 "$operator" --scenario "$paper" --domain "$domain" --clock realtime "${tau[@]}" --robot-id 2 --security "$creds/operator-1" \
   --output "$tmp/cross-operator" --quiet > "$tmp/cross-operator.log" 2>&1
 rc=$?

@@ -155,6 +155,7 @@ int run(int argc, char** argv) {
         std::vector<::ddmr::RunStart> starts;
         std::vector<::ddmr::Command> commands;
         std::vector<::ddmr::HeadingSample> headings;
+        std::vector<::ddmr::Command> held_back;  // --duplicate-raw-commands: copies due next period
         for (TimeNs next = app::steady_now(); next < stop_at && !app::stop_requested(); next += period) {
           app::sleep_until(next);
           take(run_start, starts);
@@ -167,8 +168,18 @@ int run(int argc, char** argv) {
           take(raw_headings, headings);
           // Genuine stamps lie on the period's grid; off-grid ones are our own forgeries,
           // which our readers get back too (as are our same-stamp ones: w1 = 1.5 m/s).
+          // Same-stamp copies go out one period after the genuine command was read, so that
+          // the netem surely has the genuine one first (the rule under test is "the first
+          // offer of a stamp stands").
+          for (const auto& c : held_back) forge_command(c);
+          held_back.clear();
           for (const auto& c : commands) {
-            if (c.stamp_ns() % period == 0 && c.w1() != 1.5) forge_command(c);
+            if (c.stamp_ns() % period != 0 || c.w1() == 1.5) continue;
+            if (duplicates_only) {
+              held_back.push_back(c);
+            } else {
+              forge_command(c);
+            }
           }
           for (const auto& h : headings) {
             if (h.stamp_ns() % period == 0) forge_heading(h);
