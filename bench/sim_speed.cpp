@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "core/scenario.hpp"
-#include "core/simulation.hpp"
+#include "core/config/scenario_yaml.hpp"
+#include "core/nodes/simulation.hpp"
 
 int main(int argc, char** argv) {
   const std::string path = argc > 1 ? argv[1] : DDMR_SOURCE_DIR "/deploy/scenarios/paper.yaml";

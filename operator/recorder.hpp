@@ -7,8 +7,9 @@
 
 #include <ddmr.h>
 
-#include "core/csv_writer.hpp"
-#include "core/run_recorder.hpp"
+#include "core/record/csv_writer.hpp"
+#include "core/control/outer_layer.hpp"
+#include "core/record/run_recorder.hpp"
 
 namespace ddmr::op {
 

@@ -1,6 +1,6 @@
 #include "sample_tap.hpp"
 
-#include "core/time.hpp"
+#include "core/base/time.hpp"
 #include "dds/topics.hpp"
 
 namespace ddmr::op {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "core/csv_writer.hpp"
+#include "core/record/csv_writer.hpp"
 #include "dds/inbox.hpp"
 #include "dds/participant.hpp"
 #include "dds/reader.hpp"

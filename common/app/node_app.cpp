@@ -8,7 +8,8 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
-#include "core/config_error.hpp"
+#include "core/config/scenario_yaml.hpp"
+#include "core/base/config_error.hpp"
 
 namespace ddmr::app {
 

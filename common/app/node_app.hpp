@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-#include "core/scenario.hpp"
+#include "core/config/scenario.hpp"
 
 namespace CLI {
 class App;

@@ -6,7 +6,7 @@
 
 #include <cerrno>
 
-#include "core/time.hpp"
+#include "core/base/time.hpp"
 
 namespace ddmr::app {
 

@@ -1,29 +1,61 @@
-# The pure control core: Eigen and the standard library only (no middleware, no clock,
-# no global randomness). tests/core_purity_check.cmake enforces the first rule.
-add_library(ddmr_core STATIC
-  time.cpp
-  config_error.cpp
-  robot_params.cpp
-  plant.cpp
-  onboard_controller.cpp
-  signals.cpp
-  stations.cpp
-  run_recorder.cpp
-  sample_screen.cpp
-  watchdog.cpp
-  safe_mode.cpp
-  netem_links.cpp
-  linear_model.cpp
-  design.cpp
-  quasi_polynomial.cpp
-  reference_model.cpp
-  outer_layer.cpp
-  scenario.cpp
-  simulation.cpp
-  growth_fit.cpp
-  csv_writer.cpp
-  netem.cpp
-  loop_timing.cpp
-)
-target_include_directories(ddmr_core PUBLIC ${PROJECT_SOURCE_DIR}/common)
-target_link_libraries(ddmr_core PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+# The pure core, one target per concern. Each links only what it uses, so the layering is
+# enforced by the linker and by the include graph:
+#
+#   base (time, configuration errors)      standard library only
+#   math (polynomials, quasi-polynomials,  Eigen
+#         state-space models, growth fits)
+#   model (robot, plant, reference model)  math
+#   design (gains, tau_max)                math
+#   control (on-board layers, outer layer) model, design
+#   safety (watchdog, safe mode, screens)  design
+#   link (netem impairment and playout,    base
+#         lockstep promises, loop timing)
+#   scenario (the run's parameters and     model, design, control, safety, link
+#             their rules)
+#   record (run.csv rows, CSV writer)      scenario
+#   nodes (robot, operator and netem       scenario, record
+#          cores; the stations; the
+#          in-process simulator)
+#   config (YAML in and out)               scenario, yaml-cpp (privately: nobody else sees it)
+#
+# No middleware and no clock anywhere: tests/core_purity_check.cmake enforces the first rule.
+function(ddmr_core_library name)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/common)
+endfunction()
+
+ddmr_core_library(ddmr_base base/time.cpp base/config_error.cpp)
+
+ddmr_core_library(ddmr_math math/quasi_polynomial.cpp math/growth_fit.cpp math/linear_model.cpp)
+target_link_libraries(ddmr_math PUBLIC ddmr_base Eigen3::Eigen)
+
+ddmr_core_library(ddmr_model model/robot_params.cpp model/plant.cpp model/reference_model.cpp)
+target_link_libraries(ddmr_model PUBLIC ddmr_math)
+
+ddmr_core_library(ddmr_design design/design.cpp)
+target_link_libraries(ddmr_design PUBLIC ddmr_math)
+
+ddmr_core_library(ddmr_control control/onboard_controller.cpp control/outer_layer.cpp control/signals.cpp)
+target_link_libraries(ddmr_control PUBLIC ddmr_model ddmr_design)
+
+ddmr_core_library(ddmr_safety safety/watchdog.cpp safety/safe_mode.cpp safety/sample_screen.cpp)
+target_link_libraries(ddmr_safety PUBLIC ddmr_design ddmr_control)
+
+ddmr_core_library(ddmr_link link/netem.cpp link/loop_timing.cpp)
+target_link_libraries(ddmr_link PUBLIC ddmr_base)
+
+ddmr_core_library(ddmr_scenario config/scenario.cpp config/resting.cpp)
+target_link_libraries(ddmr_scenario PUBLIC ddmr_model ddmr_design ddmr_control ddmr_safety ddmr_link)
+
+ddmr_core_library(ddmr_record record/run_recorder.cpp record/csv_writer.cpp)
+target_link_libraries(ddmr_record PUBLIC ddmr_scenario)
+
+ddmr_core_library(ddmr_nodes nodes/stations.cpp nodes/netem_links.cpp nodes/simulation.cpp)
+target_link_libraries(ddmr_nodes PUBLIC ddmr_scenario ddmr_record)
+
+ddmr_core_library(ddmr_config config/scenario_yaml.cpp)
+target_link_libraries(ddmr_config PUBLIC ddmr_scenario PRIVATE yaml-cpp)
+
+# Everything above, for the processes and tools that use the whole core.
+add_library(ddmr_core INTERFACE)
+target_link_libraries(ddmr_core INTERFACE ddmr_nodes ddmr_config)

@@ -4,7 +4,7 @@
 #include <cerrno>
 #include <string>
 
-#include "core/config_error.hpp"
+#include "core/base/config_error.hpp"
 
 #ifndef DDMR_DDS_PROFILES_DEFAULT
 #error "DDMR_DDS_PROFILES_DEFAULT must be defined by the build (path of deploy/dds/profiles.xml)"

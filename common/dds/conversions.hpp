@@ -3,10 +3,11 @@
 // the only place both meet. Stamps are run-time nanoseconds on both sides.
 #include <ddmr.h>
 
-#include "core/lockstep.hpp"
-#include "core/netem.hpp"
-#include "core/run_recorder.hpp"
-#include "core/signals.hpp"
+#include "core/link/lockstep.hpp"
+#include "core/link/netem.hpp"
+#include "core/record/run_recorder.hpp"
+#include "core/control/outer_layer.hpp"
+#include "core/control/signals.hpp"
 
 namespace ddmr::dds {
 

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "app/node_app.hpp"
-#include "core/sample_screen.hpp"
+#include "core/safety/sample_screen.hpp"
 #include "dds/inbox.hpp"
 #include "dds/participant.hpp"
 #include "dds/reader.hpp"

@@ -26,7 +26,7 @@
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
-#include "core/single_writer.hpp"
+#include "core/safety/single_writer.hpp"
 #include "dds/inbox.hpp"
 #include "dds/participant.hpp"
 #include "dds/peer_count.hpp"

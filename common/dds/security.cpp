@@ -3,7 +3,7 @@
 #include <chrono>
 #include <filesystem>
 
-#include "core/config_error.hpp"
+#include "core/base/config_error.hpp"
 #include "dds/config.hpp"
 #include "security/credentials.hpp"
 

@@ -23,7 +23,8 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <gtest/gtest.h>
 
-#include "core/config_error.hpp"
+#include "core/config/scenario_yaml.hpp"
+#include "core/base/config_error.hpp"
 #include "dds/config.hpp"
 #include "dds/inbox.hpp"
 #include "dds/node_support.hpp"

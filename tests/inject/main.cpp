@@ -46,7 +46,7 @@
 
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
-#include "core/config_error.hpp"
+#include "core/base/config_error.hpp"
 #include "dds/conversions.hpp"
 #include "dds/node_support.hpp"
 #include "dds/participant.hpp"

@@ -34,7 +34,7 @@
 
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
-#include "core/config_error.hpp"
+#include "core/base/config_error.hpp"
 #include "dds/node_support.hpp"
 #include "dds/participant.hpp"
 

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "core/run_recorder.hpp"
-#include "core/scenario.hpp"
-#include "core/simulation.hpp"
+#include "core/record/run_recorder.hpp"
+#include "core/config/scenario_yaml.hpp"
+#include "core/nodes/simulation.hpp"
 
 namespace ddmr::core {
 namespace {

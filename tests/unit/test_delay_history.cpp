@@ -1,8 +1,8 @@
 // The consumer side of a constant-delay link: usable from stamp + tau on, never before.
 #include <gtest/gtest.h>
 
-#include "core/delay_history.hpp"
-#include "core/signals.hpp"
+#include "core/control/delay_history.hpp"
+#include "core/control/signals.hpp"
 
 namespace ddmr::core {
 namespace {

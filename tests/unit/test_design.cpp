@@ -4,9 +4,9 @@
 #include <cmath>
 #include <random>
 
-#include "core/config_error.hpp"
-#include "core/design.hpp"
-#include "core/reference_model.hpp"
+#include "core/base/config_error.hpp"
+#include "core/design/design.hpp"
+#include "core/model/reference_model.hpp"
 
 namespace ddmr::core {
 namespace {

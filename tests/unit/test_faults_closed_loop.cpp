@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "core/scenario.hpp"
-#include "core/simulation.hpp"
+#include "core/config/scenario_yaml.hpp"
+#include "core/nodes/simulation.hpp"
 
 namespace ddmr::core {
 namespace {

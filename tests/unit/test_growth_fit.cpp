@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "core/growth_fit.hpp"
+#include "core/math/growth_fit.hpp"
 
 namespace ddmr::core {
 namespace {

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "core/lockstep.hpp"
-#include "core/loop_timing.hpp"
+#include "core/link/lockstep.hpp"
+#include "core/link/loop_timing.hpp"
 
 namespace ddmr::core {
 namespace {

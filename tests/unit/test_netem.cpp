@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "core/config_error.hpp"
-#include "core/netem.hpp"
-#include "core/netem_links.hpp"
+#include "core/base/config_error.hpp"
+#include "core/link/netem.hpp"
+#include "core/nodes/netem_links.hpp"
 
 namespace ddmr::core {
 namespace {

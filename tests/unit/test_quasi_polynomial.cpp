@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "core/quasi_polynomial.hpp"
+#include "core/math/quasi_polynomial.hpp"
 
 namespace ddmr::core {
 namespace {

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "core/config_error.hpp"
-#include "core/linear_model.hpp"
-#include "core/reference_model.hpp"
+#include "core/base/config_error.hpp"
+#include "core/math/linear_model.hpp"
+#include "core/model/reference_model.hpp"
 
 namespace ddmr::core {
 namespace {

@@ -5,11 +5,11 @@
 #include <ostream>
 #include <random>
 
-#include "core/config_error.hpp"
-#include "core/design.hpp"
-#include "core/onboard_controller.hpp"
-#include "core/plant.hpp"
-#include "core/scenario.hpp"
+#include "core/base/config_error.hpp"
+#include "core/design/design.hpp"
+#include "core/control/onboard_controller.hpp"
+#include "core/model/plant.hpp"
+#include "core/config/scenario.hpp"
 
 namespace ddmr::core {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "core/config_error.hpp"
-#include "core/safe_mode.hpp"
+#include "core/base/config_error.hpp"
+#include "core/safety/safe_mode.hpp"
 
 namespace ddmr::core {
 namespace {

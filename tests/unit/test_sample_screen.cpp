@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 
-#include "core/config_error.hpp"
-#include "core/sample_screen.hpp"
+#include "core/base/config_error.hpp"
+#include "core/safety/sample_screen.hpp"
 
 namespace ddmr::core {
 namespace {

@@ -1,7 +1,7 @@
 // Scenario loading: the paper file, the round trip through to_yaml, one test per kind
 // of bad input and per validation rule (each checks the field and the rule), garbage
 // inputs, and command-line overrides.
-#include "core/scenario.hpp"
+#include "core/config/scenario_yaml.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <limits>
 #include <string>
 
-#include "core/config_error.hpp"
+#include "core/base/config_error.hpp"
 
 #ifndef DDMR_SOURCE_DIR
 #define DDMR_SOURCE_DIR "."

@@ -1,4 +1,4 @@
-#include "core/single_writer.hpp"
+#include "core/safety/single_writer.hpp"
 
 #include <gtest/gtest.h>
 

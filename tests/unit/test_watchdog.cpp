@@ -2,8 +2,8 @@
 // inputs are on time again.
 #include <gtest/gtest.h>
 
-#include "core/config_error.hpp"
-#include "core/watchdog.hpp"
+#include "core/base/config_error.hpp"
+#include "core/safety/watchdog.hpp"
 
 namespace ddmr::core {
 namespace {

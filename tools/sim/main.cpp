@@ -19,10 +19,10 @@
 #include <vector>
 
 #include "app/node_app.hpp"
-#include "core/config_error.hpp"
-#include "core/csv_writer.hpp"
-#include "core/scenario.hpp"
-#include "core/simulation.hpp"
+#include "core/base/config_error.hpp"
+#include "core/record/csv_writer.hpp"
+#include "core/config/scenario_yaml.hpp"
+#include "core/nodes/simulation.hpp"
 #include "sweep.hpp"
 
 namespace {

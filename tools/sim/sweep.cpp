@@ -5,9 +5,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/csv_writer.hpp"
-#include "core/design.hpp"
-#include "core/simulation.hpp"
+#include "core/record/csv_writer.hpp"
+#include "core/design/design.hpp"
+#include "core/nodes/simulation.hpp"
 
 namespace ddmr::sim {
 

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "core/scenario.hpp"
+#include "core/config/scenario.hpp"
 
 namespace ddmr::sim {
 

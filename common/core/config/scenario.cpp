@@ -1,0 +1,189 @@
+// The scenario's rules: every section's validate(), the cross rules, the real-time rules
+// and the tau_max refusal. The YAML side (reading, writing, overrides) is scenario_yaml.cpp.
+#include "core/config/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/base/config_error.hpp"
+#include "core/config/field_text.hpp"
+
+namespace ddmr::core {
+
+using namespace field_text;
+
+// ---------------------------------------------------------------------------
+// Rules of the sections defined in scenario.hpp.
+
+void LinkDelays::validate() const {
+  for (const auto& [v, name] : {std::pair{tau_up, "tau_up"}, std::pair{tau_down, "tau_down"}}) {
+    require(std::isfinite(v) && v >= 0.0, name, "must be a finite delay >= 0 s", v);
+    seconds_to_ns(v, name);  // representable on the ns clock
+  }
+  validate_within("uplink", [&] { uplink.validate(); });
+  validate_within("loopback", [&] { loopback.validate(); });
+  validate_within("downlink", [&] { downlink.validate(); });
+}
+
+void Rates::validate() const {
+  const TimeNs inner_ns = period_from_rate(inner, "inner");
+  // Layers 1+2 run on the inner grid; every other periodic event must fall on it, or
+  // the event times drift against the zero-order-hold intervals.
+  for (const auto& [rate, name] :
+       {std::pair{sensor, "sensor"}, std::pair{outer, "operator"}, std::pair{record, "record"}}) {
+    const TimeNs period = period_from_rate(rate, name);
+    require(period % inner_ns == 0, name,
+            "must have a period that is a whole multiple of the inner period (" + std::to_string(inner_ns) +
+                " ns); its period is " + std::to_string(period) + " ns",
+            rate);
+  }
+  require(plant_substeps >= 1 && plant_substeps <= 1000, "plant_substeps", "must be an integer in [1, 1000]",
+          plant_substeps);
+}
+
+void OperatingPoint::validate() const {
+  require(std::isfinite(linear_velocity), "linear_velocity", "must be a finite number", linear_velocity);
+  require(std::isfinite(heading), "heading", "must be a finite number", heading);
+}
+
+void StepSchedule::validate() const {
+  // Field names start with "[i]" so the owner's prefix gives "commands.heading[i].at".
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const std::string at_field = indexed("", i) + ".at";
+    const Step& s = steps[i];
+    require(std::isfinite(s.at) && s.at >= 0.0, at_field, "must be a finite time >= 0 s", s.at);
+    seconds_to_ns(s.at, at_field.c_str());
+    if (i > 0) {
+      require(s.at > steps[i - 1].at, at_field,
+              "must be strictly increasing (the previous step is at " + show(steps[i - 1].at) + " s)",
+              s.at);
+    }
+    require(std::isfinite(s.value), indexed("", i) + ".value", "must be a finite number", s.value);
+  }
+}
+
+double StepSchedule::value_at(double t_seconds, double before_first) const {
+  // The last step with at <= t: upper_bound finds the first with at > t.
+  const auto after = std::upper_bound(steps.begin(), steps.end(), t_seconds,
+                                      [](double t, const Step& s) { return t < s.at; });
+  return after == steps.begin() ? before_first : std::prev(after)->value;
+}
+
+void Disturbances::validate() const {
+  require(std::isfinite(heading_history_offset), "heading_history_offset", "must be a finite number",
+          heading_history_offset);
+  for (std::size_t i = 0; i < torque_pulses.size(); ++i) {
+    const TorquePulse& p = torque_pulses[i];
+    const std::string item = indexed("torque_pulses", i);
+    require(std::isfinite(p.start) && p.start >= 0.0, item + ".start", "must be a finite time >= 0 s", p.start);
+    require(std::isfinite(p.duration) && p.duration > 0.0, item + ".duration", "must be a finite time > 0 s",
+            p.duration);
+    require(std::isfinite(p.left), item + ".left", "must be a finite torque", p.left);
+    require(std::isfinite(p.right), item + ".right", "must be a finite torque", p.right);
+  }
+}
+
+void Noise::validate() const {
+  require(std::isfinite(heading_std) && heading_std >= 0.0, "heading_std", "must be a finite number >= 0",
+          heading_std);
+  require(std::isfinite(heading_rate_std) && heading_rate_std >= 0.0, "heading_rate_std",
+          "must be a finite number >= 0", heading_rate_std);
+}
+
+void RunParams::validate() const {
+  require(robot_id >= 1, "robot_id", "must be >= 1", robot_id);
+  require(domain_id >= 0 && domain_id <= 232, "domain_id", "must be a DDS domain id in [0, 232]", domain_id);
+  require(std::isfinite(release_lead) && release_lead >= 0.0 && release_lead <= 1.0, "release_lead",
+          "must be a time in [0, 1] s", release_lead);
+  require(std::isfinite(discovery_timeout) && discovery_timeout > 0.0 && discovery_timeout <= 600.0,
+          "discovery_timeout", "must be a time in (0, 600] s", discovery_timeout);
+  require(std::isfinite(start_delay) && start_delay >= 0.0 && start_delay <= 60.0, "start_delay",
+          "must be a time in [0, 60] s", start_delay);
+}
+
+void validate_for_realtime(const Scenario& s) {
+  const double lead = s.run.release_lead;
+  const auto hold_rule = [&](double hold, const char* field) {
+    require(hold >= lead, field,
+            "must be at least run.release_lead = " + show(lead) +
+                " s in real time (a sample cannot be delivered before it is sent; the paper's tau_down = 0 "
+                "runs in lockstep, or split tau as e.g. tau_up = 0.295, tau_down = 0.005)",
+            hold);
+  };
+  hold_rule(s.links.tau_up, "links.tau_up");
+  hold_rule(s.links.tau_down, "links.tau_down");
+  const double longest_period = std::max(1.0 / s.rates.sensor, 1.0 / s.rates.outer);
+  require(lead >= longest_period, "run.release_lead",
+          "must cover a sensor and an operator period (" + show(longest_period) + " s) in real time", lead);
+}
+
+void Scenario::validate() const {
+  require(!name.empty(), "name", "must not be empty", "\"\"");
+  validate_within("robot", [&] { robot.validate(); });
+  validate_within("inner_loop", [&] { inner.validate(); });
+  validate_within("design", [&] { design.validate(); });
+  validate_within("reference_model", [&] { reference_model.validate(); });
+  validate_within("links", [&] { links.validate(); });
+  validate_within("rates", [&] { rates.validate(); });
+  validate_within("operating_point", [&] { operating_point.validate(); });
+  validate_within("commands.linear_velocity", [&] { commands.linear_velocity.validate(); });
+  validate_within("commands.heading", [&] { commands.heading.validate(); });
+  validate_within("disturbance", [&] { disturbance.validate(); });
+  validate_within("noise", [&] { noise.validate(); });
+  validate_within("run", [&] { run.validate(); });
+  validate_within("safety", [&] { safety.validate(); });
+  require(std::isfinite(duration) && duration > 0.0, "duration", "must be a finite time > 0 s", duration);
+  const TimeNs inner_ns = period_from_rate(rates.inner, "rates.inner");  // valid: checked above
+  require(seconds_to_ns(duration, "duration") >= inner_ns, "duration",
+          "must be at least one inner period (" + show(to_seconds(inner_ns)) + " s)", duration);
+  require(schemes.inner_loop != InnerLoopScheme::kMidpointPrediction || inner_ns % 2 == 0, "rates.inner",
+          "must give an even number of nanoseconds per period for schemes.inner_loop midpoint_prediction (it "
+          "evaluates at half a period)",
+          rates.inner);
+  require(!output.empty(), "output", "must not be empty", "\"\"");
+  hold_gains(safety, derive_gains(design).layer2);  // the safe mode's heading loop exists for this design
+
+  // Headings and speeds that the robot's sample screen rejects as out of physical range
+  // cannot be tracked; finite but absurd values (1e308) also overflow the law. Refused
+  // here, so the in-process simulator and the processes never meet them.
+  const ScreenParams& screen = safety.screen;
+  const auto within = [](double bound, const char* bound_name, const char* unit, const char* what) {
+    return [=](double v, const std::string& field) {
+      require(std::abs(v) <= bound, field,
+              std::string("must be at most safety.screen.") + bound_name + " = " + show(bound) + " " + unit +
+                  " in magnitude (the robot's sample screen rejects " + what + " beyond it)",
+              v);
+    };
+  };
+  const auto heading_rule = within(screen.max_abs_heading, "max_abs_heading", "rad", "headings");
+  const auto speed_rule = within(screen.max_abs_speed_command, "max_abs_speed_command", "m/s", "speed commands");
+  heading_rule(operating_point.heading, "operating_point.heading");
+  speed_rule(operating_point.linear_velocity, "operating_point.linear_velocity");
+  for (std::size_t i = 0; i < commands.heading.steps.size(); ++i) {
+    heading_rule(commands.heading.steps[i].value, indexed("commands.heading", i) + ".value");
+  }
+  for (std::size_t i = 0; i < commands.linear_velocity.steps.size(); ++i) {
+    speed_rule(commands.linear_velocity.steps[i].value, indexed("commands.linear_velocity", i) + ".value");
+  }
+  // The delayed-heading histories start at this heading (stations.cpp, resting_heading).
+  require(std::abs(operating_point.heading + disturbance.heading_history_offset) <= screen.max_abs_heading,
+          "disturbance.heading_history_offset",
+          "must keep operating_point.heading + heading_history_offset at most safety.screen.max_abs_heading = " +
+              show(screen.max_abs_heading) + " rad in magnitude (the robot's sample screen rejects headings beyond it)",
+          disturbance.heading_history_offset);
+}
+
+void refuse_tau_beyond_tau_max(const Scenario& s, const std::string& whose, const std::string& remedy) {
+  const double tau = s.links.total(), bound = tau_max(s.design);
+  if (tau < bound) return;
+  // Shortest round-trip digits: "0.5 s is not below tau_max = 0.4999999908642113 s" (the
+  // paper's design) shows the difference that six digits hid ("0.500000 ... 0.500000").
+  throw ConfigError("links", whose + " delay tau = tau_up + tau_down = " + format_double(tau) +
+                                 " s is not below tau_max = " + format_double(bound) +
+                                 " s: the loop would be unstable (" + remedy + ")");
+}
+
+
+}  // namespace ddmr::core

@@ -1,0 +1,94 @@
+#pragma once
+// The consumer side of the constant-delay links (control-spec §5): timestamped
+// samples, each usable from stamp + delay on and never before; before the first
+// usable sample the history answers with a defined value (the operating point).
+// Samples may arrive out of order (they are kept sorted by stamp); a second sample
+// with a stamp already held is a duplicate and is ignored.
+#include <algorithm>
+#include <cstddef>
+#include <deque>
+#include <iterator>
+#include <stdexcept>
+#include <utility>
+
+#include "core/base/time.hpp"
+
+namespace ddmr::core {
+
+template <typename Payload>
+class DelayHistory {
+ public:
+  struct Entry {
+    TimeNs stamp;  // [ns] when the sample was taken at its source
+    Payload payload;
+  };
+
+  DelayHistory(TimeNs delay, Payload before_first) : delay_(delay), before_first_(std::move(before_first)) {
+    if (delay < 0) throw std::invalid_argument("DelayHistory: delay must be >= 0");
+  }
+
+  TimeNs delay() const { return delay_; }
+  std::size_t size() const { return entries_.size(); }
+  const Payload& before_first() const { return before_first_; }
+
+  // Returns false (and keeps the held one) for a duplicate stamp.
+  bool insert(TimeNs stamp, Payload payload) {
+    auto pos = entries_.end();
+    while (pos != entries_.begin() && std::prev(pos)->stamp > stamp) --pos;  // usually already at the end
+    if (pos != entries_.begin() && std::prev(pos)->stamp == stamp) return false;
+    entries_.insert(pos, Entry{stamp, std::move(payload)});
+    return true;
+  }
+
+  // The latest sample with stamp + delay <= now, or nullptr before the first one; with
+  // `previous`, also the one before it (for finite differences), or nullptr.
+  const Entry* latest_usable(TimeNs now, const Entry** previous = nullptr) const {
+    const std::size_t n = count_usable(now);
+    if (previous != nullptr) *previous = n > 1 ? &entries_[n - 2] : nullptr;
+    return n > 0 ? &entries_[n - 1] : nullptr;
+  }
+
+  // Drops samples older than the latest usable one at `now` and `keep` before it:
+  // a consumer whose queries never go back in time needs nothing older. O(1) amortised.
+  void forget_before(TimeNs now, std::size_t keep = 1) {
+    while (entries_.size() > keep + 1 && entries_[keep + 1].stamp <= now - delay_) entries_.pop_front();
+  }
+
+ private:
+  std::size_t count_usable(TimeNs now) const {
+    // Entries are sorted by stamp, and a long delay holds many not-yet-usable ones.
+    const TimeNs newest_usable_stamp = now - delay_;
+    const auto end = std::upper_bound(entries_.begin(), entries_.end(), newest_usable_stamp,
+                                      [](TimeNs s, const Entry& e) { return s < e.stamp; });
+    return static_cast<std::size_t>(end - entries_.begin());
+  }
+  TimeNs delay_;
+  Payload before_first_;
+  std::deque<Entry> entries_;
+};
+
+// How a consumer fills the time between samples.
+enum class HoldOrder { kZero = 0, kFirst = 1, kSecond = 2 };
+
+struct Extrapolated {
+  double value;
+  double rate;
+};
+
+// value + rate*age (+ acc*age^2/2 at second order); rate + acc*age at second order.
+// age [s] >= 0 is the time since the sample's stamp, minus nothing: the caller passes
+// (now - delay) - stamp.
+constexpr Extrapolated extrapolate(double value, double rate, double acceleration, double age,
+                                   HoldOrder order) {
+  switch (order) {
+    case HoldOrder::kZero:
+      return {value, rate};
+    case HoldOrder::kFirst:
+      return {value + rate * age, rate};
+    case HoldOrder::kSecond:
+      break;
+  }
+  return {value + rate * age + 0.5 * acceleration * age * age, rate + acceleration * age};
+}
+
+}  // namespace ddmr::core

@@ -1,0 +1,117 @@
+#include "core/math/linear_model.hpp"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <stdexcept>
+
+namespace ddmr::core {
+
+Eigen::MatrixXd matrix_exponential(const Eigen::MatrixXd& M) {
+  // Scale so that ||M / 2^s|| <= 0.5, sum the Taylor series to round-off, square back.
+  const double norm = M.cwiseAbs().rowwise().sum().maxCoeff();
+  int squarings = 0;
+  if (norm > 0.5) squarings = static_cast<int>(std::ceil(std::log2(norm / 0.5)));
+  const Eigen::MatrixXd scaled = M / std::ldexp(1.0, squarings);
+  const Eigen::Index n = M.rows();
+  Eigen::MatrixXd result = Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd term = Eigen::MatrixXd::Identity(n, n);
+  for (int k = 1; k < 40; ++k) {
+    term = term * scaled / static_cast<double>(k);
+    result += term;
+    if (term.cwiseAbs().maxCoeff() <= 1e-18 * result.cwiseAbs().maxCoeff()) break;
+  }
+  for (int i = 0; i < squarings; ++i) result = result * result;
+  return result;
+}
+
+ZohDiscretization discretize_zoh(const StateSpace& model, double dt) {
+  // exp([[A, B], [0, 0]] dt) = [[Phi, Gamma], [0, 1]]: exact for a held input.
+  const Eigen::Index n = model.A.rows();
+  Eigen::MatrixXd augmented = Eigen::MatrixXd::Zero(n + 1, n + 1);
+  augmented.topLeftCorner(n, n) = model.A * dt;
+  augmented.topRightCorner(n, 1) = model.B * dt;
+  const Eigen::MatrixXd e = matrix_exponential(augmented);
+  return ZohDiscretization{e.topLeftCorner(n, n), e.topRightCorner(n, 1)};
+}
+
+Eigen::VectorXd steady_state(const StateSpace& model, double u) {
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(model.A);
+  if (!lu.isInvertible()) throw std::invalid_argument("steady_state: A is singular (model has a pole at 0)");
+  return -lu.solve(model.B * u);
+}
+
+SampledTrajectory::SampledTrajectory(StateSpace model, double initial_input)
+    : model_(std::move(model)), rest_(steady_state(model_, initial_input)), initial_input_(initial_input) {
+  entries_.push_back(Entry{0, rest_, initial_input});
+}
+
+void SampledTrajectory::advance(TimeNs t, double input) {
+  if (!started_) {
+    // The rest state holds for all time before the first sample.
+    entries_.back().t = t;
+    entries_.back().input = input;
+    started_ = true;
+    return;
+  }
+  const Entry& last = entries_.back();
+  if (t < last.t) throw std::invalid_argument("SampledTrajectory::advance: time went backwards");
+  if (t == last.t) {
+    entries_.back().input = input;
+    return;
+  }
+  const ZohDiscretization& d = discretization(t - last.t).zoh;
+  Eigen::VectorXd x = d.Phi * last.x + d.Gamma * last.input;
+  entries_.push_back(Entry{t, std::move(x), input});
+}
+
+const SampledTrajectory::Entry& SampledTrajectory::entry_at_or_before(TimeNs t) const {
+  if (entries_.back().t <= t) return entries_.back();  // the common case: after the latest sample
+  const auto after = std::upper_bound(entries_.begin(), entries_.end(), t,
+                                      [](TimeNs q, const Entry& e) { return q < e.t; });
+  return *std::prev(after);
+}
+
+SampledTrajectory::Point SampledTrajectory::at(TimeNs t) const {
+  if (!started_ || t < entries_.front().t) {
+    if (forgotten_) throw std::logic_error("SampledTrajectory::at: queried before the entries it kept");
+    return Point{rest_, initial_input_};
+  }
+  const Entry& e = entry_at_or_before(t);
+  if (e.t == t) return Point{e.x, e.input};
+  const ZohDiscretization& d = discretization(t - e.t).zoh;
+  return Point{d.Phi * e.x + d.Gamma * e.input, e.input};
+}
+
+double SampledTrajectory::output_at(TimeNs t) const {
+  if (!started_ || t < entries_.front().t) {
+    if (forgotten_) throw std::logic_error("SampledTrajectory::output_at: queried before the entries it kept");
+    return model_.C.dot(rest_) + model_.D * initial_input_;
+  }
+  const Entry& e = entry_at_or_before(t);
+  if (e.t == t) return model_.C.dot(e.x) + model_.D * e.input;
+  const Step& d = discretization(t - e.t);
+  return d.C_Phi.dot(e.x) + (d.C_Gamma + model_.D) * e.input;
+}
+
+void SampledTrajectory::forget_before(TimeNs t) {
+  while (entries_.size() > 1 && entries_[1].t <= t) {
+    entries_.pop_front();
+    forgotten_ = true;
+  }
+}
+
+const SampledTrajectory::Step& SampledTrajectory::discretization(TimeNs dt) const {
+  auto it = cache_.find(dt);
+  if (it == cache_.end()) {
+    if (cache_.size() > 64) cache_.clear();  // bounded: irregular gaps must not grow memory
+    ZohDiscretization zoh = discretize_zoh(model_, to_seconds(dt));
+    Eigen::RowVectorXd c_phi = model_.C * zoh.Phi;
+    const double c_gamma = model_.C.dot(zoh.Gamma);
+    it = cache_.emplace(dt, Step{std::move(zoh), std::move(c_phi), c_gamma}).first;
+  }
+  return it->second;
+}
+
+}  // namespace ddmr::core

@@ -1,0 +1,82 @@
+#pragma once
+// SISO linear models in state space, their exact zero-order-hold discretisation,
+// and a sampled trajectory that can be evaluated exactly at any past instant
+// (the input being piecewise constant between samples).
+#include <Eigen/Core>
+#include <deque>
+#include <map>
+
+#include "core/base/time.hpp"
+
+namespace ddmr::core {
+
+struct StateSpace {
+  Eigen::MatrixXd A;
+  Eigen::VectorXd B;
+  Eigen::RowVectorXd C;
+  double D = 0.0;
+  int order() const { return static_cast<int>(A.rows()); }
+};
+
+// exp(M) by scaling and squaring of a Taylor series (small dense matrices).
+Eigen::MatrixXd matrix_exponential(const Eigen::MatrixXd& M);
+
+struct ZohDiscretization {
+  Eigen::MatrixXd Phi;    // exp(A dt)
+  Eigen::VectorXd Gamma;  // int_0^dt exp(A s) ds B
+};
+// Exact for an input held constant over dt [s].
+ZohDiscretization discretize_zoh(const StateSpace& model, double dt);
+
+// Steady state for a constant input u (A must be invertible).
+Eigen::VectorXd steady_state(const StateSpace& model, double u);
+
+// The states of a model driven by a zero-order-held input: one entry per sample
+// instant, each holding the state there and the input applied from it on.
+// state_at(t) is exact for any t at or after the oldest entry kept; before the first
+// sample the model rests at the initial steady state.
+class SampledTrajectory {
+ public:
+  SampledTrajectory(StateSpace model, double initial_input);
+
+  const StateSpace& model() const { return model_; }
+
+  // Advances to sample instant t (>= the previous one) and applies `input` from t on.
+  void advance(TimeNs t, double input);
+
+  struct Point {
+    Eigen::VectorXd x;
+    double input;  // the input in force at that instant
+  };
+  Point at(TimeNs t) const;
+  double output_at(TimeNs t) const;
+  const Eigen::VectorXd& current_state() const { return entries_.back().x; }
+
+  // Forgets entries no query at or after `t` needs.
+  void forget_before(TimeNs t);
+
+ private:
+  struct Entry {
+    TimeNs t;
+    Eigen::VectorXd x;
+    double input;
+  };
+  // A discretisation with its output rows, so that output_at needs no temporaries.
+  struct Step {
+    ZohDiscretization zoh;
+    Eigen::RowVectorXd C_Phi;
+    double C_Gamma;
+  };
+  const Step& discretization(TimeNs dt) const;
+  const Entry& entry_at_or_before(TimeNs t) const;  // requires t >= the first entry
+
+  StateSpace model_;
+  Eigen::VectorXd rest_;        // the state at rest under initial_input_, before any sample
+  double initial_input_;
+  std::deque<Entry> entries_;  // never empty; sorted by t
+  bool started_ = false;
+  bool forgotten_ = false;
+  mutable std::map<TimeNs, Step> cache_;  // dt -> discretisation (few distinct dt)
+};
+
+}  // namespace ddmr::core

@@ -1,0 +1,185 @@
+#include "core/nodes/stations.hpp"
+
+#include <cmath>
+#include <cstdint>
+
+namespace ddmr::core {
+
+SampleScreen loopback_screen(const Scenario& s) {
+  return SampleScreen(s.safety.screen, seconds_to_ns(s.links.total(), "links.tau_up"));
+}
+SampleScreen downlink_screen(const Scenario& s) {
+  return SampleScreen(s.safety.screen, seconds_to_ns(s.links.tau_down, "links.tau_down"));
+}
+SampleScreen uplink_screen(const Scenario& s) {
+  return SampleScreen(s.safety.screen, seconds_to_ns(s.links.tau_up, "links.tau_up"));
+}
+
+namespace {
+TimeNs link_ns(double seconds, const char* field) { return seconds_to_ns(seconds, field); }
+
+// SplitMix64: a fast, well-mixed hash of (seed, stamp) into independent uniforms.
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+double unit_interval(std::uint64_t bits) {  // (0, 1], never 0 (log below)
+  return (static_cast<double>(bits >> 11) + 1.0) * 0x1.0p-53;
+}
+}  // namespace
+
+HeadingNoise heading_noise(const Noise& noise, TimeNs stamp) {
+  // Box-Muller from two uniforms of the hashed (seed, stamp).
+  const std::uint64_t a = splitmix64(noise.seed ^ splitmix64(static_cast<std::uint64_t>(stamp)));
+  const std::uint64_t b = splitmix64(a);
+  const double radius = std::sqrt(-2.0 * std::log(unit_interval(a)));
+  const double angle = 2.0 * 3.14159265358979323846 * unit_interval(b);
+  return HeadingNoise{noise.heading_std * radius * std::cos(angle), noise.heading_rate_std * radius * std::sin(angle)};
+}
+
+SimulatedRobot::TorqueSchedule::TorqueSchedule(const Disturbances& d) {
+  for (const TorquePulse& p : d.torque_pulses) {
+    const TimeNs start = seconds_to_ns(p.start, "disturbance.torque_pulses.start");
+    pulses_.push_back({start, start + seconds_to_ns(p.duration, "disturbance.torque_pulses.duration"),
+                       WheelTorques{p.left, p.right}});
+  }
+}
+
+// Pulses on the integer time grid: an edge on a grid point acts from that inner step
+// on, never from inside one.
+WheelTorques SimulatedRobot::TorqueSchedule::at(TimeNs t) const {
+  WheelTorques sum;
+  for (const Pulse& p : pulses_) {
+    if (t >= p.start && t < p.end) {
+      sum.left += p.torque.left;
+      sum.right += p.torque.right;
+    }
+  }
+  return sum;
+}
+
+SimulatedRobot::SimulatedRobot(const Scenario& scenario, TimeNs join)
+    : plant_(scenario.robot),
+      station_(scenario, join),
+      torques_(scenario.disturbance),
+      substeps_(scenario.rates.plant_substeps),
+      x_(plant_.operating_point(scenario.operating_point.linear_velocity, scenario.operating_point.heading)) {}
+
+HeadingSample SimulatedRobot::sense() const { return HeadingSample{x_[kPhi], plant_.heading_rate(x_)}; }
+
+SimulatedRobot::Step SimulatedRobot::step(TimeNs t) {
+  Step s{x_, station_.control(t, x_)};
+  x_ = plant_.integrate(x_, s.control.voltages, torques_.at(t), to_seconds(inner_period()), substeps_);
+  return s;
+}
+
+RobotStation::RobotStation(const Scenario& scenario, TimeNs join)
+    : schemes_(scenario.schemes),
+      noise_(scenario.noise),
+      gains_(derive_gains(scenario.design)),
+      model_(scenario.robot),
+      controller_(scenario.robot, scenario.inner, gains_.layer2),
+      inner_(model_, controller_, scenario.schemes.inner_loop, period_from_rate(scenario.rates.inner, "rates.inner"),
+             model_.operating_voltages(scenario.operating_point.linear_velocity), scenario.safety.voltage_limit),
+      loopback_(link_ns(scenario.links.total(), "links.tau_up"), resting_heading(scenario)),
+      downlink_(link_ns(scenario.links.tau_down, "links.tau_down"), resting_command(scenario, gains_)),
+      tau_up_(link_ns(scenario.links.tau_up, "links.tau_up")),
+      join_(join),
+      safe_mode_(scenario.safety, gains_.layer2, join > 0 ? RobotMode::kStopping : RobotMode::kClosedLoop, join) {}
+
+void RobotStation::receive_heading(TimeNs stamp, const HeadingSample& sample) {
+  if (stamp < join_) {
+    ++ignored_before_join_;
+    return;
+  }
+  HeadingSample noisy = sample;
+  if (noise_.heading_std > 0.0 || noise_.heading_rate_std > 0.0) {
+    const HeadingNoise n = heading_noise(noise_, stamp);
+    noisy.phi += n.psi5;
+    noisy.phi_rate += n.psi6;
+  }
+  loopback_.insert(stamp, noisy);
+}
+
+void RobotStation::receive_command(TimeNs stamp, const CommandSample& command) {
+  downlink_.insert(stamp, command);
+}
+
+RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured) {
+  const TimeNs at = inner_.evaluation_time(t);
+  Control c{};
+  c.psi = delayed_heading(loopback_, at, schemes_.heading_hold);
+  const HeldCommand command = held_command(downlink_, at, schemes_.command_hold);
+  c.w1 = command.w1;
+  c.w2_tilde = command.w2_tilde;
+  const double closed_loop_w2 = controller_.heading_layer(c.psi, HeadingNoise{}, c.w2_tilde);
+
+  // How late each input of the remote loop is: the watchdog's view.
+  // A robot that joined a run has nothing to go on before its first sample of its own.
+  const auto late_by = [&](std::optional<TimeNs> newest, TimeNs hold) {
+    return !newest && join_ > 0 ? kNoSampleSinceJoining : lateness(at, newest, hold);
+  };
+  Lateness late;
+  late.heading = late_by(c.psi.stamp, loopback_.delay());
+  const CommandHistory::Entry* newest_command = downlink_.latest_usable(at);
+  late.command = late_by(newest_command ? std::optional<TimeNs>(newest_command->stamp) : std::nullopt,
+                         downlink_.delay());
+  if (newest_command != nullptr) {
+    late.uplink = lateness(newest_command->stamp, newest_command->payload.heading_stamp, tau_up_);
+  }
+  SafeMode::Inputs in{c.w1, closed_loop_w2, model_.linear_velocity(measured), measured[kPhi],
+                      model_.heading_rate(measured), late, refusal_ ? &*refusal_ : nullptr};
+  const SafeMode::Output safe = safe_mode_.step(at, in);
+  c.w1 = safe.w1;
+  c.w2 = safe.w2;
+  c.mode = safe_mode_.mode();
+  c.transition = safe.transition;
+  c.voltages = inner_.step(measured, c.w1, c.w2);
+  loopback_.forget_before(at);
+  downlink_.forget_before(at);
+  return c;
+}
+
+OperatorStation::OperatorStation(const Scenario& scenario)
+    : scenario_(scenario),
+      model_(scenario.reference_model),
+      resting_r_(resting_reference(scenario, model_)),
+      outer_(scenario.design, model_, link_ns(scenario.links.total(), "links.tau_up"), resting_r_),
+      uplink_(link_ns(scenario.links.tau_up, "links.tau_up"), resting_heading(scenario)),
+      period_(period_from_rate(scenario.rates.outer, "rates.operator")) {}
+
+void OperatorStation::receive_heading(TimeNs stamp, const HeadingSample& sample) { uplink_.insert(stamp, sample); }
+
+OuterLayerOutput OperatorStation::tick(TimeNs t) {
+  const double seconds = to_seconds(t);
+  const double r = scenario_.commands.heading.value_at(seconds, resting_r_);
+  const double w1 = scenario_.commands.linear_velocity.value_at(seconds, scenario_.operating_point.linear_velocity);
+  last_heading_ = delayed_heading(uplink_, t, scenario_.schemes.heading_hold);
+  uplink_.forget_before(t);
+  return outer_.step(t, r, w1, last_heading_);
+}
+
+RobotReport robot_report(TimeNs t, const Plant& plant, const PlantState& x, const RobotStation::Control& c) {
+  RobotReport r;
+  r.t = t;
+  r.omega_l = x[kOmegaL];
+  r.omega_r = x[kOmegaR];
+  r.phi = x[kPhi];
+  r.current_l = x[kCurrentL];
+  r.current_r = x[kCurrentR];
+  r.pos_x = x[kPosX];
+  r.pos_y = x[kPosY];
+  r.v = plant.linear_velocity(x);
+  r.phi_rate = plant.heading_rate(x);
+  r.voltage_l = c.voltages.left;
+  r.voltage_r = c.voltages.right;
+  r.w1 = c.w1;
+  r.w2 = c.w2;
+  r.w2_tilde = c.w2_tilde;
+  r.mode = c.mode;
+  return r;
+}
+
+}  // namespace ddmr::core

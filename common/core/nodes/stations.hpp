@@ -1,0 +1,164 @@
+#pragma once
+// The two ends of the remote loop as pure objects. The robot and operator processes
+// wrap exactly these; the in-process simulator composes them with ideal links.
+//
+//   robot:    heading samples -> [loop-back hold tau] -> layer 2 -+
+//             commands        -> [downlink hold tau_down] --------+-> layer 1 -> voltages
+//   operator: heading samples -> [uplink hold tau_up] -> outer layer + precompensator -> commands
+#include <optional>
+#include <string>
+
+#include "core/control/onboard_controller.hpp"
+#include "core/control/outer_layer.hpp"
+#include "core/model/plant.hpp"
+#include "core/safety/safe_mode.hpp"
+#include "core/safety/sample_screen.hpp"
+#include "core/config/resting.hpp"
+#include "core/config/scenario.hpp"
+#include "core/record/run_recorder.hpp"
+
+namespace ddmr::core {
+
+class RobotStation {
+ public:
+  // `join` > 0: the robot (re)starts in a run in progress at that instant. It starts in
+  // the safe mode's stop and engages once its inputs are on time; loop-back headings
+  // stamped before `join` are a previous incarnation's and are ignored.
+  explicit RobotStation(const Scenario& scenario, TimeNs join = 0);
+  RobotStation(const RobotStation&) = delete;
+  RobotStation& operator=(const RobotStation&) = delete;
+
+  // Samples arrive as the network delivers them; each is used from stamp + hold on.
+  // The loop-back heading gets the scenario's measurement noise psi_n5, psi_n6 here
+  // (it enters layer 2 only, control-spec §4), drawn as a function of the seed and the
+  // stamp: the same noise whatever the order or the losses of delivery.
+  void receive_heading(TimeNs stamp, const HeadingSample& sample);
+  void receive_command(TimeNs stamp, const CommandSample& command);
+
+  struct Control {
+    Voltages voltages;    // to hold over [t, t + inner period)
+    double w1;            // [m/s] in use (as received in closed loop, the stop ramp in the safe mode)
+    double w2_tilde;      // [rad] as received and held
+    double w2;            // [rad] layer-2 output in use
+    DelayedHeading psi;   // loop-back heading at the evaluation instant
+    RobotMode mode;       // after this step's watchdog update
+    std::optional<Watchdog::Transition> transition;  // if the mode changed at this step
+  };
+  // One inner step at t from the state measured on board. Never throws.
+  Control control(TimeNs t, const PlantState& measured);
+
+  TimeNs inner_period() const { return inner_.period(); }
+  const Voltages& control_voltages() const { return inner_.last_voltages(); }  // the latest step's
+  std::uint64_t saturated_steps() const { return inner_.saturated_steps(); }
+  std::uint64_t ignored_before_join() const { return ignored_before_join_; }
+  // While refused (a reason is set), the robot stops and stays stopped whatever the data.
+  void refuse(std::string reason) { refusal_ = std::move(reason); }
+  void lift_refusal() { refusal_.reset(); }
+  bool refused() const { return refusal_.has_value(); }
+  RobotMode mode() const { return safe_mode_.mode(); }
+  const Plant& model() const { return model_; }
+  const HeadingLayerGains& layer2_gains() const { return gains_.layer2; }
+
+ private:
+  Schemes schemes_;
+  Noise noise_;
+  DesignGains gains_;
+  Plant model_;
+  OnboardController controller_;
+  InnerLoop inner_;
+  HeadingHistory loopback_;
+  CommandHistory downlink_;
+  TimeNs tau_up_;
+  TimeNs join_;
+  SafeMode safe_mode_;
+  std::uint64_t ignored_before_join_ = 0;
+  std::optional<std::string> refusal_;
+};
+
+class OperatorStation {
+ public:
+  explicit OperatorStation(const Scenario& scenario);
+  OperatorStation(const OperatorStation&) = delete;
+  OperatorStation& operator=(const OperatorStation&) = delete;
+
+  void receive_heading(TimeNs stamp, const HeadingSample& sample);
+
+  // One outer-layer tick at t: commands from the schedule, heading from the uplink.
+  OuterLayerOutput tick(TimeNs t);
+  const DelayedHeading& last_heading() const { return last_heading_; }  // psi used by the last tick
+
+  TimeNs period() const { return period_; }
+  double model_output_at(TimeNs t) const { return outer_.model_output_at(t); }
+  const DesignGains& gains() const { return outer_.gains(); }
+  // r before the first step of the schedule: the input that holds the model at the
+  // operating heading.
+  double resting_command() const { return resting_r_; }
+
+ private:
+  Scenario scenario_;
+  ReferenceModel model_;
+  double resting_r_;
+  OuterLayer outer_;
+  HeadingHistory uplink_;
+  TimeNs period_;
+  DelayedHeading last_heading_;
+};
+
+// Gaussian measurement noise for the sample stamped `stamp`: a pure function of
+// (seed, stamp), so every run and every delivery order sees the same values.
+HeadingNoise heading_noise(const Noise& noise, TimeNs stamp);
+
+// The robot as the robot process simulates it: the plant, integrated finely, and its
+// on-board station. One inner step at a time.
+class SimulatedRobot {
+ public:
+  // `join`: as for RobotStation; the plant starts at the operating point then.
+  explicit SimulatedRobot(const Scenario& scenario, TimeNs join = 0);
+
+  // The remote orientation sensor: phi and phi' at the current instant.
+  HeadingSample sense() const;
+  RobotStation& station() { return station_; }
+
+  struct Step {
+    PlantState state;         // at the step's start, as measured
+    RobotStation::Control control;
+  };
+  // Control from the state at t, then the plant over [t, t + inner period).
+  Step step(TimeNs t);
+
+  const Plant& plant() const { return plant_; }
+  const PlantState& state() const { return x_; }
+  TimeNs inner_period() const { return station_.inner_period(); }
+
+ private:
+  class TorqueSchedule {
+   public:
+    explicit TorqueSchedule(const Disturbances& d);
+    WheelTorques at(TimeNs t) const;
+
+   private:
+    struct Pulse {
+      TimeNs start, end;
+      WheelTorques torque;
+    };
+    std::vector<Pulse> pulses_;
+  };
+
+  Plant plant_;
+  RobotStation station_;
+  TorqueSchedule torques_;
+  int substeps_;
+  PlantState x_;
+};
+
+// The report of one inner step (what robot telemetry carries).
+RobotReport robot_report(TimeNs t, const Plant& plant, const PlantState& x, const RobotStation::Control& c);
+
+// The sample screens of the three consumers, each with its link's hold: the robot and
+// operator processes and the in-process simulator build theirs here, so that they
+// reject the same samples.
+SampleScreen loopback_screen(const Scenario& scenario);  // the robot's loop-back headings (hold tau)
+SampleScreen downlink_screen(const Scenario& scenario);  // the robot's commands (hold tau_down)
+SampleScreen uplink_screen(const Scenario& scenario);    // the operator's headings (hold tau_up)
+
+}  // namespace ddmr::core
