@@ -111,7 +111,7 @@ int load_main(int argc, char** argv) {
           app::sleep_until(epoch + t);
           ++seq;
           for (const auto& r : fleet) {
-            r->heading.write(dds::to_wire(r->id, seq, t, rest));
+            r->heading.write(dds::to_wire(core::HeadingMessage{r->id, seq, t, rest}));
             ::ddmr::Command w;
             w.robot_id(r->id);
             w.seq(seq);

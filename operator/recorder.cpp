@@ -80,6 +80,14 @@ const ::ddmr::LinkStats* Recorder::latest_stats(std::uint8_t link) const {
   return nullptr;
 }
 
+bool Recorder::has_final_stats(core::TimeNs end) const {
+  for (std::uint8_t link = 0; link < 3; ++link) {
+    const ::ddmr::LinkStats* st = latest_stats(link);
+    if (st == nullptr || st->stamp_ns() < end) return false;
+  }
+  return true;
+}
+
 void Recorder::on_event(const ::ddmr::Event& e) {
   std::fprintf(events_.get(), "%.9f,%s,%u,%s,%s\n", core::to_seconds(e.stamp_ns()), quoted(e.source()).c_str(),
                static_cast<unsigned>(e.severity()), quoted(e.kind()).c_str(), quoted(e.message()).c_str());

@@ -28,6 +28,8 @@ class Recorder {
 
   std::uint64_t robot_rows() const { return robot_rows_; }
   const ::ddmr::LinkStats* latest_stats(std::uint8_t link) const;
+  // The netem's final statistics of all three links are in (stamped at or after `end`).
+  bool has_final_stats(core::TimeNs end) const;
   const std::vector<::ddmr::LoopTiming>& timings() const { return timings_; }
   const core::SimulationSummary& summary() const { return recorder_.summary(); }
 

@@ -44,13 +44,14 @@ target_link_libraries(ddmr_safety PUBLIC ddmr_design ddmr_control)
 ddmr_core_library(ddmr_link link/netem.cpp link/loop_timing.cpp)
 target_link_libraries(ddmr_link PUBLIC ddmr_base)
 
-ddmr_core_library(ddmr_scenario config/scenario.cpp config/resting.cpp)
+ddmr_core_library(ddmr_scenario config/scenario.cpp config/resting.cpp config/run_timing.cpp)
 target_link_libraries(ddmr_scenario PUBLIC ddmr_model ddmr_design ddmr_control ddmr_safety ddmr_link)
 
 ddmr_core_library(ddmr_record record/run_recorder.cpp record/csv_writer.cpp)
 target_link_libraries(ddmr_record PUBLIC ddmr_scenario)
 
-ddmr_core_library(ddmr_nodes nodes/stations.cpp nodes/netem_links.cpp nodes/simulation.cpp)
+ddmr_core_library(ddmr_nodes nodes/stations.cpp nodes/netem_links.cpp nodes/agreement.cpp nodes/robot_node.cpp
+  nodes/operator_node.cpp nodes/netem_node.cpp nodes/simulation.cpp)
 target_link_libraries(ddmr_nodes PUBLIC ddmr_scenario ddmr_record)
 
 ddmr_core_library(ddmr_config config/scenario_yaml.cpp)

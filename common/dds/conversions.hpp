@@ -4,6 +4,8 @@
 #include <ddmr.h>
 
 #include "core/link/lockstep.hpp"
+#include "core/link/loop_timing.hpp"
+#include "core/nodes/messages.hpp"
 #include "core/link/netem.hpp"
 #include "core/record/run_recorder.hpp"
 #include "core/control/outer_layer.hpp"
@@ -12,42 +14,41 @@
 namespace ddmr::dds {
 
 // Heading samples -----------------------------------------------------------------
-inline ::ddmr::HeadingSample to_wire(std::uint32_t robot_id, std::uint64_t seq, core::TimeNs stamp,
-                                     const core::HeadingSample& s) {
+inline ::ddmr::HeadingSample to_wire(const core::HeadingMessage& m) {
   ::ddmr::HeadingSample w;
-  w.robot_id(robot_id);
-  w.seq(seq);
-  w.stamp_ns(stamp);
-  w.phi(s.phi);
-  w.phi_rate(s.phi_rate);
+  w.robot_id(m.robot_id);
+  w.seq(m.seq);
+  w.stamp_ns(m.stamp);
+  w.phi(m.sample.phi);
+  w.phi_rate(m.sample.phi_rate);
   return w;
 }
-inline core::HeadingSample from_wire(const ::ddmr::HeadingSample& w) {
-  return core::HeadingSample{w.phi(), w.phi_rate()};
+inline core::HeadingMessage from_wire(const ::ddmr::HeadingSample& w) {
+  return core::HeadingMessage{w.robot_id(), w.seq(), w.stamp_ns(), core::HeadingSample{w.phi(), w.phi_rate()}};
 }
 
 // Commands --------------------------------------------------------------------------
-inline ::ddmr::Command to_wire(std::uint32_t robot_id, std::uint64_t seq, core::TimeNs stamp,
-                               const core::OuterLayerOutput& o) {
+inline ::ddmr::Command to_wire(const core::CommandMessage& m) {
   ::ddmr::Command w;
-  w.robot_id(robot_id);
-  w.seq(seq);
-  w.stamp_ns(stamp);
-  w.w1(o.command.w1);
-  w.w2_tilde(o.command.w2_tilde);
-  w.w2_tilde_rate(o.command.w2_tilde_rate);
-  w.w2_tilde_acc(o.command.w2_tilde_acc);
-  w.r(o.r);
-  w.y_m(o.y_m);
-  w.g(o.g);
-  w.heading_stamp_ns(o.command.heading_stamp ? *o.command.heading_stamp : -1);
+  w.robot_id(m.robot_id);
+  w.seq(m.seq);
+  w.stamp_ns(m.stamp);
+  w.w1(m.command.w1);
+  w.w2_tilde(m.command.w2_tilde);
+  w.w2_tilde_rate(m.command.w2_tilde_rate);
+  w.w2_tilde_acc(m.command.w2_tilde_acc);
+  w.r(m.r);
+  w.y_m(m.y_m);
+  w.g(m.g);
+  w.heading_stamp_ns(m.command.heading_stamp ? *m.command.heading_stamp : -1);
   return w;
 }
-inline core::CommandSample from_wire(const ::ddmr::Command& w) {
+inline core::CommandMessage from_wire(const ::ddmr::Command& w) {
   // Stamps of a run are >= 0; any negative one means "none yet".
-  return core::CommandSample{w.w1(), w.w2_tilde(), w.w2_tilde_rate(), w.w2_tilde_acc(),
-                             w.heading_stamp_ns() >= 0 ? std::optional<core::TimeNs>(w.heading_stamp_ns())
-                                                       : std::nullopt};
+  const core::CommandSample c{w.w1(), w.w2_tilde(), w.w2_tilde_rate(), w.w2_tilde_acc(),
+                              w.heading_stamp_ns() >= 0 ? std::optional<core::TimeNs>(w.heading_stamp_ns())
+                                                        : std::nullopt};
+  return core::CommandMessage{w.robot_id(), w.seq(), w.stamp_ns(), c, w.r(), w.y_m(), w.g()};
 }
 
 // Telemetry ---------------------------------------------------------------------------
@@ -117,25 +118,134 @@ inline core::OperatorReport operator_report(const ::ddmr::OperatorTelemetry& w) 
 }
 
 // Lockstep markers ----------------------------------------------------------------------
-enum class MarkerSource : std::uint8_t { kRobot = 0, kOperator = 1, kUplink = 2, kLoopback = 3, kDownlink = 4 };
-
-inline ::ddmr::StepMarker to_wire(std::uint32_t robot_id, MarkerSource source, const core::StepPromise& p) {
+inline ::ddmr::StepMarker to_wire(const core::MarkerMessage& m) {
   ::ddmr::StepMarker w;
-  w.robot_id(robot_id);
-  w.source(static_cast<std::uint8_t>(source));
-  w.time_ns(p.time);
-  w.sent(p.sent);
-  w.final(p.final);
+  w.robot_id(m.robot_id);
+  w.source(static_cast<std::uint8_t>(m.source));
+  w.time_ns(m.promise.time);
+  w.sent(m.promise.sent);
+  w.final(m.promise.final);
   return w;
 }
-inline core::StepPromise from_wire(const ::ddmr::StepMarker& w) {
-  return core::StepPromise{w.time_ns(), w.sent(), w.final()};
+inline core::MarkerMessage from_wire(const ::ddmr::StepMarker& w) {
+  return core::MarkerMessage{w.robot_id(), static_cast<core::MarkerSource>(w.source()),
+                             core::StepPromise{w.time_ns(), w.sent(), w.final()}};
+}
+
+// State topics: link configuration, design, run start ------------------------------------
+inline ::ddmr::LinkConfig to_wire(const core::LinkConfig& c) {
+  ::ddmr::LinkConfig w;
+  w.robot_id(c.robot_id);
+  w.tau_up_ns(c.tau_up);
+  w.tau_down_ns(c.tau_down);
+  w.release_lead_ns(c.release_lead);
+  w.sensor_period_ns(c.sensor_period);
+  w.operator_period_ns(c.operator_period);
+  w.impairment_up(c.impairment_up);
+  w.impairment_loopback(c.impairment_loopback);
+  w.impairment_down(c.impairment_down);
+  w.config_version(c.version);
+  w.run_epoch_ns(c.run_epoch);
+  w.run_duration_ns(c.run_duration);
+  return w;
+}
+inline core::LinkConfig from_wire(const ::ddmr::LinkConfig& w) {
+  core::LinkConfig c;
+  c.robot_id = w.robot_id();
+  c.tau_up = w.tau_up_ns();
+  c.tau_down = w.tau_down_ns();
+  c.release_lead = w.release_lead_ns();
+  c.sensor_period = w.sensor_period_ns();
+  c.operator_period = w.operator_period_ns();
+  c.impairment_up = w.impairment_up();
+  c.impairment_loopback = w.impairment_loopback();
+  c.impairment_down = w.impairment_down();
+  c.version = w.config_version();
+  c.run_epoch = w.run_epoch_ns();
+  c.run_duration = w.run_duration_ns();
+  return c;
+}
+
+inline ::ddmr::DesignParameters to_wire(const core::DesignAnnouncement& d) {
+  ::ddmr::DesignParameters w;
+  w.robot_id(d.robot_id);
+  w.chi1(d.chi1);
+  w.chi2(d.chi2);
+  w.chi3(d.chi3);
+  w.k2(d.k2);
+  w.lambda02(d.lambda02);
+  w.lambda12(d.lambda12);
+  w.rho0(d.rho0);
+  w.rho1(d.rho1);
+  w.kappa(d.kappa);
+  w.k1(d.k1);
+  w.tau_max(d.tau_max);
+  w.model_numerator(d.model_numerator);
+  w.model_denominator(d.model_denominator);
+  return w;
+}
+inline core::DesignAnnouncement from_wire(const ::ddmr::DesignParameters& w) {
+  core::DesignAnnouncement d;
+  d.robot_id = w.robot_id();
+  d.chi1 = w.chi1();
+  d.chi2 = w.chi2();
+  d.chi3 = w.chi3();
+  d.k2 = w.k2();
+  d.lambda02 = w.lambda02();
+  d.lambda12 = w.lambda12();
+  d.rho0 = w.rho0();
+  d.rho1 = w.rho1();
+  d.kappa = w.kappa();
+  d.k1 = w.k1();
+  d.tau_max = w.tau_max();
+  d.model_numerator = w.model_numerator();
+  d.model_denominator = w.model_denominator();
+  return d;
+}
+
+inline ::ddmr::RunStart to_wire(const core::RunStart& s) {
+  ::ddmr::RunStart w;
+  w.robot_id(s.robot_id);
+  w.epoch_ns(s.epoch);
+  w.duration_ns(s.duration);
+  w.tau_up_ns(s.tau_up);
+  w.tau_down_ns(s.tau_down);
+  return w;
+}
+inline core::RunStart from_wire(const ::ddmr::RunStart& w) {
+  return core::RunStart{w.robot_id(), w.epoch_ns(), w.duration_ns(), w.tau_up_ns(), w.tau_down_ns()};
+}
+
+// Events and loop timing ---------------------------------------------------------------
+inline ::ddmr::Event to_wire(std::uint32_t robot_id, const char* source, const core::Event& e) {
+  ::ddmr::Event w;
+  w.robot_id(robot_id);
+  w.stamp_ns(e.t);
+  w.source(source);
+  w.severity(static_cast<std::uint8_t>(e.severity));
+  w.kind(e.kind);
+  w.message(e.message);
+  return w;
+}
+
+enum class TimingNode : std::uint8_t { kRobot = 0, kOperator = 1 };
+inline ::ddmr::LoopTiming to_wire(std::uint32_t robot_id, TimingNode node, const core::LoopTiming::Report& r) {
+  ::ddmr::LoopTiming w;
+  w.robot_id(robot_id);
+  w.node(static_cast<std::uint8_t>(node));
+  w.period_ns(r.period);
+  w.samples(r.samples);
+  w.missed(r.missed);
+  w.err_min_ns(static_cast<long long>(r.min_ns));
+  w.err_mean_ns(r.mean_ns);
+  w.err_stddev_ns(r.stddev_ns);
+  w.err_p99_ns(static_cast<long long>(r.p99_ns));
+  w.err_max_ns(static_cast<long long>(r.max_ns));
+  return w;
 }
 
 // Netem statistics ------------------------------------------------------------------------
-enum class LinkId : std::uint8_t { kUplink = 0, kLoopback = 1, kDownlink = 2 };
-
-inline ::ddmr::LinkStats to_wire(std::uint32_t robot_id, LinkId link, core::TimeNs t, const core::LinkStats& s) {
+inline ::ddmr::LinkStats to_wire(std::uint32_t robot_id, core::LinkId link, core::TimeNs t, const core::LinkStats& s) {
   ::ddmr::LinkStats w;
   w.robot_id(robot_id);
   w.link(static_cast<std::uint8_t>(link));

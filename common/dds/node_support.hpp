@@ -15,7 +15,9 @@
 #include <vector>
 
 #include "app/node_app.hpp"
-#include "core/safety/sample_screen.hpp"
+#include "core/nodes/messages.hpp"
+#include "core/nodes/node_reports.hpp"
+#include "dds/conversions.hpp"
 #include "dds/inbox.hpp"
 #include "dds/participant.hpp"
 #include "dds/reader.hpp"
@@ -150,19 +152,6 @@ std::optional<typename PubSubType::type> await_state(Participant& participant, c
   return found;
 }
 
-// A link configuration `c` whose delays differ from the scenario's (adopted at start-up):
-// the message naming both, or nullopt. A restarted netem must not change tau under a
-// running loop.
-inline std::optional<std::string> link_change(const core::Scenario& s, const ::ddmr::LinkConfig& c) {
-  const core::TimeNs up = core::seconds_to_ns(s.links.tau_up, "links.tau_up");
-  const core::TimeNs down = core::seconds_to_ns(s.links.tau_down, "links.tau_down");
-  if (c.tau_up_ns() == up && c.tau_down_ns() == down) return std::nullopt;
-  return "the netem's link configuration changed during the run: tau_up " +
-         std::to_string(core::to_seconds(c.tau_up_ns())) + " s, tau_down " +
-         std::to_string(core::to_seconds(c.tau_down_ns())) + " s (new) vs tau_up " + std::to_string(s.links.tau_up) +
-         " s, tau_down " + std::to_string(s.links.tau_down) + " s (in use)";
-}
-
 // A node's last step before its writers are deleted: waits, with one deadline for all,
 // until every matched reader acknowledged everything each writer wrote. Deleting a writer
 // drops what it still holds: samples in flight or waiting for a repair (measured: a robot
@@ -193,30 +182,21 @@ bool flush_writers(const char* node, std::chrono::nanoseconds timeout, Writers&.
   return flush_writers(node, std::chrono::steady_clock::now() + timeout, writers...);
 }
 
-enum class Severity : std::uint8_t { kInfo = 0, kWarning = 1, kError = 2 };
-
-// Logs the event with spdlog and publishes it on ddmr/events.
-inline void publish_event(Writer<EventPubSubType>& writer, std::uint32_t robot_id, core::TimeNs t, const char* source,
-                          Severity severity, const std::string& kind, const std::string& message) {
-  switch (severity) {
-    case Severity::kInfo:
-      spdlog::info("{}: {}", kind, message);
+// Logs a node's event with spdlog and publishes it on ddmr/events.
+inline void publish_event(Writer<EventPubSubType>& writer, std::uint32_t robot_id, const char* source,
+                          const core::Event& e) {
+  switch (e.severity) {
+    case core::Severity::kInfo:
+      spdlog::info("{}: {}", e.kind, e.message);
       break;
-    case Severity::kWarning:
-      spdlog::warn("{}: {}", kind, message);
+    case core::Severity::kWarning:
+      spdlog::warn("{}: {}", e.kind, e.message);
       break;
-    case Severity::kError:
-      spdlog::error("{}: {}", kind, message);
+    case core::Severity::kError:
+      spdlog::error("{}: {}", e.kind, e.message);
       break;
   }
-  ::ddmr::Event e;
-  e.robot_id(robot_id);
-  e.stamp_ns(t);
-  e.source(source);
-  e.severity(static_cast<std::uint8_t>(severity));
-  e.kind(kind);
-  e.message(message);
-  writer.write(e);
+  writer.write(to_wire(robot_id, source, e));
 }
 
 // Samples from a writer other than the one in use on a command or heading stream
@@ -226,28 +206,28 @@ void report_unexpected_writers(Reader<PubSubType>& reader, Writer<EventPubSubTyp
                                core::TimeNs t, const char* source) {
   const std::optional<std::uint64_t> n = reader.unexpected_to_report();
   if (!n) return;
-  publish_event(events, robot_id, t, source, Severity::kError, "unexpected_writer",
-                reader.topic_name() + ": " + std::to_string(*n) +
-                    " samples so far from a writer other than the one in use (" +
-                    std::to_string(reader.unexpected_writers()) + " such writer(s) matched now); " +
-                    (reader.refuses_unexpected()
-                         ? "refused"
-                         : "used, since plain DDS cannot tell who wrote them (--security refuses them)"));
+  publish_event(events, robot_id, source,
+                core::Event{t, core::Severity::kError, "unexpected_writer",
+                            reader.topic_name() + ": " + std::to_string(*n) +
+                                " samples so far from a writer other than the one in use (" +
+                                std::to_string(reader.unexpected_writers()) + " such writer(s) matched now); " +
+                                (reader.refuses_unexpected()
+                                     ? "refused"
+                                     : "used, since plain DDS cannot tell who wrote them (--security refuses them)")});
 }
 
-// True for a sample the control law may use. A rejected one is already counted by its
-// screen; it is reported as an event, the first one and then every 1000th, so that a
-// flood of bad samples does not flood the log.
-inline bool admitted(const core::SampleScreen& screen, core::Rejection verdict, Writer<EventPubSubType>& events,
-                     std::uint32_t robot_id, core::TimeNs stamp, const char* source, const char* what) {
-  if (verdict == core::Rejection::kNone) return true;
-  const std::uint64_t n = screen.counts().rejected();
-  if (n == 1 || n % 1000 == 0) {
-    publish_event(events, robot_id, stamp, source, Severity::kWarning, "sample_rejected",
-                  std::string(what) + " stamped " + std::to_string(core::to_seconds(stamp)) + " s rejected (" +
-                      core::to_string(verdict) + "); " + std::to_string(n) + " rejected so far");
-  }
-  return false;
+// What the transport knows of a one-writer stream, for the node's summary.
+template <class PubSubType>
+core::UnexpectedWriters unexpected_writers(const Reader<PubSubType>& reader) {
+  return core::UnexpectedWriters{reader.unexpected_samples(), reader.refuses_unexpected()};
+}
+
+// Takes what `reader` holds into `batch` and hands each sample, converted to the core's
+// message (from_wire), to `to_core`.
+template <class PubSubType, class F>
+void feed(Reader<PubSubType>& reader, std::vector<typename PubSubType::type>& batch, F&& to_core) {
+  reader.take(batch);
+  for (const auto& w : batch) to_core(from_wire(w));
 }
 
 }  // namespace ddmr::dds

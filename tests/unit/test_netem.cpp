@@ -678,7 +678,7 @@ TEST(NetemLinks, next_release_is_the_earliest_pending_release_of_the_three_links
   EXPECT_EQ(*links.next_release(), 298 * kMs);
   links.uplink().offer(-10 * kMs, HeadingSample{}, 0);  // until 288 ms
   EXPECT_EQ(*links.next_release(), 288 * kMs);
-  links.downlink().offer(5 * kMs, CommandSample{}, 5 * kMs);  // hold 0: due at once
+  links.downlink().offer(5 * kMs, CommandMessage{}, 5 * kMs);  // hold 0: due at once
   EXPECT_EQ(*links.next_release(), 5 * kMs);
 }
 

@@ -46,7 +46,7 @@ NetemLinks::NetemLinks(const Scenario& s)
       downlink_hold_(seconds_to_ns(s.links.tau_down, "links.tau_down")),
       uplink_(make_buffer<HeadingSample>(link_params(s, s.links.uplink, uplink_hold_, 0), "uplink")),
       loopback_(make_buffer<HeadingSample>(link_params(s, s.links.loopback, loopback_hold_, 1), "loopback")),
-      downlink_(make_buffer<CommandSample>(link_params(s, s.links.downlink, downlink_hold_, 2), "downlink")) {}
+      downlink_(make_buffer<CommandMessage>(link_params(s, s.links.downlink, downlink_hold_, 2), "downlink")) {}
 
 std::string NetemLinks::describe(const ImpairmentParams& p, TimeNs hold) {
   char buffer[256];

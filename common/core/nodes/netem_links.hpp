@@ -1,5 +1,5 @@
 #pragma once
-// The netem's three links built from a scenario (architecture.md): uplink (heading
+// The netem's three links built from a scenario: uplink (heading
 // samples to the operator, hold tau_up), loop-back (heading samples back to the robot,
 // hold tau = tau_up + tau_down) and downlink (commands, hold tau_down). The netem
 // process and the in-process simulator use this same object, so that their emulated
@@ -10,6 +10,7 @@
 #include "core/link/netem.hpp"
 #include "core/config/scenario.hpp"
 #include "core/control/signals.hpp"
+#include "core/nodes/messages.hpp"
 
 namespace ddmr::core {
 
@@ -19,7 +20,10 @@ class NetemLinks {
 
   PlayoutBuffer<HeadingSample>& uplink() { return uplink_; }
   PlayoutBuffer<HeadingSample>& loopback() { return loopback_; }
-  PlayoutBuffer<CommandSample>& downlink() { return downlink_; }
+  PlayoutBuffer<CommandMessage>& downlink() { return downlink_; }
+  const PlayoutBuffer<HeadingSample>& uplink() const { return uplink_; }
+  const PlayoutBuffer<HeadingSample>& loopback() const { return loopback_; }
+  const PlayoutBuffer<CommandMessage>& downlink() const { return downlink_; }
 
   // The earliest pending release of the three links [ns run time], if any is pending.
   std::optional<TimeNs> next_release() const;
@@ -36,7 +40,7 @@ class NetemLinks {
   TimeNs uplink_hold_, loopback_hold_, downlink_hold_;
   PlayoutBuffer<HeadingSample> uplink_;
   PlayoutBuffer<HeadingSample> loopback_;
-  PlayoutBuffer<CommandSample> downlink_;
+  PlayoutBuffer<CommandMessage> downlink_;  // the whole command travels on
 };
 
 // When the real-time netem must next wake for one served robot, on that robot's run

@@ -3,140 +3,182 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <deque>
 #include <optional>
+#include <stdexcept>
 
-#include "core/nodes/netem_links.hpp"
+#include "core/config/run_timing.hpp"
+#include "core/nodes/netem_node.hpp"
+#include "core/nodes/operator_node.hpp"
+#include "core/nodes/robot_node.hpp"
 #include "core/record/run_recorder.hpp"
-#include "core/nodes/stations.hpp"
 
 namespace ddmr::core {
 
 namespace {
 
-bool finite(const PlantState& x, const Voltages& u) {
-  return x.allFinite() && std::isfinite(u.left) && std::isfinite(u.right);
+// The in-memory transport: each port queues what it writes for its reader, and the
+// scheduler below delivers the queues between steps, in order, as DDS would (the
+// lockstep protocol makes the result independent of when a sample arrives).
+struct Mail {
+  std::deque<HeadingMessage> raw_headings, uplink, loopback;
+  std::deque<CommandMessage> raw_commands, downlink;
+  std::deque<MarkerMessage> to_netem, to_robot, to_operator;
+  bool empty() const {
+    return raw_headings.empty() && uplink.empty() && loopback.empty() && raw_commands.empty() && downlink.empty() &&
+           to_netem.empty() && to_robot.empty() && to_operator.empty();
+  }
+};
+
+class SimRobotPorts final : public RobotPorts {
+ public:
+  SimRobotPorts(Mail& mail, RunRecorder& recorder, const SimulationHooks& hooks, std::uint32_t id)
+      : mail_(mail), recorder_(recorder), hooks_(hooks), id_(id) {}
+  void heading(const HeadingMessage& m) override { mail_.raw_headings.push_back(m); }
+  void telemetry(const RobotReport& report, const DelayedHeading&) override { recorder_.on_robot(report); }
+  void marker(const StepPromise& p) override { mail_.to_netem.push_back({id_, MarkerSource::kRobot, p}); }
+  void event(const Event&) override {}
+  void mode_changed(TimeNs t, const Watchdog::Transition& change) override {
+    if (hooks_.on_mode_change) hooks_.on_mode_change(t, change);
+  }
+
+ private:
+  Mail& mail_;
+  RunRecorder& recorder_;
+  const SimulationHooks& hooks_;
+  std::uint32_t id_;
+};
+
+class SimOperatorPorts final : public OperatorPorts {
+ public:
+  SimOperatorPorts(Mail& mail, RunRecorder& recorder, std::uint32_t id) : mail_(mail), recorder_(recorder), id_(id) {}
+  void command(const CommandMessage& m) override { mail_.raw_commands.push_back(m); }
+  void telemetry(TimeNs t, const OuterLayerOutput& out, const DelayedHeading&) override {
+    recorder_.on_operator(OperatorReport{t, out.r, out.command.w1, out.g});
+  }
+  void marker(const StepPromise& p) override { mail_.to_netem.push_back({id_, MarkerSource::kOperator, p}); }
+  void event(const Event&) override {}
+
+ private:
+  Mail& mail_;
+  RunRecorder& recorder_;
+  std::uint32_t id_;
+};
+
+class SimNetemPorts final : public NetemPorts {
+ public:
+  SimNetemPorts(Mail& mail, std::uint32_t id) : mail_(mail), id_(id) {}
+  void uplink(const HeadingMessage& m) override { mail_.uplink.push_back(m); }
+  void loopback(const HeadingMessage& m) override { mail_.loopback.push_back(m); }
+  void downlink(const CommandMessage& m) override { mail_.downlink.push_back(m); }
+  void marker(MarkerSource link, const StepPromise& p) override {
+    (link == MarkerSource::kUplink ? mail_.to_operator : mail_.to_robot).push_back({id_, link, p});
+  }
+  void link_config(const LinkConfig&) override {}
+  void stats(LinkId, TimeNs, const LinkStats&) override {}
+  void event(const Event&) override {}
+
+ private:
+  Mail& mail_;
+  std::uint32_t id_;
+};
+
+template <typename T, typename F>
+void deliver(std::deque<T>& queue, F&& to) {
+  while (!queue.empty()) {
+    to(queue.front());
+    queue.pop_front();
+  }
 }
 
 }  // namespace
 
-SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hooks) {
-  scenario.validate();
-  SimulatedRobot robot(scenario);
-  OperatorStation op(scenario);
+SimulationSummary simulate(const Scenario& given, const SimulationHooks& hooks) {
+  given.validate();
+  Scenario scenario = given;
+  scenario.run.clock = ClockMode::kLockstep;  // the nodes run in lockstep here, whatever the file says
+  const RunTiming timing = resolve_timing(scenario);
+  const std::uint32_t id = scenario.run.robot_id;
+  Mail mail;
   RunRecorder recorder(scenario);
-  NetemLinks links(scenario);
-  // Every delivered sample meets the screen its consumer process applies (without a
-  // clock, as in lockstep): what the robot would reject never reaches the law here either.
-  SampleScreen uplink_screen = core::uplink_screen(scenario);
-  SampleScreen loopback_screen = core::loopback_screen(scenario);
-  SampleScreen downlink_screen = core::downlink_screen(scenario);
-  std::vector<PlayoutBuffer<HeadingSample>::Released> released_headings;
-  std::vector<PlayoutBuffer<CommandSample>::Released> released_commands;
-  const Plant& plant = robot.plant();
-
-  const TimeNs h = robot.inner_period();
-  const TimeNs sensor_period = period_from_rate(scenario.rates.sensor, "rates.sensor");
-  const TimeNs record_period = period_from_rate(scenario.rates.record, "rates.record");
-  const TimeNs end = seconds_to_ns(scenario.duration, "duration");
-  const std::int64_t total_steps = end / h;
-  const std::int64_t progress_every = std::max<std::int64_t>(1, total_steps / 100);
+  SimRobotPorts robot_ports(mail, recorder, hooks, id);
+  SimOperatorPorts operator_ports(mail, recorder, id);
+  SimNetemPorts netem_ports(mail, id);
+  RobotNode robot(scenario, robot_ports);
+  OperatorNode op(scenario, operator_ports);
+  NetemNode netem(scenario, netem_ports);
+  LockstepStepper robot_steps(robot), operator_steps(op);
   std::vector<RecordRow> rows;
-  std::int64_t inner_steps = 0;
-  bool all_finite = true;
-  SimulationSummary safety;  // the safe-mode fields only
-  Voltages previous_voltages = robot.station().control_voltages();
-  // The bumpless transfer is over, to 0.7 %, after 5 of its time constants.
-  constexpr std::int64_t kTransferSpan = 5;
-  const TimeNs reengage_time = seconds_to_ns(scenario.safety.reengage_time, "safety.reengage_time");
-  TimeNs transfer_end = std::numeric_limits<TimeNs>::min();
 
-  for (std::int64_t k = 0; k * h < end; ++k) {
-    const TimeNs t = k * h;
-
-    // Within one instant, data flows sensor -> operator -> robot (a zero downlink
-    // delay delivers the command computed at t to the robot at t).
-    // The emulated network decides each sample's fate when it is offered; whatever it
-    // delivers is handed over at once, and the consumers' holds gate it to stamp + tau.
-    if (t % sensor_period == 0) {
-      const HeadingSample sample = robot.sense();
-      links.uplink().offer(t, sample, t);
-      links.loopback().offer(t, sample, t);
-      released_headings.clear();
-      links.uplink().release_due(t + links.uplink_hold(), released_headings);
-      for (const auto& r : released_headings) {
-        if (uplink_screen.check(r.stamp, r.payload, std::nullopt) == Rejection::kNone) {
-          op.receive_heading(r.stamp, r.payload);
-        }
-      }
-      released_headings.clear();
-      links.loopback().release_due(t + links.loopback_hold(), released_headings);
-      for (const auto& r : released_headings) {
-        if (loopback_screen.check(r.stamp, r.payload, std::nullopt) == Rejection::kNone) {
-          robot.station().receive_heading(r.stamp, r.payload);
-        }
-      }
+  // Everything written so far to its reader; the netem acts on what it got at once.
+  const auto pump = [&] {
+    while (!mail.empty()) {
+      deliver(mail.raw_headings, [&](const HeadingMessage& m) { netem.on_raw_heading(m, m.stamp); });
+      deliver(mail.raw_commands, [&](const CommandMessage& m) { netem.on_raw_command(m, m.stamp); });
+      deliver(mail.to_netem, [&](const MarkerMessage& m) { netem.on_marker(m); });
+      netem.advance_lockstep();
+      deliver(mail.loopback, [&](const HeadingMessage& m) { robot.on_loopback_heading(m, std::nullopt); });
+      deliver(mail.downlink, [&](const CommandMessage& m) { robot.on_command(m, std::nullopt); });
+      deliver(mail.to_robot, [&](const MarkerMessage& m) { robot.on_marker(m); });
+      deliver(mail.uplink, [&](const HeadingMessage& m) { op.on_uplink_heading(m, std::nullopt); });
+      deliver(mail.to_operator, [&](const MarkerMessage& m) { op.on_marker(m); });
     }
-    if (t % op.period() == 0) {
-      const OuterLayerOutput out = op.tick(t);
-      links.downlink().offer(t, out.command, t);
-      released_commands.clear();
-      links.downlink().release_due(t + links.downlink_hold(), released_commands);
-      for (const auto& r : released_commands) {
-        if (downlink_screen.check(r.stamp, r.payload, std::nullopt) == Rejection::kNone) {
-          robot.station().receive_command(r.stamp, r.payload);
-        }
-      }
-      recorder.on_operator(OperatorReport{t, out.r, out.command.w1, out.g});
-    }
-    const SimulatedRobot::Step step = robot.step(t);
-    ++inner_steps;
-    const double voltage_step = std::max(std::abs(step.control.voltages.left - previous_voltages.left),
-                                         std::abs(step.control.voltages.right - previous_voltages.right));
-    previous_voltages = step.control.voltages;
-    safety.max_voltage_step = std::max(safety.max_voltage_step, voltage_step);
-    if (const auto& change = step.control.transition) {
-      ++safety.mode_changes;
-      if (change->to == RobotMode::kClosedLoop && change->from != RobotMode::kGrace) {
-        ++safety.reengagements;
-        transfer_end = t + kTransferSpan * reengage_time;
-      }
-      if (hooks.on_mode_change) hooks.on_mode_change(t, *change);
-    }
-    if (t < transfer_end) {
-      safety.max_reengage_voltage_step = std::max(safety.max_reengage_voltage_step, voltage_step);
-    }
-    if (t % record_period == 0) recorder.on_robot(robot_report(t, plant, step.state, step.control));
-
     rows.clear();
     recorder.take_rows(rows);
     if (hooks.on_record) {
       for (const RecordRow& row : rows) hooks.on_record(row);
     }
-    if (!finite(robot.state(), step.control.voltages)) {
-      all_finite = false;
-      break;  // a diverged run has nothing more to tell
+  };
+
+  const std::int64_t progress_every = std::max<TimeNs>(1, timing.end / 100);
+  TimeNs next_progress = 0;
+  bool robot_done = false, operator_done = false;
+  while (!(robot_done && operator_done) && !robot.diverged()) {
+    const TimeNs robot_at = robot_steps.next_step(), operator_at = operator_steps.next_step();
+    if (!robot_done && robot_steps.advance()) {
+      robot.finish();
+      robot_done = true;
     }
-    if (hooks.on_progress && k % progress_every == 0) {
-      hooks.on_progress(static_cast<double>(k) / static_cast<double>(total_steps));
+    pump();
+    if (!operator_done) operator_done = operator_steps.advance();
+    pump();
+    if (robot_steps.next_step() == robot_at && operator_steps.next_step() == operator_at && !robot_done) {
+      // Neither could step: both send what they promised, as the processes do before
+      // they wait. Then somebody can always go on (lockstep cannot deadlock).
+      robot_steps.before_wait();
+      operator_steps.before_wait();
+      pump();
+      if (!robot_steps.ready() && !operator_steps.ready()) {
+        throw std::logic_error("simulate: lockstep stalled at t = " + std::to_string(to_seconds(robot_at)) +
+                               " s (a bug: the promises must always let one node go on)");
+      }
+    }
+    if (hooks.on_progress && robot_steps.next_step() >= next_progress) {
+      hooks.on_progress(static_cast<double>(robot_steps.next_step()) / static_cast<double>(timing.end));
+      next_progress = robot_steps.next_step() + progress_every;
     }
   }
+  pump();
+
   SimulationSummary summary = recorder.summary();
-  summary.inner_steps = inner_steps;
-  summary.duration = to_seconds(inner_steps * h);
-  summary.all_finite = summary.all_finite && all_finite;
-  summary.saturated_steps = static_cast<std::int64_t>(robot.station().saturated_steps());
-  summary.mode_changes = safety.mode_changes;
-  summary.reengagements = safety.reengagements;
-  summary.final_mode = robot.station().mode();
-  summary.max_voltage_step = safety.max_voltage_step;
-  summary.max_reengage_voltage_step = safety.max_reengage_voltage_step;
+  const RobotSummary r = robot.summary();
+  summary.inner_steps = static_cast<std::int64_t>(robot.inner_steps());
+  summary.duration = to_seconds(summary.inner_steps * timing.inner);
+  summary.all_finite = summary.all_finite && !robot.diverged();
+  summary.saturated_steps = static_cast<std::int64_t>(r.saturated_steps);
+  summary.mode_changes = static_cast<std::int64_t>(r.mode_changes);
+  summary.reengagements = static_cast<std::int64_t>(r.reengagements);
+  summary.final_mode = r.final_mode;
+  summary.max_voltage_step = robot.max_voltage_step();
+  summary.max_reengage_voltage_step = robot.max_reengage_voltage_step();
   summary.stability = analyse_stability(scenario.design, scenario.links.total());
-  summary.uplink = links.uplink().stats();
-  summary.loopback = links.loopback().stats();
-  summary.downlink = links.downlink().stats();
-  summary.uplink_screen = uplink_screen.counts();
-  summary.loopback_screen = loopback_screen.counts();
-  summary.downlink_screen = downlink_screen.counts();
+  const NetemSummary n = netem.summary();
+  summary.uplink = n.uplink;
+  summary.loopback = n.loopback;
+  summary.downlink = n.downlink;
+  summary.uplink_screen = op.summary().uplink_screen;
+  summary.loopback_screen = r.loopback_screen;
+  summary.downlink_screen = r.downlink_screen;
   if (hooks.on_progress) hooks.on_progress(1.0);
   return summary;
 }

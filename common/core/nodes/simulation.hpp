@@ -1,6 +1,8 @@
 #pragma once
-// The in-process closed loop: plant + robot station + operator station over ideal
-// constant-delay links. It is the reference the distributed run is compared with.
+// The in-process closed loop: the robot, netem and operator node cores, the very ones the
+// three processes run, connected by an in-memory transport and stepped in lockstep (the
+// netem core doing the holding). It is the reference the distributed run is compared
+// with, and equal to a lockstep run of the processes by construction.
 #include <array>
 #include <cstdint>
 #include <functional>

@@ -118,6 +118,7 @@ class SimulatedRobot {
   // The remote orientation sensor: phi and phi' at the current instant.
   HeadingSample sense() const;
   RobotStation& station() { return station_; }
+  const RobotStation& station() const { return station_; }
 
   struct Step {
     PlantState state;         // at the step's start, as measured

@@ -1,0 +1,38 @@
+#include "app/clock_driver.hpp"
+
+#include <stdexcept>
+
+#include "app/node_app.hpp"
+#include "app/steady_clock.hpp"
+
+namespace ddmr::app {
+
+std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, std::chrono::nanoseconds stall) {
+  core::LockstepStepper steps(node);
+  io.drain(std::nullopt);
+  while (!stop_requested() && !steps.advance()) {
+    io.drain(std::nullopt);  // what came meanwhile
+    if (steps.ready()) continue;
+    steps.before_wait();
+    if (!io.wait(stall) && !stop_requested()) {
+      throw std::runtime_error("lockstep stalled at t = " + std::to_string(core::to_seconds(steps.next_step())) +
+                               " s: " + io.describe_stall());
+    }
+    io.drain(std::nullopt);
+  }
+  return steps.waits();
+}
+
+core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io) {
+  core::LoopTiming timing(node.period());
+  for (core::TimeNs t = node.first_step(); t < node.end() && !stop_requested(); t += node.period()) {
+    sleep_until(epoch + t);
+    timing.record(steady_now() - (epoch + t));
+    io.drain(steady_now() - epoch);
+    node.begin_step(t);
+    node.end_step(t);
+  }
+  return timing.report();
+}
+
+}  // namespace ddmr::app

@@ -1,0 +1,36 @@
+#pragma once
+// The one clock driver of the robot and the operator: it runs a node core
+// (core::PeriodicNode) on the steady clock, with absolute deadlines from the run's
+// epoch, or in lockstep, where each step runs once its inputs are promised.
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "core/base/time.hpp"
+#include "core/link/lockstep.hpp"
+#include "core/link/loop_timing.hpp"
+
+namespace ddmr::app {
+
+// What the node's transport offers the driver.
+struct NodeTransport {
+  // Everything received so far into the core. `now`: the run's time (real time), or
+  // nullopt (lockstep).
+  std::function<void(std::optional<core::TimeNs> now)> drain;
+  // Blocks until something arrives or a stop is requested; false at the timeout.
+  std::function<bool(std::chrono::nanoseconds timeout)> wait;
+  // What the node has of its upstreams, for a stall message: "the netem's markers did
+  // not come within run.discovery_timeout (...)".
+  std::function<std::string()> describe_stall;
+};
+
+// Lockstep to the node's end (or a stop). Throws std::runtime_error when no input came
+// within `stall`. Returns how often the node waited.
+std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, std::chrono::nanoseconds stall);
+
+// Real time: step t runs at epoch + t [steady clock ns], from the node's first step to
+// its end (or a stop). Returns how late each step woke up.
+core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io);
+
+}  // namespace ddmr::app
