@@ -1,6 +1,6 @@
 #pragma once
-// The two ends of the remote loop as pure objects. The robot and operator processes
-// wrap exactly these; the in-process simulator composes them with ideal links.
+// The two ends of the remote loop as pure objects: the control law with its delay holds.
+// The node cores (robot_node.hpp, operator_node.hpp) wrap them with the protocol.
 //
 //   robot:    heading samples -> [loop-back hold tau] -> layer 2 -+
 //             commands        -> [downlink hold tau_down] --------+-> layer 1 -> voltages
@@ -30,7 +30,7 @@ class RobotStation {
 
   // Samples arrive as the network delivers them; each is used from stamp + hold on.
   // The loop-back heading gets the scenario's measurement noise psi_n5, psi_n6 here
-  // (it enters layer 2 only, control-spec §4), drawn as a function of the seed and the
+  // (it enters layer 2 only), drawn as a function of the seed and the
   // stamp: the same noise whatever the order or the losses of delivery.
   void receive_heading(TimeNs stamp, const HeadingSample& sample);
   void receive_command(TimeNs stamp, const CommandSample& command);
@@ -88,11 +88,6 @@ class OperatorStation {
   const DelayedHeading& last_heading() const { return last_heading_; }  // psi used by the last tick
 
   TimeNs period() const { return period_; }
-  double model_output_at(TimeNs t) const { return outer_.model_output_at(t); }
-  const DesignGains& gains() const { return outer_.gains(); }
-  // r before the first step of the schedule: the input that holds the model at the
-  // operating heading.
-  double resting_command() const { return resting_r_; }
 
  private:
   Scenario scenario_;
