@@ -16,7 +16,8 @@
 #   nodes (robot, operator and netem       scenario, record
 #          cores; the stations; the
 #          in-process simulator)
-#   config (YAML in and out)               scenario, yaml-cpp (privately: nobody else sees it)
+#   config (YAML in and out: yaml_fields,  scenario, yaml-cpp (privately: nobody else sees it)
+#           scenario_schema, scenario_yaml)
 #
 # No middleware and no clock anywhere: tests/core_purity_check.cmake enforces the first rule.
 function(ddmr_core_library name)
@@ -53,7 +54,7 @@ target_link_libraries(ddmr_record PUBLIC ddmr_scenario)
 ddmr_core_library(ddmr_nodes nodes/stations.cpp nodes/netem_links.cpp nodes/simulation.cpp)
 target_link_libraries(ddmr_nodes PUBLIC ddmr_scenario ddmr_record)
 
-ddmr_core_library(ddmr_config config/scenario_yaml.cpp)
+ddmr_core_library(ddmr_config config/yaml_fields.cpp config/scenario_schema.cpp config/scenario_yaml.cpp)
 target_link_libraries(ddmr_config PUBLIC ddmr_scenario PRIVATE yaml-cpp)
 
 # Everything above, for the processes and tools that use the whole core.
