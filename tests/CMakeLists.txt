@@ -38,11 +38,12 @@ target_compile_definitions(test_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_S
 ddmr_sim_test(test_faults_closed_loop unit/test_faults_closed_loop.cpp)
 target_compile_definitions(test_faults_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# The core must stay free of middleware: no Fast DDS / Fast CDR header in common/core.
-add_test(NAME core_has_no_middleware
-         COMMAND ${CMAKE_COMMAND} -DCORE_DIR=${PROJECT_SOURCE_DIR}/common/core
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/core_purity_check.cmake)
-set_tests_properties(core_has_no_middleware PROPERTIES LABELS unit TIMEOUT 30)
+# The core's layering on its include lines: no middleware, each folder only the folders
+# below it, yaml-cpp only inside config/, the mathematics on the standard library and Eigen.
+add_test(NAME core_layering
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/core_layering_check.cmake)
+set_tests_properties(core_layering PROPERTIES LABELS unit TIMEOUT 30)
 
 # The tools end to end: the simulator binary and the plot scripts.
 add_test(NAME ddmr_sim_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_sim.sh $<TARGET_FILE:ddmr-sim>)

@@ -7,7 +7,7 @@
 #   model (robot, plant, reference model)  math
 #   design (gains, tau_max)                math
 #   control (on-board layers, outer layer) model, design
-#   safety (watchdog, safe mode, screens)  design
+#   safety (watchdog, safe mode, screens)  control, design
 #   link (netem impairment and playout,    base
 #         lockstep promises, loop timing)
 #   scenario (the run's parameters and     model, design, control, safety, link
@@ -19,7 +19,10 @@
 #   config (YAML in and out: yaml_fields,  scenario, yaml-cpp (privately: nobody else sees it)
 #           scenario_schema, scenario_yaml)
 #
-# No middleware and no clock anywhere: tests/core_purity_check.cmake enforces the first rule.
+# No middleware and no clock anywhere. tests/core_layering_check.cmake checks the include
+# lines against this table (a folder includes only the folders below it; record and nodes
+# not the YAML side of config/), no middleware anywhere, yaml-cpp only inside config/, and
+# only the standard library and Eigen in base, math, model, design and control.
 function(ddmr_core_library name)
   add_library(${name} STATIC ${ARGN})
   target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/common)

@@ -4,7 +4,7 @@
 // `section(...)` line in the Scenario table.
 //
 // Internal to common/core/config (it exposes yaml-cpp through yaml_fields.hpp): include it
-// only from config/*.cpp.
+// only from config/*.cpp (tests/core_layering_check.cmake checks it).
 #include "core/config/scenario.hpp"
 #include "core/config/yaml_fields.hpp"
 

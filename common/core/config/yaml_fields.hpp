@@ -5,8 +5,8 @@
 // from the tables (scenario_schema.cpp). Every reader throws ConfigError(path, rule
 // (got ...)).
 //
-// Internal to common/core/config: include it only from config/*.cpp. It exposes yaml-cpp,
-// which is private to ddmr_config (tests/core_layering_check.cmake enforces both).
+// Internal to common/core/config (its .cpp files and scenario_schema.hpp): it exposes
+// yaml-cpp, which is private to ddmr_config (tests/core_layering_check.cmake checks both).
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>

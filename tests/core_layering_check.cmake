@@ -1,0 +1,115 @@
+# The layering of the pure core (common/core/CMakeLists.txt), checked on the include lines:
+#   - no middleware header anywhere in the core;
+#   - a folder includes "core/<folder>/..." only from the folders below it (the table here);
+#     record and nodes see config/ but not its YAML side (scenario_yaml, yaml_fields,
+#     scenario_schema: target ddmr_config, which they do not link);
+#   - yaml-cpp only in config/, and there only in its .cpp files and the two internal
+#     headers that expose it (yaml_fields.hpp, scenario_schema.hpp), which nothing outside
+#     config/ includes, anywhere in the project;
+#   - the mathematical folders (base, math, model, design, control) include only the
+#     standard library, Eigen and the core.
+# Usage: cmake -DSOURCE_DIR=<project root> -P core_layering_check.cmake
+# Every violation is printed (one line: file, include, rule); any violation fails.
+if(NOT SOURCE_DIR)
+  message(FATAL_ERROR "core layering: SOURCE_DIR is not set")
+endif()
+set(core_dir "${SOURCE_DIR}/common/core")
+
+# Folder -> the core folders its files may include (besides its own).
+set(may_include_base "")
+set(may_include_math base)
+set(may_include_model math base)
+set(may_include_design math base)
+set(may_include_control model design math base)
+set(may_include_safety control design model math base)
+set(may_include_link base)
+set(may_include_config safety control design model math link base)
+set(may_include_record config safety control design model math link base)
+set(may_include_nodes record config safety control design model math link base)
+set(math_folders base math model design control)
+set(yaml_side_regex "^core/config/(scenario_yaml|yaml_fields|scenario_schema)[.]")
+set(internal_regex "^core/config/(yaml_fields|scenario_schema)[.]")
+
+set(violations 0)
+macro(violation text)
+  message(SEND_ERROR "core layering: ${text}")
+  math(EXPR violations "${violations} + 1")
+endmacro()
+
+# The includes of a file, each as "<path>" for <path> and "q:path" for "path", in ${out}.
+function(includes_of file out)
+  file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*[<\"]")
+  set(includes "")
+  foreach(line IN LISTS lines)
+    if(line MATCHES "^[ \t]*#[ \t]*include[ \t]*<([^>]+)>")
+      list(APPEND includes "<${CMAKE_MATCH_1}>")
+    elseif(line MATCHES "^[ \t]*#[ \t]*include[ \t]*\"([^\"]+)\"")
+      list(APPEND includes "q:${CMAKE_MATCH_1}")
+    endif()
+  endforeach()
+  set(${out} "${includes}" PARENT_SCOPE)
+endfunction()
+
+file(GLOB_RECURSE core_files RELATIVE "${core_dir}" "${core_dir}/*.hpp" "${core_dir}/*.cpp" "${core_dir}/*.h")
+foreach(rel IN LISTS core_files)
+  if(NOT rel MATCHES "^([a-z_]+)/")
+    violation("common/core/${rel}: a core file belongs in a folder of common/core")
+    continue()
+  endif()
+  set(folder "${CMAKE_MATCH_1}")
+  if(NOT DEFINED may_include_${folder})
+    violation("common/core/${rel}: folder '${folder}' has no layering rule in tests/core_layering_check.cmake")
+    continue()
+  endif()
+  list(FIND math_folders "${folder}" math_index)
+  includes_of("${core_dir}/${rel}" includes)
+  foreach(include IN LISTS includes)
+    string(REGEX REPLACE "^<|>$|^q:" "" inc "${include}")
+    set(where "common/core/${rel}: #include ${inc}")
+    if(inc MATCHES "^(fastdds|fastrtps|fastcdr|rclcpp|dds)/")
+      violation("${where}: a middleware header in the pure core")
+    elseif(inc MATCHES "^yaml-cpp/" AND NOT folder STREQUAL "config")
+      violation("${where}: yaml-cpp belongs to config/ only")
+    elseif((inc MATCHES "^yaml-cpp/" OR inc MATCHES "${internal_regex}") AND rel MATCHES "[.]h(pp)?$"
+           AND NOT "core/${rel}" MATCHES "${internal_regex}")
+      violation("${where}: a public header of config/ keeps yaml-cpp out (it is private to ddmr_config)")
+    elseif(inc MATCHES "^core/([a-z_]+)/")
+      set(other "${CMAKE_MATCH_1}")
+      list(FIND may_include_${folder} "${other}" allowed)
+      if(NOT other STREQUAL folder AND allowed EQUAL -1)
+        violation("${where}: ${folder}/ may include only ${folder}/ and: ${may_include_${folder}}")
+      elseif(folder MATCHES "^(record|nodes)$" AND inc MATCHES "${yaml_side_regex}")
+        violation("${where}: ${folder}/ may not see the YAML side of config/")
+      endif()
+    elseif(include MATCHES "^q:")
+      # (a relative "x.hpp" would slip past the folder rule above)
+      violation("${where}: name a core header by its folder, as core/<folder>/<file>")
+    elseif(math_index GREATER -1 AND NOT inc MATCHES "^[a-z_0-9]+$" AND NOT inc MATCHES "^(Eigen|unsupported/Eigen)/")
+      violation("${where}: ${folder}/ includes only the standard library, Eigen and the core")
+    endif()
+  endforeach()
+endforeach()
+
+# yaml_fields.hpp and scenario_schema.hpp carry yaml-cpp: config/ only, project-wide.
+set(project_files "")
+foreach(dir common robot operator netem tools tests bench)
+  file(GLOB_RECURSE found "${SOURCE_DIR}/${dir}/*.hpp" "${SOURCE_DIR}/${dir}/*.cpp" "${SOURCE_DIR}/${dir}/*.h")
+  list(APPEND project_files ${found})
+endforeach()
+foreach(file IN LISTS project_files)
+  file(RELATIVE_PATH rel "${SOURCE_DIR}" "${file}")
+  includes_of("${file}" includes)
+  foreach(include IN LISTS includes)
+    string(REGEX REPLACE "^<|>$|^q:" "" inc "${include}")
+    if(inc MATCHES "${internal_regex}" AND NOT rel MATCHES "^common/core/config/")
+      violation("${rel}: #include ${inc}: internal to common/core/config (it exposes yaml-cpp)")
+    endif()
+  endforeach()
+endforeach()
+
+list(LENGTH core_files n_core)
+list(LENGTH project_files n_project)
+if(violations GREATER 0)
+  message(FATAL_ERROR "core layering: ${violations} violation(s)")
+endif()
+message(STATUS "core layering: ${n_core} core files and ${n_project} project files checked, no violation")
