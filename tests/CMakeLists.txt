@@ -1,5 +1,8 @@
-# Test tiers (ctest labels): unit (pure core), sim (in-process closed loop),
-# tool (the ddmr-sim binary end to end). Every test has a timeout.
+# Test tiers (ctest labels), each in the folder of its name: unit (pure core), sim (the
+# in-process closed loop), tool (the ddmr-sim binary and the plot scripts end to end,
+# tests/tools), dds (the DDS layer in one process), integration (the three processes),
+# engine (the compose demo on a Docker engine). tests/inject, tests/intruder and
+# tests/security hold helpers of the integration tests. Every test has a timeout.
 include(GoogleTest)
 
 function(ddmr_unit_test name)
@@ -33,9 +36,9 @@ add_executable(test_credentials unit/test_credentials.cpp)
 target_link_libraries(test_credentials PRIVATE ddmr_security GTest::gtest_main)
 target_compile_definitions(test_credentials PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_credentials PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 30)
-ddmr_sim_test(test_closed_loop unit/test_closed_loop.cpp)
+ddmr_sim_test(test_closed_loop sim/test_closed_loop.cpp)
 target_compile_definitions(test_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-ddmr_sim_test(test_faults_closed_loop unit/test_faults_closed_loop.cpp)
+ddmr_sim_test(test_faults_closed_loop sim/test_faults_closed_loop.cpp)
 target_compile_definitions(test_faults_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The core's layering on its include lines: no middleware, each folder only the folders
@@ -47,7 +50,7 @@ set_tests_properties(core_layering PROPERTIES LABELS unit TIMEOUT 30)
 
 # The tools end to end: the simulator binary and the plot scripts.
 add_test(NAME ddmr_sim_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_sim.sh $<TARGET_FILE:ddmr-sim>)
-add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots/test_plots.sh)
+add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_plots.sh)
 set_tests_properties(ddmr_sim_end_to_end plot_scripts PROPERTIES LABELS tool TIMEOUT 300)
 
 # The DDS layer in one process (label dds): two participants on a per-PID domain.
@@ -60,3 +63,5 @@ gtest_discover_tests(test_dds_layer PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_T
 add_subdirectory(integration)
 add_subdirectory(inject)
 add_subdirectory(intruder)
+# The compose demo on a Docker engine (label engine), run alone: tests/engine/.
+add_subdirectory(engine)

@@ -19,8 +19,8 @@
 #  6. Everything this test created is removed: the project's containers and networks, its
 #     image tag, debian:12 if it imported it, or its whole engine.
 # Exit 77 (ctest: skipped) with the reason where no engine can run here.
-#   tests/integration/test_compose_engine.sh BUILD_DIR DOMAIN_ID
-source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+#   tests/engine/test_compose_engine.sh BUILD_DIR DOMAIN_ID
+source "$(dirname "${BASH_SOURCE[0]}")/../integration/common.sh"
 
 elapsed() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }'; }
 t_start=$(date +%s.%N)
