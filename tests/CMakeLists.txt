@@ -4,17 +4,19 @@
 # engine (the compose demo on a Docker engine). tests/inject, tests/intruder and
 # tests/security hold helpers of the integration tests. Every test has a timeout.
 include(GoogleTest)
+# NO_PRETTY_VALUES: a parameterised test is named by its suite's name generator
+# (".../default_robot"), without gtest's "# GetParam() = ..." dump of the value.
 
 function(ddmr_unit_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ddmr_core GTest::gtest_main)
-  gtest_discover_tests(${name} PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+  gtest_discover_tests(${name} NO_PRETTY_VALUES PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 endfunction()
 
 function(ddmr_sim_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ddmr_core GTest::gtest_main)
-  gtest_discover_tests(${name} PROPERTIES LABELS sim TIMEOUT 300 DISCOVERY_TIMEOUT 30)
+  gtest_discover_tests(${name} NO_PRETTY_VALUES PROPERTIES LABELS sim TIMEOUT 300 DISCOVERY_TIMEOUT 30)
 endfunction()
 
 ddmr_unit_test(test_robot_model unit/test_robot_model.cpp)
@@ -35,7 +37,7 @@ ddmr_unit_test(test_single_writer unit/test_single_writer.cpp)
 add_executable(test_credentials unit/test_credentials.cpp)
 target_link_libraries(test_credentials PRIVATE ddmr_security GTest::gtest_main)
 target_compile_definitions(test_credentials PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(test_credentials PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(test_credentials NO_PRETTY_VALUES PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 ddmr_sim_test(test_closed_loop sim/test_closed_loop.cpp)
 target_compile_definitions(test_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ddmr_sim_test(test_faults_closed_loop sim/test_faults_closed_loop.cpp)
@@ -57,7 +59,7 @@ set_tests_properties(ddmr_sim_end_to_end plot_scripts PROPERTIES LABELS tool TIM
 add_executable(test_dds_layer dds/test_dds_layer.cpp)
 target_link_libraries(test_dds_layer PRIVATE ddmr_dds ddmr_app GTest::gtest_main)
 target_compile_definitions(test_dds_layer PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(test_dds_layer PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(test_dds_layer NO_PRETTY_VALUES PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 
 # The three processes together (label integration): tests/integration/.
 add_subdirectory(integration)

@@ -68,9 +68,9 @@ ParticipantOptions test_options(const std::string& name) {
   return o;
 }
 
-class StreamOverParticipantProfile : public ::testing::TestWithParam<const char*> {};
+class StreamOverProfile : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(StreamOverParticipantProfile, delivers_1000_samples_at_2khz_in_order_without_loss) {
+TEST_P(StreamOverProfile, delivers_1000_samples_at_2khz_in_order_without_loss) {
   ParticipantOptions sender_options = test_options("sender");
   sender_options.participant_profile = GetParam();
   ParticipantOptions receiver_options = test_options("receiver");
@@ -117,10 +117,13 @@ TEST_P(StreamOverParticipantProfile, delivers_1000_samples_at_2khz_in_order_with
   EXPECT_TRUE(writer.wait_for_acknowledgments(5s));
 }
 
-INSTANTIATE_TEST_SUITE_P(DdsLayer, StreamOverParticipantProfile,
+INSTANTIATE_TEST_SUITE_P(DdsLayer, StreamOverProfile,
                          ::testing::Values(ddmr::dds::profile::kParticipantDefault,
                                            ddmr::dds::profile::kParticipantUdpLoopback),
-                         [](const ::testing::TestParamInfo<const char*>& param) { return std::string(param.param); });
+                         [](const ::testing::TestParamInfo<const char*>& param) {
+                           const std::string profile = param.param;  // "ddmr_udp_loopback" -> "udp_loopback"
+                           return profile.rfind("ddmr_", 0) == 0 ? profile.substr(5) : profile;
+                         });
 
 TEST(DdsLayer, state_topic_reaches_a_reader_that_joins_after_the_write) {
   Participant netem(test_options("netem"));
@@ -526,7 +529,7 @@ ParticipantOptions robot1_options(const std::string& name, const std::string& id
 // them on. Either way it counts them.
 class OneWriterPerStream : public ::testing::TestWithParam<bool> {};
 
-TEST_P(OneWriterPerStream, samples_of_a_second_writer_are_counted_and_refused_only_when_secure) {
+TEST_P(OneWriterPerStream, a_second_writer_is_counted_and_refused_only_when_secure) {
   const bool secure = GetParam();
   if (secure) {
     ASSERT_FALSE(test_credentials().empty()) << "make-credentials.sh failed";

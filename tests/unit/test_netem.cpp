@@ -61,7 +61,7 @@ std::vector<Decision> replay(const ImpairmentParams& imp, std::uint64_t seed, in
 
 // ---------------------------------------------------------------- playout buffer
 
-TEST(NetemPlayoutBuffer, constant_delay_below_hold_releases_every_sample_exactly_at_stamp_plus_hold_minus_lead) {
+TEST(NetemPlayoutBuffer, below_the_hold_each_sample_is_released_exactly_at_stamp_plus_hold_minus_lead) {
   Buffer b(link(300 * kMs, 2 * kMs, constant_delay(0.1)));
   const auto out = run(b, 1000, kMs);
   ASSERT_EQ(out.size(), 1000u);
@@ -138,7 +138,7 @@ TEST(NetemPlayoutBuffer, uniform_jitter_20_to_250_ms_is_never_late_with_hold_300
   for (const auto& r : out) EXPECT_EQ(r.release_at, r.stamp + 298 * kMs);
 }
 
-TEST(NetemPlayoutBuffer, with_hold_200_ms_the_late_count_matches_an_independent_replay_of_the_impairment) {
+TEST(NetemPlayoutBuffer, with_hold_200_ms_the_late_count_matches_an_independent_replay) {
   ImpairmentParams imp;
   imp.delay = 0.135;
   imp.jitter = 0.115;
@@ -319,7 +319,7 @@ TEST(NetemPlayoutBuffer, release_error_statistics_from_known_inputs) {
   EXPECT_EQ(s.release_error_p99, 99 * kUs);  // the 99th smallest of 100
 }
 
-TEST(NetemPlayoutBuffer, release_error_p99_reaches_the_overflow_bin_only_when_more_than_one_percent_is_there) {
+TEST(NetemPlayoutBuffer, release_error_p99_is_the_overflow_bin_only_when_over_one_percent_is_there) {
   LatencyStats one;
   for (int i = 0; i < 50; ++i) one.add(10 * kUs);
   for (int i = 0; i < 49; ++i) one.add(10 * kUs + 400);  // 10.4 us: rounded down to 10 us

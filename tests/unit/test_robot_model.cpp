@@ -74,7 +74,7 @@ double relative_error(double lhs, double rhs, double scale) { return std::abs(lh
 class IoRelation : public ::testing::TestWithParam<RobotParams> {};
 }  // namespace
 
-// How gtest (and so ctest) shows a robot: a few of its parameters, not a byte dump.
+// How gtest shows a robot in a failure message: a few of its parameters, not a byte dump.
 void PrintTo(const RobotParams& p, std::ostream* os) {
   *os << "robot(r_W " << p.wheel_radius << " m, b_W " << p.half_track << " m, m_c " << p.chassis_mass << " kg)";
 }
