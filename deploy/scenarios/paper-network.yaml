@@ -2,7 +2,7 @@
 # three processes in real time: tau = 0.3 s as in the paper, split as tau_up = 0.295 s,
 # tau_down = 0.005 s (real time cannot deliver a command at the instant it is computed),
 # and a jittery uplink and loop-back with 1 % loss that the playout turns into exactly tau.
-# The heading then equals y_m(t - tau_down) (control-spec §5).
+# The heading then equals y_m(t - tau_down).
 name: paper-network
 
 design:

@@ -1,11 +1,12 @@
-# The paper scenario (control-spec §8): delay-dependent exact model matching of the
+# The paper scenario: delay-dependent exact model matching of the
 # heading over a link with tau = tau_up + tau_down = 0.3 s, excited by the paper's
 # steps of +10 % in w1 and +20 % in r.
-# "paper": the paper's value. "spec default": control-spec §8 default (a
-# Pioneer-class robot) or §10 sampled-data remedy, where the paper gives no value.
+# "paper": the paper's value. "default": the project's default (a Pioneer-class robot,
+# or a sampled-data remedy of README.md, "The loop, as simulated"), where the paper
+# gives no value.
 name: paper
 
-robot:                              # every value: spec default (§8)
+robot:                              # every value: default
   wheel_radius: 0.0975              # r_W [m]
   half_track: 0.165                 # b_W [m], half the distance between the wheels
   chassis_mass: 9.0                 # m_c [kg]
@@ -21,8 +22,8 @@ robot:                              # every value: spec default (§8)
   viscous_friction: 0.01            # beta [N m s/rad]
 
 inner_loop:                         # velocity loop: double pole at -10 s^-1
-  lambda01: 100.0                   # [1/s^2], spec default
-  lambda11: 20.0                    # [1/s], spec default
+  lambda01: 100.0                   # [1/s^2], default
+  lambda11: 20.0                    # [1/s], default
 
 design:
   chi1: 1.42662                     # [1/s], paper
@@ -35,24 +36,24 @@ reference_model:                    # H_m(s) = 1/((0.04 s + 1)(0.05 s + 1)(0.06 
   gain: 1.0                         # [-] DC gain, paper
 
 links:
-  tau_up: 0.3                       # [s] heading samples robot -> operator, spec default
-  tau_down: 0.0                     # [s] commands operator -> robot, spec default
+  tau_up: 0.3                       # [s] heading samples robot -> operator, default
+  tau_down: 0.0                     # [s] commands operator -> robot, default
 
 rates:
-  inner: 10000                      # [Hz] robot layers 1+2, spec default (§10)
-  sensor: 1000                      # [Hz] heading samples, spec default
-  operator: 1000                    # [Hz] operator commands, spec default
-  record: 1000                      # [Hz] CSV rows, spec default
+  inner: 10000                      # [Hz] robot layers 1+2, default
+  sensor: 1000                      # [Hz] heading samples, default
+  operator: 1000                    # [Hz] operator commands, default
+  record: 1000                      # [Hz] CSV rows, default
   plant_substeps: 2                 # [-] RK4 substeps per inner period (tracking as with 16; see README)
 
-schemes:                            # spec §10 remedies
+schemes:                            # sampled-data remedies (README.md, "The loop, as simulated")
   inner_loop: midpoint_prediction   # layer 1 at the state predicted half a period ahead
   command_hold: second_order        # w~2 extrapolated with its rate and acceleration
   heading_hold: second_order        # delayed heading likewise
 
 operating_point:                    # the robot rests here before the steps
-  linear_velocity: 0.5              # y1_bar [m/s], spec default
-  heading: 1.0                      # y2_bar [rad], spec default
+  linear_velocity: 0.5              # y1_bar [m/s], default
+  heading: 1.0                      # y2_bar [rad], default
 
 # The paper's steps u_s(t), put at 0.5 s so the plot shows the rest before them.
 commands:

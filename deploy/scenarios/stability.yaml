@@ -1,8 +1,8 @@
-# Stability chart (control-spec §7, §10): the paper's loop at rest, its delayed-heading
-# history perturbed by 0.01 rad, run for 30 s. Beyond tau_max the unstable mode is
-# hidden from r, so only such a disturbance reveals it. Sweep the delay with
+# Stability chart (README.md, "Stability: the τ sweep"): the paper's loop at rest, its
+# delayed-heading history perturbed by 0.01 rad, run for 30 s. Beyond tau_max the
+# unstable mode is hidden from r, so only such a disturbance reveals it. Sweep the delay with
 #   ddmr-sim --scenario deploy/scenarios/stability.yaml --sweep-tau 0:0.8:0.01
-# Values not given here take the defaults of the paper scenario (control-spec §8).
+# Values not given here take the defaults of the paper scenario.
 name: stability
 
 design:

@@ -31,7 +31,7 @@ TEST(ClosedLoop, paper_scenario_matches_both_models_to_1e4) {
   // The steps really happened and were followed: 0.2 rad and 0.05 m/s.
   EXPECT_NEAR(rows.back().y2, 1.2, 1e-3);
   EXPECT_NEAR(rows.back().y1, 0.55, 1e-3);
-  // Bounded internal signals (spec §10: peaks of about 4.8 V and 3.0 A).
+  // Bounded internal signals (an independent simulation peaks at about 4.8 V and 3.0 A).
   EXPECT_LT(s.peak_voltage, 6.0);
   EXPECT_LT(s.peak_current, 4.0);
 }

@@ -1,4 +1,4 @@
-// The model-matching design of control-spec §6 and the stability bound of §7.
+// The model-matching design and its stability bound tau_max.
 #include <gtest/gtest.h>
 
 #include <cmath>

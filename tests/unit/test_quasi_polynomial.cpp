@@ -1,6 +1,7 @@
-// Tests of the polynomial / quasi-polynomial root tools (control-spec §6-§7). Expected
+// Tests of the polynomial / quasi-polynomial root tools. Expected
 // values come from closed forms derived in the comments, from the Lambert W function
-// (computed here by its own iteration), or from the spec's independent reference table.
+// (computed here by its own iteration), or from an independent reference table (README.md,
+// "Stability: the τ sweep").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,7 +21,7 @@ constexpr double kChi1 = 1.42662;
 constexpr double kChi2 = 217.2061;
 constexpr double kChi3 = 676.2171;
 
-// p_a(s, z) = (s + chi1)(s^2 + chi2 s + z chi3) = p0(s) + z p1(s), control-spec §6.
+// p_a(s, z) = (s + chi1)(s^2 + chi2 s + z chi3) = p0(s) + z p1(s).
 Polynomial paper_p0() { return Polynomial({0.0, kChi1 * kChi2, kChi1 + kChi2, 1.0}); }
 Polynomial paper_p1() { return Polynomial({kChi3 * kChi1, kChi3}); }
 
@@ -371,9 +372,9 @@ TEST(QuasiPolynomial, FirstOrderChainsMatchAllLambertBranches) {
 
 // ---------------------------------------------------------------- paper quasi-polynomial
 
-// Reference table of control-spec §10 (independent simulation): rightmost root of
-// (s + chi1)(s^2 + chi2 s + chi3 e^{-s tau}); each tolerance is half a unit in the last
-// printed digit (0.000 at tau = 0.5 is stated to ~1e-4).
+// Reference table of an independent simulation (README.md, "Stability: the τ sweep"):
+// rightmost root of (s + chi1)(s^2 + chi2 s + chi3 e^{-s tau}); each tolerance is half
+// a unit in the last printed digit (0.000 at tau = 0.5 is stated to ~1e-4).
 TEST(PaperQuasiPolynomial, RightmostRootMatchesReferenceTable) {
   struct Row {
     double tau, alpha, tol;
@@ -392,7 +393,7 @@ TEST(PaperQuasiPolynomial, RightmostRootMatchesReferenceTable) {
 
 TEST(PaperQuasiPolynomial, SmallDelaysLeaveMinusChi1Rightmost) {
   // -chi1 is a root for every tau (both p0 and p1 contain s + chi1); for tau <= 0.25 the
-  // delayed factor's roots stay left of it (spec §10).
+  // delayed factor's roots stay left of it.
   for (double tau : {0.0, 0.05, 0.1, 0.2, 0.25}) {
     const QuasiPolynomial q(paper_p0(), paper_p1(), tau);
     const Complex s = q.rightmost_root();
@@ -450,7 +451,7 @@ TEST(DelayMargin, PaperSecondOrderFactorClosedForm) {
   EXPECT_NEAR(m.tau, 0.5, 1e-6);
   EXPECT_NEAR(m.frequency, 3.113, 5e-4);
 
-  // The spec's §7 bound, a separate derivation, gives the same delay.
+  // The closed-form tau_max, a separate derivation, gives the same delay.
   const double tc = -1.0 / kChi2 + kChi2 / (2.0 * kChi3) +
                     0.5 * std::sqrt(4.0 / (kChi2 * kChi2) + kChi2 * kChi2 / (kChi3 * kChi3));
   const double a = std::sqrt(kChi3 / (1.0 + tc * kChi2));

@@ -17,8 +17,9 @@
 
 namespace ddmr::core {
 
-// The three links of architecture.md: each an emulated network (impairment) followed
-// by a constant-delay playout that holds every sample until stamp + its tau.
+// The three links (README.md, "The three processes"): each an emulated network
+// (impairment) followed by a constant-delay playout that holds every sample until
+// stamp + its tau.
 struct LinkDelays {
   double tau_up = 0.3;    // [s] heading samples robot -> operator (required key)
   double tau_down = 0.0;  // [s] commands operator -> robot (required key)
@@ -110,7 +111,7 @@ struct RunParams {
 
 struct Scenario {
   std::string name = "scenario";         // optional; default: the file's stem
-  RobotParams robot;                     // optional section (defaults: spec §8)
+  RobotParams robot;                     // optional section (defaults: robot_params.hpp)
   InnerTuning inner;                     // optional section "inner_loop"
   DesignParams design;                   // required section
   ReferenceModelParams reference_model;  // required section
@@ -141,10 +142,10 @@ void validate_for_realtime(const Scenario& scenario);
 constexpr std::size_t kMaxScenarioBytes = 1024 * 1024;  // a scenario file, and a --set value
 constexpr std::size_t kMaxListItems = 10000;            // every list: steps, pulses, episodes, coefficients
 
-// tau = tau_up + tau_down >= tau_max: the loop is unstable (spec §7). Throws
-// ConfigError("links") naming `whose` delay ("the scenario's", "the netem's"), tau and
-// tau_max with enough digits to tell them apart, and `remedy` (e.g. "use --force to
-// engage anyway").
+// tau = tau_up + tau_down >= tau_max: the loop is unstable (README.md, "Stability: the τ
+// sweep"). Throws ConfigError("links") naming `whose` delay ("the scenario's", "the
+// netem's"), tau and tau_max with enough digits to tell them apart, and `remedy` (e.g.
+// "use --force to engage anyway").
 void refuse_tau_beyond_tau_max(const Scenario& scenario, const std::string& whose, const std::string& remedy);
 
 }  // namespace ddmr::core

@@ -1,5 +1,5 @@
 #pragma once
-// The robot's pre-installed two-layer controller (control-spec §4) and its timing:
+// The robot's pre-installed two-layer controller and its timing:
 // voltages computed at the inner rate and held constant over each inner period.
 #include <cstdint>
 
@@ -28,7 +28,8 @@ class OnboardController {
   // Layer 2: w2 = -rho1 (psi6 + n6) - rho0 (psi5 + n5) + kappa w2_tilde.
   double heading_layer(const DelayedHeading& psi, const HeadingNoise& noise, double w2_tilde) const;
 
-  // Layer 1 (with the corrected u2 of spec §4): exact I/O decoupling in continuous time.
+  // Layer 1 (with the paper's u2 corrected, see DecouplingLayer in test_robot_model.cpp):
+  // exact I/O decoupling in continuous time.
   Voltages decoupling_layer(const WheelMeasurement& m, double w1, double w2) const;
 
   const IoCoefficients& coefficients() const { return a_; }

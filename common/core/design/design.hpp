@@ -1,5 +1,5 @@
 #pragma once
-// The operator's delay-dependent model-matching design (control-spec §6, §7):
+// The operator's delay-dependent model-matching design:
 // from (chi1, chi2, chi3, k2) to every gain both sides of the network need.
 #include "core/math/quasi_polynomial.hpp"
 
@@ -11,7 +11,7 @@ struct DesignParams {
   double chi3 = 676.2171;  // [1/s^2]
   double k2 = 0.1;         // [s] outer-layer gain on psi6 (phi' delayed)
 
-  // Throws ConfigError naming the field and the violated constraint of spec §6.
+  // Throws ConfigError naming the field and the constraint it violates.
   void validate() const;
 };
 
@@ -39,14 +39,15 @@ DesignGains derive_gains(const DesignParams& d);
 Polynomial characteristic_p0(const DesignParams& d);
 Polynomial characteristic_p1(const DesignParams& d);
 
-// tau_max of spec §7 (closed form).
+// tau_max in closed form: the largest stable delay (README.md, "Stability: the τ sweep",
+// compares it with the exact delay margin).
 double tau_max(const DesignParams& d);
 
 // How far a delay is from instability: the exact delay margin of p_a and the rightmost
 // root of p_a(s, exp(-s tau)).
 struct StabilityReport {
   double tau;             // [s] the delay analysed
-  double tau_max;         // [s] closed form of spec §7
+  double tau_max;         // [s] tau_max(d), the closed form
   DelayMargin margin;     // exact, from the imaginary-axis crossings
   Complex rightmost_root; // [1/s]
 };

@@ -1,5 +1,5 @@
 #pragma once
-// The reference model H_m = N_m/D_m of control-spec §6: given by coefficients or by
+// The reference model H_m = N_m/D_m that the heading is made to match: given by coefficients or by
 // time constants, checked (stable, deg D_m >= deg N_m + 3), realised in state space.
 #include <string>
 #include <vector>

@@ -1,6 +1,6 @@
 #pragma once
-// Physical parameters of the differential-drive robot (control-spec §2, defaults §8)
-// and the coefficients a_ij of its input/output relation (§3), always derived here.
+// Physical parameters of the differential-drive robot (with the default robot's values)
+// and the coefficients a_ij of its input/output relation, always derived here.
 
 namespace ddmr::core {
 
@@ -23,7 +23,7 @@ struct RobotParams {
   void validate() const;
 };
 
-// m, I, M, J of spec §2.
+// The lumped masses and inertias m, I, M, J of the equations of motion.
 struct DerivedInertia {
   double total_mass;        // m = m_c + 2 m_w [kg]
   double total_inertia;     // I = I_c + m_c d^2 + 2 m_w b_W^2 + 2 I_m [kg m^2]
