@@ -102,8 +102,6 @@ class Participant {
   // through end_process(), which skips the library's own teardown.
   void abandon_writer(const std::string& topic_name);
 
-  // Remote participants that DDS-Security refused (failed authentication), cumulative.
-  std::uint64_t refused_participants() const { return refused_participants_.load(); }
   bool secure() const { return options_.security.enabled(); }
 
  private:
@@ -118,7 +116,7 @@ class Participant {
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::atomic<int> endpoints_{0};
   bool abandoned_ = false;
-  std::atomic<std::uint64_t> refused_participants_{0};
+  std::atomic<std::uint64_t> refused_participants_{0};  // so that only the first is logged
   class Listener;
   std::unique_ptr<Listener> listener_;  // outlives participant_ (deleted after it)
 };

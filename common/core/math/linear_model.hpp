@@ -50,7 +50,6 @@ class SampledTrajectory {
   };
   Point at(TimeNs t) const;
   double output_at(TimeNs t) const;
-  const Eigen::VectorXd& current_state() const { return entries_.back().x; }
 
   // Forgets entries no query at or after `t` needs.
   void forget_before(TimeNs t);
