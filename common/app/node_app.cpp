@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "core/config/run_timing.hpp"
 #include "core/config/scenario_yaml.hpp"
 #include "core/base/config_error.hpp"
 
@@ -19,7 +20,7 @@ extern "C" void on_stop_signal(int) { g_stop.store(true); }
 }  // namespace
 
 std::chrono::nanoseconds discovery_timeout(const core::Scenario& s) {
-  return std::chrono::nanoseconds(core::seconds_to_ns(s.run.discovery_timeout, "run.discovery_timeout"));
+  return std::chrono::nanoseconds(core::resolve_timing(s).discovery_timeout);
 }
 
 void install_stop_handlers() {

@@ -13,6 +13,9 @@ RunTiming resolve_timing(const Scenario& s) {
   t.tau_down = seconds_to_ns(s.links.tau_down, "links.tau_down");
   t.tau = seconds_to_ns(s.links.total(), "links.tau_up");
   t.release_lead = seconds_to_ns(s.run.release_lead, "run.release_lead");
+  t.start_delay = seconds_to_ns(s.run.start_delay, "run.start_delay");
+  t.discovery_timeout = seconds_to_ns(s.run.discovery_timeout, "run.discovery_timeout");
+  t.reengage_time = seconds_to_ns(s.safety.reengage_time, "safety.reengage_time");
   return t;
 }
 

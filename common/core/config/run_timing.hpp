@@ -16,6 +16,9 @@ struct RunTiming {
   TimeNs tau_down = 0;      // hold of the downlink
   TimeNs tau = 0;           // hold of the loop-back: tau_up + tau_down
   TimeNs release_lead = 0;  // real time: the netem releases this long before stamp + hold
+  TimeNs start_delay = 0;   // real time: from the robot's announcement to t = 0
+  TimeNs discovery_timeout = 0;  // how long a process waits for its peers or a marker
+  TimeNs reengage_time = 0;  // the safe mode's bumpless transfer time constant
 };
 
 // Throws ConfigError naming the field when a period or delay is not a whole number of ns.

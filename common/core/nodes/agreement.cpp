@@ -38,7 +38,7 @@ LinkConfig announce_links(const Scenario& s, const NetemLinks& links) {
 }
 
 void adopt_links_as_robot(Scenario& s, const LinkConfig& c) {
-  const TimeNs sensor = period_from_rate(s.rates.sensor, "rates.sensor");
+  const TimeNs sensor = resolve_timing(s).sensor;
   if (c.sensor_period != sensor) {
     throw ConfigError("rates.sensor", "the netem expects a sensor period of " + std::to_string(c.sensor_period) +
                                           " ns, the robot's is " + std::to_string(sensor) + " ns");
@@ -47,7 +47,7 @@ void adopt_links_as_robot(Scenario& s, const LinkConfig& c) {
 }
 
 void adopt_links_as_operator(Scenario& s, const LinkConfig& c, bool force) {
-  const TimeNs period = period_from_rate(s.rates.outer, "rates.operator");
+  const TimeNs period = resolve_timing(s).outer;
   if (c.operator_period != period) {
     throw ConfigError("rates.operator", "the netem expects an operator period of " +
                                             std::to_string(c.operator_period) + " ns, the operator's is " +
@@ -58,9 +58,8 @@ void adopt_links_as_operator(Scenario& s, const LinkConfig& c, bool force) {
 }
 
 std::optional<std::string> link_change(const Scenario& s, const LinkConfig& c) {
-  const TimeNs up = seconds_to_ns(s.links.tau_up, "links.tau_up");
-  const TimeNs down = seconds_to_ns(s.links.tau_down, "links.tau_down");
-  if (c.tau_up == up && c.tau_down == down) return std::nullopt;
+  const RunTiming in_use = resolve_timing(s);
+  if (c.tau_up == in_use.tau_up && c.tau_down == in_use.tau_down) return std::nullopt;
   return "the netem's link configuration changed during the run: tau_up " + std::to_string(to_seconds(c.tau_up)) +
          " s, tau_down " + std::to_string(to_seconds(c.tau_down)) + " s (new) vs tau_up " +
          std::to_string(s.links.tau_up) + " s, tau_down " + std::to_string(s.links.tau_down) + " s (in use)";
@@ -113,7 +112,7 @@ std::optional<ConfigError> design_mismatch(const Scenario& s, const DesignAnnoun
 
 RobotStart robot_start(const Scenario& s, const LinkConfig& c, TimeNs steady_now) {
   const RunTiming timing = resolve_timing(s);
-  if (c.run_epoch < 0) return RobotStart{steady_now + seconds_to_ns(s.run.start_delay, "run.start_delay"), 0};
+  if (c.run_epoch < 0) return RobotStart{steady_now + timing.start_delay, 0};
   if (c.run_duration != timing.end) {
     throw ConfigError("duration", "the run in progress lasts " + std::to_string(to_seconds(c.run_duration)) +
                                       " s, this robot's scenario " + std::to_string(s.duration) + " s");

@@ -1,5 +1,7 @@
 #include "core/nodes/netem_links.hpp"
 
+#include "core/config/run_timing.hpp"
+
 #include <algorithm>
 #include <cstdio>
 
@@ -20,7 +22,7 @@ LinkParams link_params(const Scenario& s, const ImpairmentParams& impairment, Ti
   LinkParams p;
   p.hold = hold;
   // A lead longer than the hold would release before the sample exists.
-  p.release_lead = std::min(seconds_to_ns(s.run.release_lead, "run.release_lead"), hold);
+  p.release_lead = std::min(resolve_timing(s).release_lead, hold);
   p.impairment = impairment;
   p.seed = link_seed(s.links.seed, index);
   return p;
@@ -41,9 +43,12 @@ PlayoutBuffer<Payload> make_buffer(const LinkParams& p, const char* name) {
 }  // namespace
 
 NetemLinks::NetemLinks(const Scenario& s)
-    : uplink_hold_(seconds_to_ns(s.links.tau_up, "links.tau_up")),
-      loopback_hold_(seconds_to_ns(s.links.total(), "links.tau_up")),
-      downlink_hold_(seconds_to_ns(s.links.tau_down, "links.tau_down")),
+    : NetemLinks(s, resolve_timing(s)) {}
+
+NetemLinks::NetemLinks(const Scenario& s, const RunTiming& timing)
+    : uplink_hold_(timing.tau_up),
+      loopback_hold_(timing.tau),
+      downlink_hold_(timing.tau_down),
       uplink_(make_buffer<HeadingSample>(link_params(s, s.links.uplink, uplink_hold_, 0), "uplink")),
       loopback_(make_buffer<HeadingSample>(link_params(s, s.links.loopback, loopback_hold_, 1), "loopback")),
       downlink_(make_buffer<CommandMessage>(link_params(s, s.links.downlink, downlink_hold_, 2), "downlink")) {}

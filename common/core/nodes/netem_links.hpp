@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/link/netem.hpp"
+#include "core/config/run_timing.hpp"
 #include "core/config/scenario.hpp"
 #include "core/control/signals.hpp"
 #include "core/nodes/messages.hpp"
@@ -17,6 +18,7 @@ namespace ddmr::core {
 class NetemLinks {
  public:
   explicit NetemLinks(const Scenario& scenario);  // throws ConfigError naming links.<link>
+  NetemLinks(const Scenario& scenario, const RunTiming& timing);
 
   PlayoutBuffer<HeadingSample>& uplink() { return uplink_; }
   PlayoutBuffer<HeadingSample>& loopback() { return loopback_; }

@@ -170,7 +170,7 @@ void RobotNode::report_mode_change(TimeNs t, const Watchdog::Transition& change)
   summary_.stops += to_stop ? 1 : 0;
   if (back) {
     ++summary_.reengagements;
-    transfer_end_ = t + kTransferSpan * seconds_to_ns(scenario_.safety.reengage_time, "safety.reengage_time");
+    transfer_end_ = t + kTransferSpan * timing_.reengage_time;
   }
   const Severity severity = change.to == RobotMode::kClosedLoop ? Severity::kInfo
                             : to_stop                           ? Severity::kError

@@ -5,18 +5,11 @@
 
 namespace ddmr::core {
 
-SampleScreen loopback_screen(const Scenario& s) {
-  return SampleScreen(s.safety.screen, seconds_to_ns(s.links.total(), "links.tau_up"));
-}
-SampleScreen downlink_screen(const Scenario& s) {
-  return SampleScreen(s.safety.screen, seconds_to_ns(s.links.tau_down, "links.tau_down"));
-}
-SampleScreen uplink_screen(const Scenario& s) {
-  return SampleScreen(s.safety.screen, seconds_to_ns(s.links.tau_up, "links.tau_up"));
-}
+SampleScreen loopback_screen(const Scenario& s) { return SampleScreen(s.safety.screen, resolve_timing(s).tau); }
+SampleScreen downlink_screen(const Scenario& s) { return SampleScreen(s.safety.screen, resolve_timing(s).tau_down); }
+SampleScreen uplink_screen(const Scenario& s) { return SampleScreen(s.safety.screen, resolve_timing(s).tau_up); }
 
 namespace {
-TimeNs link_ns(double seconds, const char* field) { return seconds_to_ns(seconds, field); }
 
 // SplitMix64: a fast, well-mixed hash of (seed, stamp) into independent uniforms.
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -76,16 +69,17 @@ SimulatedRobot::Step SimulatedRobot::step(TimeNs t) {
 }
 
 RobotStation::RobotStation(const Scenario& scenario, TimeNs join)
-    : schemes_(scenario.schemes),
+    : timing_(resolve_timing(scenario)),
+      schemes_(scenario.schemes),
       noise_(scenario.noise),
       gains_(derive_gains(scenario.design)),
       model_(scenario.robot),
       controller_(scenario.robot, scenario.inner, gains_.layer2),
-      inner_(model_, controller_, scenario.schemes.inner_loop, period_from_rate(scenario.rates.inner, "rates.inner"),
+      inner_(model_, controller_, scenario.schemes.inner_loop, timing_.inner,
              model_.operating_voltages(scenario.operating_point.linear_velocity), scenario.safety.voltage_limit),
-      loopback_(link_ns(scenario.links.total(), "links.tau_up"), resting_heading(scenario)),
-      downlink_(link_ns(scenario.links.tau_down, "links.tau_down"), resting_command(scenario, gains_)),
-      tau_up_(link_ns(scenario.links.tau_up, "links.tau_up")),
+      loopback_(timing_.tau, resting_heading(scenario)),
+      downlink_(timing_.tau_down, resting_command(scenario, gains_)),
+      tau_up_(timing_.tau_up),
       join_(join),
       safe_mode_(scenario.safety, gains_.layer2, join > 0 ? RobotMode::kStopping : RobotMode::kClosedLoop, join) {}
 
@@ -144,11 +138,12 @@ RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured
 
 OperatorStation::OperatorStation(const Scenario& scenario)
     : scenario_(scenario),
+      timing_(resolve_timing(scenario)),
       model_(scenario.reference_model),
       resting_r_(resting_reference(scenario, model_)),
-      outer_(scenario.design, model_, link_ns(scenario.links.total(), "links.tau_up"), resting_r_),
-      uplink_(link_ns(scenario.links.tau_up, "links.tau_up"), resting_heading(scenario)),
-      period_(period_from_rate(scenario.rates.outer, "rates.operator")) {}
+      outer_(scenario.design, model_, timing_.tau, resting_r_),
+      uplink_(timing_.tau_up, resting_heading(scenario)),
+      period_(timing_.outer) {}
 
 void OperatorStation::receive_heading(TimeNs stamp, const HeadingSample& sample) { uplink_.insert(stamp, sample); }
 

@@ -14,6 +14,7 @@
 #include "core/safety/safe_mode.hpp"
 #include "core/safety/sample_screen.hpp"
 #include "core/config/resting.hpp"
+#include "core/config/run_timing.hpp"
 #include "core/config/scenario.hpp"
 #include "core/record/run_recorder.hpp"
 
@@ -60,6 +61,7 @@ class RobotStation {
   const HeadingLayerGains& layer2_gains() const { return gains_.layer2; }
 
  private:
+  RunTiming timing_;
   Schemes schemes_;
   Noise noise_;
   DesignGains gains_;
@@ -91,6 +93,7 @@ class OperatorStation {
 
  private:
   Scenario scenario_;
+  RunTiming timing_;
   ReferenceModel model_;
   double resting_r_;
   OuterLayer outer_;

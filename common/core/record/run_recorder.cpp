@@ -1,5 +1,7 @@
 #include "core/record/run_recorder.hpp"
 
+#include "core/config/run_timing.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -32,7 +34,7 @@ StateSpace velocity_model(const InnerTuning& inner) {
 }
 
 RunRecorder::RunRecorder(const Scenario& scenario)
-    : tau_down_(seconds_to_ns(scenario.links.tau_down, "links.tau_down")),
+    : tau_down_(resolve_timing(scenario).tau_down),
       reference_(scenario.reference_model),
       resting_r_(resting_reference(scenario, reference_)),
       heading_model_(reference_.realization(), resting_r_),
