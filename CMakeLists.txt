@@ -21,6 +21,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
 
 add_subdirectory(common/core)
 add_subdirectory(common/security)

@@ -1,5 +1,5 @@
 add_executable(bench_sim_speed sim_speed.cpp)
-target_link_libraries(bench_sim_speed PRIVATE ddmr_core)
+target_link_libraries(bench_sim_speed PRIVATE ddmr_core fmt::fmt)
 target_compile_definitions(bench_sim_speed PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Stand-in for N robots and operators, for bench/netem_robots.sh.

@@ -5,6 +5,7 @@
 // reading what the netem releases. Each robot's endpoints are in its partition, as the
 // robot's and operator's would be. The netem reports the release error per robot and link.
 //   bench_netem_load --scenario S --robots N [--domain D] [--duration SECONDS]
+#include <fmt/format.h>
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "app/node_app.hpp"
+#include "core/config/run_timing.hpp"
 #include "app/steady_clock.hpp"
 #include "dds/conversions.hpp"
 #include "dds/node_support.hpp"
@@ -93,16 +95,11 @@ int load_main(int argc, char** argv) {
                                      "'s topics within run.discovery_timeout");
           }
         }
-        const TimeNs period = core::period_from_rate(s.rates.sensor, "rates.sensor");
-        const TimeNs duration = core::seconds_to_ns(s.duration, "duration");
-        const TimeNs epoch = app::steady_now() + core::seconds_to_ns(s.run.start_delay, "run.start_delay");
-        for (const auto& r : fleet) {
-          ::ddmr::RunStart start;
-          start.robot_id(r->id);
-          start.epoch_ns(epoch);
-          start.duration_ns(duration);
-          r->run_start.write(start);
-        }
+        const core::RunTiming timing = core::resolve_timing(s);
+        const TimeNs period = timing.sensor;
+        const TimeNs duration = timing.end;
+        const TimeNs epoch = app::steady_now() + timing.start_delay;
+        for (const auto& r : fleet) r->run_start.write(dds::to_wire(core::RunStart{r->id, epoch, duration, 0, 0}));
         const core::HeadingSample rest = core::resting_heading(s);
         std::vector<::ddmr::HeadingSample> h;
         std::vector<::ddmr::Command> c;
@@ -112,18 +109,13 @@ int load_main(int argc, char** argv) {
           ++seq;
           for (const auto& r : fleet) {
             r->heading.write(dds::to_wire(core::HeadingMessage{r->id, seq, t, rest}));
-            ::ddmr::Command w;
-            w.robot_id(r->id);
-            w.seq(seq);
-            w.stamp_ns(t);
-            w.w1(s.operating_point.linear_velocity);
-            w.heading_stamp_ns(-1);
-            r->command.write(w);
+            core::CommandMessage command{r->id, seq, t, {}, 0.0, 0.0, 0.0};
+            command.command.w1 = s.operating_point.linear_velocity;
+            r->command.write(dds::to_wire(command));
             received += r->uplink.take(h) + r->loopback.take(h) + r->downlink.take(c);
           }
         }
-        std::printf("bench_netem_load: %u robots, %llu periods, %llu samples back\n", robots,
-                    static_cast<unsigned long long>(seq), static_cast<unsigned long long>(received));
+        fmt::print("bench_netem_load: {} robots, {} periods, {} samples back\n", robots, seq, received);
         return app::stop_requested() ? 130 : 0;
       });
 }

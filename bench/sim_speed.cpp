@@ -1,6 +1,7 @@
 // Benchmark: how many times faster than real time the in-process simulator runs the
 // paper scenario (target: >= 200x). Prints one line per repetition and the median.
 //   build/bench/bench_sim_speed [scenario.yaml] [repetitions]
+#include <fmt/format.h>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -28,13 +29,13 @@ int main(int argc, char** argv) {
       const ddmr::core::SimulationSummary s = ddmr::core::simulate(scenario, hooks);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       ratios.push_back(s.duration / wall);
-      std::printf("run %d: %.3f s simulated in %.4f s wall: %.0fx real time (%zu rows)\n", i + 1, s.duration, wall,
-                  s.duration / wall, rows.size());
+      fmt::print("run {}: {:.3f} s simulated in {:.4f} s wall: {:.0f}x real time ({} rows)\n", i + 1, s.duration, wall,
+                 s.duration / wall, rows.size());
     }
     std::sort(ratios.begin(), ratios.end());
-    std::printf("median: %.0fx real time (target >= 200x)\n", ratios[ratios.size() / 2]);
+    fmt::print("median: {:.0f}x real time (target >= 200x)\n", ratios[ratios.size() / 2]);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_sim_speed: %s\n", e.what());
+    fmt::print(stderr, "bench_sim_speed: {}\n", e.what());
     return 1;
   }
   return 0;

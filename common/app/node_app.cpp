@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include "app/node_app.hpp"
 
 #include <sys/prctl.h>
@@ -95,7 +96,7 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv, cons
       app.exit(e);
       return 0;
     }
-    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    fmt::print(stderr, "{}: {}\n", name, e.what());
     return 2;
   }
   return std::nullopt;
@@ -113,14 +114,14 @@ int run_node(const char* name, int argc, char** argv, const std::string& descrip
   try {
     return body();
   } catch (const core::ConfigError& e) {
-    std::fprintf(stderr, "%s: configuration error: %s\n", name, e.what());
+    fmt::print(stderr, "{}: configuration error: {}\n", name, e.what());
     return 2;
   } catch (const std::exception& e) {
     if (stop_requested()) {  // a wait cut short by SIGINT/SIGTERM: a clean stop, not a fault
-      std::fprintf(stderr, "%s: stopped on request\n", name);
+      fmt::print(stderr, "{}: stopped on request\n", name);
       return 130;
     }
-    std::fprintf(stderr, "%s: error: %s\n", name, e.what());
+    fmt::print(stderr, "{}: error: {}\n", name, e.what());
     return 1;
   }
 }

@@ -5,5 +5,5 @@ set(DDMR_DDS_PROFILES_DEFAULT "${PROJECT_SOURCE_DIR}/deploy/dds/profiles.xml"
 
 add_library(ddmr_dds STATIC config.cpp participant.cpp security.cpp)
 target_include_directories(ddmr_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
-target_link_libraries(ddmr_dds PUBLIC ddmr_idl ddmr_core fastrtps PRIVATE ddmr_security)
+target_link_libraries(ddmr_dds PUBLIC ddmr_idl ddmr_core fastrtps PRIVATE ddmr_security fmt::fmt)
 target_compile_definitions(ddmr_dds PRIVATE DDMR_DDS_PROFILES_DEFAULT="${DDMR_DDS_PROFILES_DEFAULT}")

@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include "dds/participant.hpp"
 
 #include <atomic>
@@ -58,7 +59,7 @@ class Participant::Listener : public fdds::DomainParticipantListener {
     if (refused_.fetch_add(1) == 0) {
       std::ostringstream guid;
       guid << info.guid;
-      std::fprintf(stderr, "DDS-Security: refused participant %s: it failed authentication\n", guid.str().c_str());
+      fmt::print(stderr, "DDS-Security: refused participant {}: it failed authentication\n", guid.str());
     }
   }
 
@@ -136,10 +137,10 @@ Participant::~Participant() {
 }
 
 void Participant::abandon_writer(const std::string& topic_name) {
-  std::fprintf(stderr,
-               "DDS: the writer on %s still has samples some reader did not acknowledge; it is left to the end of "
-               "the process (deleting it can hang Fast DDS 2.9.1)\n",
-               topic_name.c_str());
+  fmt::print(stderr,
+             "DDS: the writer on {} still has samples some reader did not acknowledge; it is left to the end of "
+             "the process (deleting it can hang Fast DDS 2.9.1)\n",
+             topic_name);
   abandoned_ = true;
   any_writer_abandoned = true;
 }

@@ -30,6 +30,7 @@
 // It prints one line per topic and kind: "inject: loopback nan 5". Exit status: 0 when
 // everything was injected, 1 on a failure (no run start, a refused write, no template in
 // time), 2 on bad input, 130 on SIGINT/SIGTERM.
+#include <fmt/format.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
@@ -381,8 +382,8 @@ int inject_main(int argc, char** argv) {
           const auto one = [&](auto& channel) {
             if (!channel) return;
             if (!round_on(*channel, inbox, o, id, epoch) && !app::stop_requested()) {
-              std::fprintf(stderr, "inject: %s: no fresh sample from its source within %lld ms at run time %.3f s\n",
-                           channel->name(), static_cast<long long>(kFreshWait.count()), t);
+              fmt::print(stderr, "inject: {}: no fresh sample from its source within {} ms at run time {:.3f} s\n",
+                         channel->name(), kFreshWait.count(), t);
               ok = false;
             }
             channel->close();
@@ -396,12 +397,10 @@ int inject_main(int argc, char** argv) {
         const auto report = [&](const auto& channel) {
           if (!channel) return;
           for (const Kind k : kPrintOrder) {
-            std::printf("inject: %s %s %llu\n", channel->name(), kKindNames[static_cast<std::size_t>(k)],
-                        static_cast<unsigned long long>(channel->injected(k)));
+            fmt::print("inject: {} {} {}\n", channel->name(), kKindNames[static_cast<std::size_t>(k)], channel->injected(k));
           }
           if (channel->failed() > 0) {
-            std::fprintf(stderr, "inject: %s: %llu writes refused by the middleware\n", channel->name(),
-                         static_cast<unsigned long long>(channel->failed()));
+            fmt::print(stderr, "inject: {}: {} writes refused by the middleware\n", channel->name(), channel->failed());
             ok = false;
           }
         };

@@ -21,6 +21,7 @@
 // run's processes to leave, then prints one line per topic: "intruder: ddmr/command/downlink:
 // 1234 forged, at most 1 reader(s) matched" (or "refused by DDS" when DDS would not make
 // the writer). Exit status: 0 when it ran, 2 on bad input, 130 on SIGINT/SIGTERM.
+#include <fmt/format.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -64,11 +65,10 @@ struct ForgedTopic {
   std::size_t matched() const { return writer ? writer->matched() : 0; }
   void print() const {
     if (!writer) {
-      std::printf("intruder: %s: refused by DDS\n", name.c_str());
+      fmt::print("intruder: {}: refused by DDS\n", name);
       return;
     }
-    std::printf("intruder: %s: %llu forged, at most %zu reader(s) matched\n", name.c_str(),
-                static_cast<unsigned long long>(forged), peak_matched);
+    fmt::print("intruder: {}: {} forged, at most {} reader(s) matched\n", name, forged, peak_matched);
   }
   std::string name;
   std::unique_ptr<dds::Writer<PubSubType>> writer;

@@ -1,3 +1,4 @@
+#include <fmt/format.h>
 #include "sweep.hpp"
 
 #include <cmath>
@@ -38,7 +39,7 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
   const std::vector<double> taus = range.values();
   core::CsvWriter table(dir + "/sweep.csv",
                         {"tau", "fitted_rate", "rightmost_root_real", "rightmost_root_imag", "tau_max"});
-  std::printf("%8s %12s %12s %10s %8s\n", "tau [s]", "fitted [1/s]", "root [1/s]", "rel. diff", "points");
+  fmt::print("{:>8} {:>12} {:>12} {:>10} {:>8}\n", "tau [s]", "fitted [1/s]", "root [1/s]", "rel. diff", "points");
   for (std::size_t i = 0; i < taus.size(); ++i) {
     const double tau = taus[i];
     if (tau < scenario.links.tau_down) continue;  // tau_up would be negative
@@ -46,18 +47,16 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
     const double fitted = m.fit.ok ? m.fit.rate : std::nan("");
     table.row(std::vector<double>{tau, fitted, m.rightmost_root.real(), m.rightmost_root.imag(), m.tau_max});
 
-    char name[64];
-    std::snprintf(name, sizeof name, "/errors_tau_%.4f.csv", tau);
-    core::CsvWriter errors(dir + name, {"time", "err_y2"});
+    core::CsvWriter errors(dir + fmt::format("/errors_tau_{:.4f}.csv", tau), {"time", "err_y2"});
     for (std::size_t j = 0; j < m.time.size(); ++j) errors.row(std::vector<double>{m.time[j], m.err_y2[j]});
     errors.close();
 
     const double rel = std::abs(m.rightmost_root.real()) > 1e-6
                            ? (fitted - m.rightmost_root.real()) / std::abs(m.rightmost_root.real())
                            : std::nan("");
-    std::printf("%8.4f %12.5f %12.5f %10.2e %8d\n", tau, fitted, m.rightmost_root.real(), rel, m.fit.points);
+    fmt::print("{:8.4f} {:12.5f} {:12.5f} {:10.2e} {:8d}\n", tau, fitted, m.rightmost_root.real(), rel, m.fit.points);
     if (options.progress) {
-      std::fprintf(stderr, "sweep: %zu/%zu delays done\n", i + 1, taus.size());
+      fmt::print(stderr, "sweep: {}/{} delays done\n", i + 1, taus.size());
     }
   }
   table.close();
@@ -74,7 +73,7 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
     roots.row(std::vector<double>{tau, root.real(), root.imag()});
   }
   roots.close();
-  std::printf("wrote %s/sweep.csv, roots.csv, errors_tau_*.csv\n", dir.c_str());
+  fmt::print("wrote {}/sweep.csv, roots.csv, errors_tau_*.csv\n", dir);
 }
 
 }  // namespace ddmr::sim
