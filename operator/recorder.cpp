@@ -1,5 +1,7 @@
 #include "recorder.hpp"
 
+#include <fmt/format.h>
+
 #include <stdexcept>
 
 #include "dds/conversions.hpp"
@@ -89,8 +91,8 @@ bool Recorder::has_final_stats(core::TimeNs end) const {
 }
 
 void Recorder::on_event(const ::ddmr::Event& e) {
-  std::fprintf(events_.get(), "%.9f,%s,%u,%s,%s\n", core::to_seconds(e.stamp_ns()), quoted(e.source()).c_str(),
-               static_cast<unsigned>(e.severity()), quoted(e.kind()).c_str(), quoted(e.message()).c_str());
+  fmt::print(events_.get(), "{:.9f},{},{},{},{}\n", core::to_seconds(e.stamp_ns()), quoted(e.source()),
+             unsigned{e.severity()}, quoted(e.kind()), quoted(e.message()));
 }
 
 void Recorder::on_timing(const ::ddmr::LoopTiming& t) { timings_.push_back(t); }
