@@ -4,6 +4,7 @@
 #include <sys/prctl.h>
 
 #include <csignal>
+#include <set>
 #include <cstdio>
 
 #include <CLI/CLI.hpp>
@@ -19,6 +20,35 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
 }  // namespace
+
+std::vector<core::Scenario> resolve_scenarios(const NodeOptions& options, const std::vector<std::string>& more) {
+  std::vector<core::Scenario> out{resolve_scenario(options)};
+  if (!more.empty() && options.robot_id) {
+    throw core::ConfigError("--robot-id", "cannot be combined with --serve: each scenario names its robot_id");
+  }
+  if (!more.empty() && options.output) {
+    throw core::ConfigError("--output", "cannot be combined with --serve: each scenario names its output folder");
+  }
+  std::set<std::uint32_t> ids{out.front().run.robot_id};
+  std::set<std::string> outputs{out.front().output};
+  for (const std::string& path : more) {
+    NodeOptions o = options;
+    o.scenario_path = path;
+    core::Scenario s = resolve_scenario(o);
+    if (s.run.clock != out.front().run.clock) {
+      throw core::ConfigError("run.clock", path + " runs on another clock than " + options.scenario_path);
+    }
+    if (!ids.insert(s.run.robot_id).second) {
+      throw core::ConfigError("run.robot_id", path + " serves robot_id " + std::to_string(s.run.robot_id) +
+                                                  ", which another scenario of this netem serves already");
+    }
+    if (!outputs.insert(s.output).second) {
+      throw core::ConfigError("output", path + " writes to " + s.output + ", as another scenario of this netem");
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
 
 std::chrono::nanoseconds discovery_timeout(const core::Scenario& s) {
   return std::chrono::nanoseconds(core::resolve_timing(s).discovery_timeout);

@@ -42,6 +42,11 @@ void add_node_options(CLI::App& app, NodeOptions& options);
 // The scenario file with the command line applied and validated (ConfigError on bad input).
 core::Scenario resolve_scenario(const NodeOptions& options);
 
+// A netem's robots: the --scenario one, then one per file of `more` (--serve), each with
+// the same command-line overrides. They must share the clock; their robot ids and
+// output folders must differ (ConfigError otherwise).
+std::vector<core::Scenario> resolve_scenarios(const NodeOptions& options, const std::vector<std::string>& more);
+
 // How long a node waits for its peers, or for the next lockstep marker, before it gives up.
 std::chrono::nanoseconds discovery_timeout(const core::Scenario& scenario);
 
