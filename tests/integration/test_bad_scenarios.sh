@@ -525,8 +525,8 @@ got=$(grep -o "robot: commands accepted .*" "$tmp/starved_sim.out")
 check "starved of commands: ddmr-sim's '$got' is the robot's" test -n "$want" -a "$got" = "$want"
 check "starved of commands: the robot rejected every command as out of range" \
   grep -q 'robot: commands accepted 0, rejected 1000 (non-finite 0, out of range 1000' "$tmp/starved/logs/robot.log"
-check "starved of commands: ddmr-sim's run.csv equals the processes' (the stop included, 1e-9)" \
-  "$py" "$tools" compare "$tmp/starved/run.csv" "$tmp/starved_sim/run.csv" 1e-9
+check "starved of commands: ddmr-sim's run.csv is byte-identical to the processes' (the stop included)" \
+  cmp "$tmp/starved/run.csv" "$tmp/starved_sim/run.csv"
 for f in "$tmp/starved_sim.out" "$tmp/starved/logs/robot.log"; do
   check "starved of commands: $(basename "$f") ends stopped" grep -q 'final mode stopped' "$f"
 done

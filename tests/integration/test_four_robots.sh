@@ -2,7 +2,7 @@
 # Several robots in one domain (issue: deployment): one netem serves four robots, each
 # with its own tau, impairment seed and command schedule, and each robot has its own
 # operator. In lockstep every robot's run.csv must equal ddmr-sim's for that robot's
-# scenario alone (1e-9): any cross-talk between robots (a sample, a marker, a command or
+# scenario alone (byte for byte): any cross-talk between robots (a sample, a marker, a command or
 # a link configuration of another robot) would show there. Every topic is keyed by
 # robot_id, and each robot's traffic has its own DDS partition: no robot, operator or
 # netem link may even see a sample of another robot. (Real time with four robots needs
@@ -66,8 +66,8 @@ for clock in lockstep; do
   for k in 1 2 3 4; do
     out="$tmp/$clock/robot$k"
     simulate "$tmp/$clock/sim$k" "$tmp/$clock/robot$k.yaml"
-    check "lockstep robot $k: run.csv equals ddmr-sim's for its own scenario (1e-9)" \
-      tool compare "$out/run.csv" "$tmp/$clock/sim$k/run.csv" 1e-9
+    check "lockstep robot $k: run.csv is byte-identical to ddmr-sim's for its own scenario" \
+      cmp "$out/run.csv" "$tmp/$clock/sim$k/run.csv"
     check "$clock robot $k: its netem statistics count its own samples (3000 headings)" \
       grep -q "^netem: robot $k uplink   received 3000," "$tmp/$clock/netem.log"
     check "$clock robot $k: DDS lost none of its loop-back headings and commands" \

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The three processes in lockstep compute what the in-process simulator computes:
-# run.csv equal to ddmr-sim's column by column (1e-9), deterministic across runs, and
+# The three processes in lockstep compute what the in-process simulator computes (both
+# run the same node cores): run.csv byte-identical to ddmr-sim's, deterministic across runs, and
 # under an impairment that loses, jitters and reorders the netem's statistics equal the
 # simulator's prediction exactly.
 #   tests/integration/test_lockstep_equals_simulator.sh BUILD_DIR DOMAIN_ID
@@ -11,8 +11,7 @@ launch "$tmp/a" "$paper" lockstep
 check "paper, lockstep: the three processes exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
 simulate "$tmp/sim" "$paper"
 check "paper: ddmr-sim exits 0" test "$sim_rc" -eq 0
-check "paper: run.csv equals ddmr-sim's (same header and rows, every column within 1e-9)" \
-  tool compare "$tmp/a/run.csv" "$tmp/sim/run.csv" 1e-9
+check "paper: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/a/run.csv" "$tmp/sim/run.csv"
 check "paper: netem statistics equal the simulator's" tool stats_vs_sim "$tmp/a/logs/netem.log" "$tmp/sim/summary.json"
 check "paper: the recorder's netem_stats.csv ends with the netem's final statistics" \
   tool recorded_stats "$tmp/a/netem_stats.csv" "$tmp/a/logs/netem.log"
@@ -38,8 +37,7 @@ launch "$tmp/imp" "$paper" lockstep "${impaired[@]}"
 check "impaired heading links, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
 simulate "$tmp/simimp" "$paper" "${impaired[@]}"
 check "impaired heading links: ddmr-sim exits 0" test "$sim_rc" -eq 0
-check "impaired heading links: run.csv equals ddmr-sim's within 1e-9" \
-  tool compare "$tmp/imp/run.csv" "$tmp/simimp/run.csv" 1e-9
+check "impaired heading links: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/imp/run.csv" "$tmp/simimp/run.csv"
 check "impaired heading links: the netem's final stats equal the simulator's exactly" \
   tool stats_vs_sim "$tmp/imp/logs/netem.log" "$tmp/simimp/summary.json"
 check "impaired heading links: netem_stats.csv ends with the netem's final statistics" \
@@ -57,8 +55,7 @@ launch "$tmp/down" "$paper" lockstep "${delayed[@]}"
 check "delayed commands (tau 0.1 + 0.2), lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
 simulate "$tmp/simdown" "$paper" "${delayed[@]}"
 check "delayed commands: ddmr-sim exits 0" test "$sim_rc" -eq 0
-check "delayed commands: run.csv equals ddmr-sim's within 1e-9" \
-  tool compare "$tmp/down/run.csv" "$tmp/simdown/run.csv" 1e-9
+check "delayed commands: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/down/run.csv" "$tmp/simdown/run.csv"
 check "delayed commands: the netem's final stats equal the simulator's exactly" \
   tool stats_vs_sim "$tmp/down/logs/netem.log" "$tmp/simdown/summary.json"
 # run.csv's r and g at t are the operator's tick at t (as in ddmr-sim's run.csv), whatever
