@@ -28,6 +28,13 @@ ddmr_unit_test(test_sample_screen unit/test_sample_screen.cpp)
 ddmr_unit_test(test_watchdog unit/test_watchdog.cpp)
 ddmr_unit_test(test_safe_mode unit/test_safe_mode.cpp)
 ddmr_unit_test(test_single_writer unit/test_single_writer.cpp)
+# The node cores' protocol rules, on recording fakes of their ports (unit/node_fakes.hpp).
+ddmr_unit_test(test_lockstep_promises unit/test_lockstep_promises.cpp)
+ddmr_unit_test(test_agreement unit/test_agreement.cpp)
+ddmr_unit_test(test_node_cores unit/test_node_refusals.cpp unit/test_node_timing.cpp)
+foreach(t test_lockstep_promises test_agreement test_node_cores)
+  target_compile_definitions(${t} PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
 # The DDS-Security credential check, on files the openssl command line makes.
 add_executable(test_credentials unit/test_credentials.cpp)
 target_link_libraries(test_credentials PRIVATE ddmr_security GTest::gtest_main)
