@@ -58,6 +58,15 @@ TEST(RobotStart, a_run_in_progress_is_joined_at_the_next_sensor_period_at_least_
   EXPECT_EQ(robot_start(s, run_in_progress(s, epoch), epoch + 123'456'789).join, 134 * kMs);
 }
 
+TEST(RobotStart, a_robot_restarted_before_the_announced_t0_joins_at_the_first_sensor_period_not_at_0) {
+  // join 0 would mean a new run of its own; a run already announced is joined stopped.
+  const Scenario s = testing::paper(2.0);
+  const TimeNs epoch = 40 * kSecond;
+  const RobotStart start = robot_start(s, run_in_progress(s, epoch), epoch - kSecond);
+  EXPECT_EQ(start.epoch, epoch);
+  EXPECT_EQ(start.join, kMs);
+}
+
 TEST(RobotStart, a_run_in_progress_of_another_duration_is_refused_naming_duration) {
   const Scenario s = testing::paper(2.0);
   LinkConfig c = run_in_progress(s, 0);

@@ -3,6 +3,7 @@
 // once it holds them; and the stepper's marker pacing.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <set>
 
 #include "node_fakes.hpp"
@@ -97,6 +98,30 @@ TEST(LockstepPromises, the_netem_promises_nothing_onward_until_it_holds_every_sa
   // A promise already passed on is not passed on again.
   netem.advance_lockstep();
   EXPECT_EQ(ports.markers.size(), 2u);
+}
+
+TEST(LockstepPromises, final_promises_are_passed_on_final_and_the_netem_is_finished_once_both_sources_are) {
+  const Scenario s = lossy_lockstep();
+  RecordingNetemPorts ports;
+  NetemNode netem(s, ports);
+  for (int k = 0; k < kHeadings; ++k) netem.on_raw_heading(raw_heading(k), k * kMs);
+  netem.on_marker(MarkerMessage{1, MarkerSource::kRobot, StepPromise{kHeadings * kMs, kHeadings, true}});
+  netem.advance_lockstep();
+  EXPECT_FALSE(netem.lockstep_finished()) << "the operator has not finished";
+  netem.on_marker(MarkerMessage{1, MarkerSource::kOperator, StepPromise{kHeadings * kMs, 0, true}});
+  netem.advance_lockstep();
+  EXPECT_TRUE(netem.lockstep_finished());
+  ASSERT_EQ(ports.markers.size(), 3u);
+  for (const auto& [link, p] : ports.markers) EXPECT_TRUE(p.final) << static_cast<int>(link);
+
+  Upstream loopback;
+  loopback.on_promise(ports.markers_of(MarkerSource::kLoopback).at(0));
+  loopback.on_samples(ports.loopbacks.size());
+  EXPECT_TRUE(loopback.finished());
+  EXPECT_TRUE(loopback.covers(std::numeric_limits<TimeNs>::max())) << "a final promise covers all time";
+  // A later, stale promise does not undo it.
+  loopback.on_promise(StepPromise{0, 0, false});
+  EXPECT_TRUE(loopback.finished());
 }
 
 TEST(LockstepPromises, a_raw_command_offered_twice_is_released_once_and_the_first_content_wins) {

@@ -51,7 +51,8 @@ TEST(DesignChange, another_design_stops_the_robot_and_the_same_one_again_reengag
   EXPECT_TRUE(any_event_says(loop.robot_ports.events, "config_mismatch", "matches again"));
   loop.run_until(1600 * kMs);
   EXPECT_EQ(loop.mode(), RobotMode::kClosedLoop);
-  EXPECT_GE(loop.first_in(RobotMode::kClosedLoop, 1000 * kMs), 1000 * kMs);
+  // A refusal counts as stale data: recover_after (0.2 s) from the lift.
+  EXPECT_EQ(loop.first_in(RobotMode::kClosedLoop, 1000 * kMs), 1200 * kMs);
   EXPECT_EQ(loop.robot.summary().reengagements, 1u);
   EXPECT_EQ(loop.robot.summary().config_refusals, 1u);
 }
@@ -84,6 +85,7 @@ TEST(LinkChangeAtRobot, other_delays_stop_the_robot_and_the_original_ones_lift_t
   EXPECT_TRUE(any_event_says(loop.robot_ports.events, "config_mismatch", "matches again"));
   loop.run_until(1600 * kMs);
   EXPECT_EQ(loop.mode(), RobotMode::kClosedLoop);
+  EXPECT_EQ(loop.first_in(RobotMode::kClosedLoop, 1000 * kMs), 1200 * kMs);
   EXPECT_EQ(loop.robot.summary().config_refusals, 1u);
   EXPECT_EQ(loop.robot.summary().reengagements, 1u);
 }
