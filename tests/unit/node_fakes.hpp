@@ -20,6 +20,7 @@
 namespace ddmr::core::testing {
 
 constexpr TimeNs kMs = 1'000'000;
+constexpr TimeNs kSecond = 1'000 * kMs;
 
 // The paper scenario (tau_up 0.3 s, tau_down 0, 1 kHz sensor and operator, 10 kHz
 // inner loop), `duration` long.
@@ -111,7 +112,10 @@ struct RecordingNetemPorts final : NetemPorts {
 // heading of t reaches the robot (a loop-back that stops and comes back).
 struct DirectLoop {
   explicit DirectLoop(const Scenario& s, TimeNs robot_join = 0, TimeNs operator_join = 0)
-      : scenario(s), timing(resolve_timing(s)), robot(s, robot_ports, robot_join), op(s, operator_ports, operator_join) {
+      : scenario(s),
+        timing(resolve_timing(s)),
+        robot(s, robot_ports, robot_join),
+        op(s, operator_ports, operator_join) {
     EXPECT_EQ(timing.sensor, timing.outer) << "DirectLoop steps robot and operator together";
     next = std::max(robot_join, operator_join);
     if (operator_join > 0) op.catch_up();

@@ -11,8 +11,7 @@ namespace ddmr::core {
 namespace {
 
 using testing::kMs;
-
-constexpr TimeNs kSecond = 1'000'000'000;
+using testing::kSecond;
 
 // The netem's announcement for the paper scenario, as version 2 of a run that started
 // at `epoch` on the steady clock.
@@ -105,7 +104,8 @@ TEST(CheckRunStart, the_robots_delays_equal_to_the_adopted_ones_pass) {
 
 TEST(CheckRunStart, a_robot_running_with_other_delays_is_refused_naming_both) {
   const Scenario s = testing::paper(2.0);  // adopted: tau_up 0.3 s, tau_down 0
-  for (const RunStart robot : {RunStart{1, 0, 2 * kSecond, 250 * kMs, 0}, RunStart{1, 0, 2 * kSecond, 300 * kMs, 20 * kMs}}) {
+  const RunStart other_up{1, 0, 2 * kSecond, 250 * kMs, 0}, other_down{1, 0, 2 * kSecond, 300 * kMs, 20 * kMs};
+  for (const RunStart& robot : {other_up, other_down}) {
     const ConfigError e = config_error_of([&] { check_run_start(s, robot); });
     EXPECT_EQ(e.field(), "links");
     EXPECT_NE(e.rule().find("the robot runs with tau_up " + std::to_string(to_seconds(robot.tau_up)) + " s, tau_down " +

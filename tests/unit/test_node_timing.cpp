@@ -13,6 +13,7 @@ namespace {
 using testing::count_kind;
 using testing::DirectLoop;
 using testing::kMs;
+using testing::kSecond;
 
 // ---- joining a run in progress ------------------------------------------------------
 
@@ -121,7 +122,9 @@ class RealtimeNetem : public ::testing::Test {
     validate_for_realtime(s);
     return s;
   }
-  void start() { ASSERT_TRUE(netem.on_run_start(RunStart{1, 7 * 1'000'000'000LL, 2'000'000'000, 300 * kMs, 50 * kMs}, 0)); }
+  void start() {
+    ASSERT_TRUE(netem.on_run_start(RunStart{1, 7 * kSecond, 2 * kSecond, 300 * kMs, 50 * kMs}, 0));
+  }
   void advance(TimeNs t) {
     now = t;
     netem.advance_realtime(t, clock);
@@ -143,10 +146,10 @@ TEST_F(RealtimeNetem, nothing_is_served_before_the_robots_run_start) {
   start();
   ASSERT_EQ(ports.link_configs.size(), 1u);
   EXPECT_EQ(ports.link_configs[0].version, 2u);
-  EXPECT_EQ(ports.link_configs[0].run_epoch, 7 * 1'000'000'000LL);
-  EXPECT_EQ(ports.link_configs[0].run_duration, 2'000'000'000);
-  EXPECT_FALSE(netem.on_run_start(RunStart{1, 9, 2'000'000'000, 300 * kMs, 50 * kMs}, 0)) << "the first one stands";
-  EXPECT_EQ(netem.epoch(), 7 * 1'000'000'000LL);
+  EXPECT_EQ(ports.link_configs[0].run_epoch, 7 * kSecond);
+  EXPECT_EQ(ports.link_configs[0].run_duration, 2 * kSecond);
+  EXPECT_FALSE(netem.on_run_start(RunStart{1, 9, 2 * kSecond, 300 * kMs, 50 * kMs}, 0)) << "the first one stands";
+  EXPECT_EQ(netem.epoch(), 7 * kSecond);
 }
 
 TEST_F(RealtimeNetem, a_sample_on_time_is_released_at_stamp_plus_hold_minus_lead_and_not_a_ns_before) {
