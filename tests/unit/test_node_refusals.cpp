@@ -4,6 +4,9 @@
 // changes nothing and is counted.
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <string>
+
 #include "core/nodes/agreement.hpp"
 #include "node_fakes.hpp"
 
@@ -27,34 +30,42 @@ Scenario with_k2(Scenario s, double k2) {
   return s;
 }
 
-// ---- a design changed during the run ------------------------------------------------
-
-TEST(DesignChange, another_design_stops_the_robot_and_the_same_one_again_reengages_it) {
-  const Scenario s = testing::paper(1.6);
-  DirectLoop loop(s);
+// The course of a refusal at the robot, from closed loop: `refuse` at 0.2 s stops it at
+// once and for good, whatever the data (which stay on time), the stop ramping w1 to 0;
+// `lift` at 1.0 s lets it re-engage recover_after (0.2 s) later, a refusal counting as
+// stale data. `named`: what the refusal's event must say.
+void expect_refused_then_lifted(const std::function<void(RobotNode&, TimeNs)>& refuse,
+                                const std::function<void(RobotNode&, TimeNs)>& lift, const std::string& named) {
+  DirectLoop loop(testing::paper(1.6));
   loop.run_until(200 * kMs);
   ASSERT_EQ(loop.mode(), RobotMode::kClosedLoop);
   ASSERT_EQ(count_kind(loop.robot_ports.events, "config_mismatch"), 0u);
 
-  loop.robot.on_design(announce_design(with_k2(s, 0.11)), 200 * kMs);
-  EXPECT_TRUE(any_event_says(loop.robot_ports.events, "config_mismatch", "k2 = 0.11"));
+  refuse(loop.robot, 200 * kMs);
+  EXPECT_TRUE(any_event_says(loop.robot_ports.events, "config_mismatch", named));
   EXPECT_EQ(loop.robot.summary().config_refusals, 1u);
   loop.run_until(1000 * kMs);
-  // Stopped at once, whatever the data (which stays on time), the stop ramp to w1 = 0.
   EXPECT_EQ(loop.mode_at(200 * kMs), RobotMode::kStopping);
   EXPECT_EQ(loop.first_in(RobotMode::kClosedLoop, 200 * kMs), -1);
   EXPECT_EQ(loop.mode(), RobotMode::kStopped);
   EXPECT_EQ(loop.robot_ports.telemetry_rows.back().w1, 0.0);
   EXPECT_TRUE(any_event_says(loop.robot_ports.events, "mode_change", "closed_loop -> stopping"));
 
-  loop.robot.on_design(announce_design(s), 1000 * kMs);
+  lift(loop.robot, 1000 * kMs);
   EXPECT_TRUE(any_event_says(loop.robot_ports.events, "config_mismatch", "matches again"));
   loop.run_until(1600 * kMs);
   EXPECT_EQ(loop.mode(), RobotMode::kClosedLoop);
-  // A refusal counts as stale data: recover_after (0.2 s) from the lift.
   EXPECT_EQ(loop.first_in(RobotMode::kClosedLoop, 1000 * kMs), 1200 * kMs);
   EXPECT_EQ(loop.robot.summary().reengagements, 1u);
   EXPECT_EQ(loop.robot.summary().config_refusals, 1u);
+}
+
+// ---- a design changed during the run ------------------------------------------------
+
+TEST(DesignChange, another_design_stops_the_robot_and_the_same_one_again_reengages_it) {
+  const Scenario s = testing::paper(1.6);
+  expect_refused_then_lifted([&](RobotNode& r, TimeNs t) { r.on_design(announce_design(with_k2(s, 0.11)), t); },
+                             [&](RobotNode& r, TimeNs t) { r.on_design(announce_design(s), t); }, "k2 = 0.11");
 }
 
 TEST(DesignChange, the_same_design_announced_again_is_no_event_and_no_stop) {
@@ -72,22 +83,8 @@ TEST(DesignChange, the_same_design_announced_again_is_no_event_and_no_stop) {
 
 TEST(LinkChangeAtRobot, other_delays_stop_the_robot_and_the_original_ones_lift_the_refusal) {
   const Scenario s = testing::paper(1.6);
-  DirectLoop loop(s);
-  loop.run_until(200 * kMs);
-  loop.robot.on_link_config(links_of(with_tau_up(s, 0.25)), 200 * kMs);
-  EXPECT_TRUE(any_event_says(loop.robot_ports.events, "config_mismatch", "tau_up 0.250000 s"));
-  loop.run_until(1000 * kMs);
-  EXPECT_EQ(loop.mode_at(200 * kMs), RobotMode::kStopping);
-  EXPECT_EQ(loop.first_in(RobotMode::kClosedLoop, 200 * kMs), -1);
-  EXPECT_EQ(loop.mode(), RobotMode::kStopped);
-
-  loop.robot.on_link_config(links_of(s), 1000 * kMs);
-  EXPECT_TRUE(any_event_says(loop.robot_ports.events, "config_mismatch", "matches again"));
-  loop.run_until(1600 * kMs);
-  EXPECT_EQ(loop.mode(), RobotMode::kClosedLoop);
-  EXPECT_EQ(loop.first_in(RobotMode::kClosedLoop, 1000 * kMs), 1200 * kMs);
-  EXPECT_EQ(loop.robot.summary().config_refusals, 1u);
-  EXPECT_EQ(loop.robot.summary().reengagements, 1u);
+  expect_refused_then_lifted([&](RobotNode& r, TimeNs t) { r.on_link_config(links_of(with_tau_up(s, 0.25)), t); },
+                             [&](RobotNode& r, TimeNs t) { r.on_link_config(links_of(s), t); }, "tau_up 0.250000 s");
 }
 
 TEST(LinkChangeAtRobot, a_robot_refused_for_delays_and_design_stays_stopped_until_both_are_undone) {
