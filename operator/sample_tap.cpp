@@ -6,16 +6,16 @@
 namespace ddmr::op {
 
 namespace {
-const std::vector<std::string> kHeadingColumns = {"time", "seq", "phi", "phi_rate"};
-const std::vector<std::string> kCommandColumns = {"time", "seq",      "w1", "w2_tilde", "w2_tilde_rate",
-                                                  "w2_tilde_acc", "r", "y_m", "g"};
+const std::vector<std::string> kHeadingColumns = {"time", "seq", "phi", "phi_rate", "phi_acc"};
+const std::vector<std::string> kCommandColumns = {
+    "time", "seq", "w1", "w2_tilde", "w2_tilde_rate", "w2_tilde_acc", "w2_tilde_jerk", "w2_tilde_snap", "r", "y_m", "g"};
 
 std::vector<double> heading_row(const ::ddmr::HeadingSample& w) {
-  return {core::to_seconds(w.stamp_ns()), static_cast<double>(w.seq()), w.phi(), w.phi_rate()};
+  return {core::to_seconds(w.stamp_ns()), static_cast<double>(w.seq()), w.phi(), w.phi_rate(), w.phi_acc()};
 }
 std::vector<double> command_row(const ::ddmr::Command& w) {
   return {core::to_seconds(w.stamp_ns()), static_cast<double>(w.seq()), w.w1(), w.w2_tilde(), w.w2_tilde_rate(),
-          w.w2_tilde_acc(), w.r(), w.y_m(), w.g()};
+          w.w2_tilde_acc(), w.w2_tilde_jerk(), w.w2_tilde_snap(), w.r(), w.y_m(), w.g()};
 }
 }  // namespace
 

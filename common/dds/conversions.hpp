@@ -21,10 +21,12 @@ inline ::ddmr::HeadingSample to_wire(const core::HeadingMessage& m) {
   w.stamp_ns(m.stamp);
   w.phi(m.sample.phi);
   w.phi_rate(m.sample.phi_rate);
+  w.phi_acc(m.sample.phi_acc);
   return w;
 }
 inline core::HeadingMessage from_wire(const ::ddmr::HeadingSample& w) {
-  return core::HeadingMessage{w.robot_id(), w.seq(), w.stamp_ns(), core::HeadingSample{w.phi(), w.phi_rate()}};
+  return core::HeadingMessage{w.robot_id(), w.seq(), w.stamp_ns(),
+                              core::HeadingSample{w.phi(), w.phi_rate(), w.phi_acc()}};
 }
 
 // Commands --------------------------------------------------------------------------
@@ -37,6 +39,8 @@ inline ::ddmr::Command to_wire(const core::CommandMessage& m) {
   w.w2_tilde(m.command.w2_tilde);
   w.w2_tilde_rate(m.command.w2_tilde_rate);
   w.w2_tilde_acc(m.command.w2_tilde_acc);
+  w.w2_tilde_jerk(m.command.w2_tilde_jerk);
+  w.w2_tilde_snap(m.command.w2_tilde_snap);
   w.r(m.r);
   w.y_m(m.y_m);
   w.g(m.g);
@@ -44,10 +48,15 @@ inline ::ddmr::Command to_wire(const core::CommandMessage& m) {
   return w;
 }
 inline core::CommandMessage from_wire(const ::ddmr::Command& w) {
+  core::CommandSample c;
+  c.w1 = w.w1();
+  c.w2_tilde = w.w2_tilde();
+  c.w2_tilde_rate = w.w2_tilde_rate();
+  c.w2_tilde_acc = w.w2_tilde_acc();
+  c.w2_tilde_jerk = w.w2_tilde_jerk();
+  c.w2_tilde_snap = w.w2_tilde_snap();
   // Stamps of a run are >= 0; any negative one means "none yet".
-  const core::CommandSample c{w.w1(), w.w2_tilde(), w.w2_tilde_rate(), w.w2_tilde_acc(),
-                              w.heading_stamp_ns() >= 0 ? std::optional<core::TimeNs>(w.heading_stamp_ns())
-                                                        : std::nullopt};
+  if (w.heading_stamp_ns() >= 0) c.heading_stamp = w.heading_stamp_ns();
   return core::CommandMessage{w.robot_id(), w.seq(), w.stamp_ns(), c, w.r(), w.y_m(), w.g()};
 }
 

@@ -20,6 +20,7 @@ TEST(SampleScreen, rejects_non_finite_and_out_of_range_headings) {
   EXPECT_EQ(screen.check(1 * kMs, HeadingSample{NAN, 0.0}, 400 * kMs), Rejection::kNonFinite);
   EXPECT_EQ(screen.check(2 * kMs, HeadingSample{1.0, inf}, 400 * kMs), Rejection::kNonFinite);
   EXPECT_EQ(screen.check(3 * kMs, HeadingSample{-inf, 0.0}, 400 * kMs), Rejection::kNonFinite);
+  EXPECT_EQ(screen.check(7 * kMs, HeadingSample{1.0, 0.0, NAN}, 400 * kMs), Rejection::kNonFinite);  // its phi_acc
   EXPECT_EQ(screen.check(4 * kMs, HeadingSample{1e308, 0.0}, 400 * kMs), Rejection::kOutOfRange);
   EXPECT_EQ(screen.check(5 * kMs, HeadingSample{1.0, 1e3}, 400 * kMs), Rejection::kOutOfRange);
   EXPECT_EQ(screen.check(6 * kMs, HeadingSample{1.0, 0.5}, 400 * kMs), Rejection::kNone);

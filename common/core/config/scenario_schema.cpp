@@ -143,7 +143,8 @@ const Table<Rates>& rates_table() {
 
 const std::vector<Word<HoldOrder>>& hold_words() {
   static const std::vector<Word<HoldOrder>> w = {
-      {"zero_order", HoldOrder::kZero}, {"first_order", HoldOrder::kFirst}, {"second_order", HoldOrder::kSecond}};
+      {"zero_order", HoldOrder::kZero}, {"first_order", HoldOrder::kFirst}, {"second_order", HoldOrder::kSecond},
+      {"fourth_order", HoldOrder::kFourth}};
   return w;
 }
 

@@ -48,6 +48,12 @@ class DelayHistory {
     return n > 0 ? &entries_[n - 1] : nullptr;
   }
 
+  // The usable sample `back` places before the latest one (0: the latest), or nullptr.
+  const Entry* usable(TimeNs now, std::size_t back) const {
+    const std::size_t n = count_usable(now);
+    return back < n ? &entries_[n - 1 - back] : nullptr;
+  }
+
   // Drops samples older than the latest usable one at `now` and `keep` before it:
   // a consumer whose queries never go back in time needs nothing older. O(1) amortised.
   void forget_before(TimeNs now, std::size_t keep = 1) {
@@ -67,13 +73,24 @@ class DelayHistory {
   std::deque<Entry> entries_;
 };
 
-// How a consumer fills the time between samples.
-enum class HoldOrder { kZero = 0, kFirst = 1, kSecond = 2 };
+// How a consumer fills the time between samples. Zero to second order use what a sample
+// carries (value, rate, and for headings phi'' from the two latest samples' rates);
+// fourth order needs samples that carry one derivative more (a heading's phi'', a
+// command's w2_tilde''' and w2_tilde''''), see signals.hpp.
+enum class HoldOrder { kZero = 0, kFirst = 1, kSecond = 2, kFourth = 4 };
 
 struct Extrapolated {
   double value;
   double rate;
 };
+
+// Fourth order: the Taylor polynomial value + rate a + acc a^2/2 + jerk a^3/6 + snap a^4/24
+// at age a [s], and its rate.
+constexpr Extrapolated extrapolate_fourth(double value, double rate, double acc, double jerk, double snap,
+                                          double a) {
+  return {value + a * (rate + a * (acc / 2.0 + a * (jerk / 6.0 + a * snap / 24.0))),
+          rate + a * (acc + a * (jerk / 2.0 + a * snap / 6.0))};
+}
 
 // value + rate*age (+ acc*age^2/2 at second order); rate + acc*age at second order.
 // age [s] >= 0 is the time since the sample's stamp, minus nothing: the caller passes
@@ -86,6 +103,7 @@ constexpr Extrapolated extrapolate(double value, double rate, double acceleratio
     case HoldOrder::kFirst:
       return {value + rate * age, rate};
     case HoldOrder::kSecond:
+    case HoldOrder::kFourth:  // extrapolate_fourth, with what the sample carries
       break;
   }
   return {value + rate * age + 0.5 * acceleration * age * age, rate + acceleration * age};

@@ -49,9 +49,15 @@ OuterLayerOutput OuterLayer::step(TimeNs t, double r, double w1, const DelayedHe
   const double k1 = gains_.k1, k2 = gains_.k2;
   out.command.w1 = w1;
   out.command.w2_tilde = k1 * psi.psi5 + k2 * psi.psi6 + out.g;
-  // d/dt of w2_tilde with psi5' = psi6 and psi6' = phi''; phi''' is not known here.
+  // d/dt of w2_tilde with psi5' = psi6, psi6' = phi'' and, from a fourth-order heading
+  // hold, phi''' = phi_jerk (0 otherwise); phi'''' is not known here.
   out.command.w2_tilde_rate = k1 * psi.psi6 + k2 * psi.phi_ddot + out.g_rate;
   out.command.w2_tilde_acc = k1 * psi.phi_ddot + out.g_acc;
+  if (psi.phi_jerk != 0.0) {
+    out.command.w2_tilde_acc += k2 * psi.phi_jerk;
+  }
+  out.command.w2_tilde_jerk = k1 * psi.phi_jerk + k2 * psi.phi_snap + precompensator(now, delayed, 3);
+  out.command.w2_tilde_snap = k1 * psi.phi_snap + precompensator(now, delayed, 4);
   out.command.heading_stamp = psi.stamp;
   return out;
 }

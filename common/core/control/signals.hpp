@@ -12,6 +12,7 @@ namespace ddmr::core {
 struct HeadingSample {
   double phi = 0.0;       // [rad]
   double phi_rate = 0.0;  // [rad/s]
+  double phi_acc = 0.0;   // [rad/s^2] the sensor's angular acceleration (for the fourth-order hold)
 };
 
 // The operator's command, stamped at the operator tick that computed it. w2_tilde is
@@ -25,6 +26,8 @@ struct CommandSample {
   // The stamp of the uplink heading sample the operator computed it from (none before
   // the first): lets the robot see that the operator is flying blind.
   std::optional<TimeNs> heading_stamp;
+  double w2_tilde_jerk = 0.0;  // [rad/s^3] (for the fourth-order hold)
+  double w2_tilde_snap = 0.0;  // [rad/s^4] (for the fourth-order hold)
 };
 
 // A consumer's view of the delayed heading: psi5 = phi(t - tau), psi6 = phi'(t - tau),
@@ -33,6 +36,8 @@ struct DelayedHeading {
   double psi5 = 0.0;       // [rad]
   double psi6 = 0.0;       // [rad/s]
   double phi_ddot = 0.0;   // [rad/s^2], from the two latest samples (0 if fewer)
+  double phi_jerk = 0.0;   // [rad/s^3], fourth order only: from the latest samples' phi_acc
+  double phi_snap = 0.0;   // [rad/s^4], fourth order only
   std::optional<TimeNs> stamp;  // of the sample extrapolated from (none: the value before the first)
 };
 

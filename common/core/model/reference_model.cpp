@@ -10,7 +10,7 @@ namespace ddmr::core {
 namespace {
 // g = c p_a(D) H_m r needs y_m up to its 3rd derivative; the command's second-order
 // hold differentiates g twice more.
-constexpr int kMaxDerivative = 5;
+constexpr int kMaxDerivative = 7;  // p_a has degree 3; the fourth-order command hold needs 4 more
 
 void require_finite_list(const std::vector<double>& values, const std::string& field) {
   for (std::size_t i = 0; i < values.size(); ++i) {

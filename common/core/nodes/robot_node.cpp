@@ -118,7 +118,7 @@ void RobotNode::apply_refusals(TimeNs t) {
 }
 
 void RobotNode::begin_step(TimeNs t0) {
-  ports_.heading(HeadingMessage{summary_.robot_id, ++heading_seq_, t0, robot_.sense()});
+  ports_.heading(HeadingMessage{summary_.robot_id, ++heading_seq_, t0, robot_.sense(t0)});
 }
 
 StepPromise RobotNode::promise() const {

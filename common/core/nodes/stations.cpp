@@ -60,7 +60,9 @@ SimulatedRobot::SimulatedRobot(const Scenario& scenario, TimeNs join)
       substeps_(scenario.rates.plant_substeps),
       x_(plant_.operating_point(scenario.operating_point.linear_velocity, scenario.operating_point.heading)) {}
 
-HeadingSample SimulatedRobot::sense() const { return HeadingSample{x_[kPhi], plant_.heading_rate(x_)}; }
+HeadingSample SimulatedRobot::sense(TimeNs t) const {
+  return HeadingSample{x_[kPhi], plant_.heading_rate(x_), plant_.heading_acceleration(x_, torques_.at(t))};
+}
 
 SimulatedRobot::Step SimulatedRobot::step(TimeNs t) {
   Step s{x_, station_.control(t, x_)};
@@ -131,7 +133,7 @@ RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured
   c.mode = safe_mode_.mode();
   c.transition = safe.transition;
   c.voltages = inner_.step(measured, c.w1, c.w2);
-  loopback_.forget_before(at);
+  loopback_.forget_before(at, 2);  // the fourth-order hold looks two samples back
   downlink_.forget_before(at);
   return c;
 }
@@ -152,7 +154,7 @@ OuterLayerOutput OperatorStation::tick(TimeNs t) {
   const double r = scenario_.commands.heading.value_at(seconds, resting_r_);
   const double w1 = scenario_.commands.linear_velocity.value_at(seconds, scenario_.operating_point.linear_velocity);
   last_heading_ = delayed_heading(uplink_, t, scenario_.schemes.heading_hold);
-  uplink_.forget_before(t);
+  uplink_.forget_before(t, 2);
   return outer_.step(t, r, w1, last_heading_);
 }
 

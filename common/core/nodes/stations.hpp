@@ -114,7 +114,7 @@ class SimulatedRobot {
   explicit SimulatedRobot(const Scenario& scenario, TimeNs join = 0);
 
   // The remote orientation sensor: phi and phi' at the current instant.
-  HeadingSample sense() const;
+  HeadingSample sense(TimeNs t) const;  // at t, the plant state's instant
   RobotStation& station() { return station_; }
   const RobotStation& station() const { return station_; }
 

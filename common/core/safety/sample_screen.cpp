@@ -95,7 +95,9 @@ Rejection SampleScreen::admit(TimeNs stamp, std::optional<TimeNs> now) {
 }
 
 Rejection SampleScreen::check(TimeNs stamp, const HeadingSample& s, std::optional<TimeNs> now) {
-  if (!std::isfinite(s.phi) || !std::isfinite(s.phi_rate)) return count(Rejection::kNonFinite);
+  if (!std::isfinite(s.phi) || !std::isfinite(s.phi_rate) || !std::isfinite(s.phi_acc)) {
+    return count(Rejection::kNonFinite);
+  }
   if (std::abs(s.phi) > p_.max_abs_heading || std::abs(s.phi_rate) > p_.max_abs_heading_rate) {
     return count(Rejection::kOutOfRange);
   }
@@ -104,7 +106,7 @@ Rejection SampleScreen::check(TimeNs stamp, const HeadingSample& s, std::optiona
 
 Rejection SampleScreen::check(TimeNs stamp, const CommandSample& c, std::optional<TimeNs> now) {
   if (!std::isfinite(c.w1) || !std::isfinite(c.w2_tilde) || !std::isfinite(c.w2_tilde_rate) ||
-      !std::isfinite(c.w2_tilde_acc)) {
+      !std::isfinite(c.w2_tilde_acc) || !std::isfinite(c.w2_tilde_jerk) || !std::isfinite(c.w2_tilde_snap)) {
     return count(Rejection::kNonFinite);
   }
   if (std::abs(c.w1) > p_.max_abs_speed_command || std::abs(c.w2_tilde) > p_.max_abs_heading_command ||
