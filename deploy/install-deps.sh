@@ -10,12 +10,13 @@ build=(
   build-essential cmake pkg-config       # compiler and build
   libeigen3-dev libyaml-cpp-dev          # core: linear algebra, scenario files
   libspdlog-dev libcli11-dev             # logging, command lines
+  libfmt-dev nlohmann-json3-dev          # console formatting, <node>_summary.json (header-only: no runtime package)
   libfastrtps-dev libfastcdr-dev fastddsgen   # DDS and IDL code generation
   libssl-dev libtinyxml2-dev             # DDS-Security: the credential check (common/security)
 )
 runtime=(
   libfastrtps2.9 libfastcdr1             # DDS
-  libyaml-cpp0.7 libspdlog1.10 libfmt9   # scenario files, logging
+  libyaml-cpp0.7 libspdlog1.10 libfmt9   # scenario files, logging and console output
   libssl3 libtinyxml2-9                  # DDS-Security: the credential check
 )
 tests=(

@@ -33,6 +33,8 @@ ddmr_unit_test(test_sample_screen unit/test_sample_screen.cpp)
 ddmr_unit_test(test_watchdog unit/test_watchdog.cpp)
 ddmr_unit_test(test_safe_mode unit/test_safe_mode.cpp)
 ddmr_unit_test(test_single_writer unit/test_single_writer.cpp)
+ddmr_unit_test(test_summary_json unit/test_summary_json.cpp)
+target_link_libraries(test_summary_json PRIVATE ddmr_report)
 # The DDS-Security credential check, on files the openssl command line makes.
 add_executable(test_credentials unit/test_credentials.cpp)
 target_link_libraries(test_credentials PRIVATE ddmr_security GTest::gtest_main)
