@@ -1,4 +1,4 @@
-"""CSV and log arithmetic for the integration tests (run with /usr/bin/python3, numpy).
+"""CSV and JSON arithmetic for the integration tests (run with /usr/bin/python3, numpy).
 
     csvtools.py SUBCOMMAND ARGS...
 
@@ -35,22 +35,25 @@ def ticks(seconds):
     return np.rint(np.asarray(seconds) * 1000.0).astype(np.int64)
 
 
-def netem_log_stats(path):
-    """The netem's final per-link statistics: {link: {field: int}} from its stdout."""
-    stats = {}
-    pattern = re.compile(r"^netem: (\w+)\s+(.*)$")
-    with open(path) as f:
-        for line in f:
-            m = pattern.match(line.strip())
-            if not m or m.group(1) not in LINKS:
-                continue
-            fields = {}
-            for name in STAT_FIELDS:
-                n = re.search(r"\b%s (\d+)" % name, m.group(2))
-                if n:
-                    fields[name] = int(n.group(1))
-            stats[m.group(1)] = fields
-    return stats
+def netem_stats(netem_summary):
+    """The netem's final per-link statistics: {link: {field: int}} from netem_summary.json."""
+    with open(netem_summary) as f:
+        summary = json.load(f)
+    return {link: {k: int(summary[link][k]) for k in STAT_FIELDS} for link in LINKS}
+
+
+def dotted(tree, key):
+    """tree["a"]["b"]... for KEY "a.b..." (a number picks a list's element); a KeyError
+    names the part that is missing."""
+    node = tree
+    for part in key.split("."):
+        if isinstance(node, list):
+            node = node[int(part)]
+        elif isinstance(node, dict) and part in node:
+            node = node[part]
+        else:
+            raise KeyError("%s: no '%s'" % (key, part))
+    return node
 
 
 def cmd_compare(a, b, tol):
@@ -87,9 +90,9 @@ def cmd_same_rows(a, b):
     return 0 if la == lb else 1
 
 
-def cmd_stats_vs_sim(netem_log, summary):
-    """stats_vs_sim netem.log summary.json: the netem's final stats equal the simulator's."""
-    got = netem_log_stats(netem_log)
+def cmd_stats_vs_sim(netem_summary, summary):
+    """stats_vs_sim netem_summary.json summary.json: the netem's final stats equal the simulator's."""
+    got = netem_stats(netem_summary)
     with open(summary) as f:
         want = json.load(f)
     ok = True
@@ -104,11 +107,11 @@ def cmd_stats_vs_sim(netem_log, summary):
     return 0 if ok else 1
 
 
-def cmd_recorded_stats(netem_stats_csv, netem_log):
-    """recorded_stats netem_stats.csv netem.log: the recorder's last row of each link is the
+def cmd_recorded_stats(netem_stats_csv, netem_summary):
+    """recorded_stats netem_stats.csv netem_summary.json: the recorder's last row of each link is the
     netem's final statistics (what the operator's summary and netem_stats.csv report)."""
     header, data = read_csv(netem_stats_csv)
-    final = netem_log_stats(netem_log)
+    final = netem_stats(netem_summary)
     ok = True
     for i, link in enumerate(LINKS):
         rows = data[column(header, data, "link") == i]
@@ -238,9 +241,9 @@ def cmd_fate_count(samples_csv, link, fate):
     return 0
 
 
-def cmd_netem_stat(netem_log, link, field):
-    """netem_stat netem.log LINK FIELD: prints one final statistic of the netem."""
-    print(netem_log_stats(netem_log)[link][field])
+def cmd_netem_stat(netem_summary, link, field):
+    """netem_stat netem_summary.json LINK FIELD: prints one final statistic of the netem."""
+    print(netem_stats(netem_summary)[link][field])
     return 0
 
 
@@ -251,16 +254,22 @@ def cmd_sim_stat(summary, link, field):
     return 0
 
 
-def cmd_json(summary, key):
-    """json summary.json KEY: prints a top-level value."""
-    with open(summary) as f:
-        print(json.load(f)[key])
+def cmd_json(path, key):
+    """json FILE.json KEY: prints the value at KEY, a dotted path (robot_rows,
+    loopback_screen.rejected, loop_timing.robot.missed); numbers and strings as they are,
+    anything else (true, false, null, an object) as JSON."""
+    with open(path) as f:
+        value = dotted(json.load(f), key)
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        print(json.dumps(value, sort_keys=True))
+    else:
+        print(value)
     return 0
 
 
-def cmd_bernoulli(netem_log, link, p):
-    """bernoulli netem.log LINK P: lost / received within 4 binomial sigmas of P."""
-    s = netem_log_stats(netem_log)[link]
+def cmd_bernoulli(netem_summary, link, p):
+    """bernoulli netem_summary.json LINK P: lost / received within 4 binomial sigmas of P."""
+    s = netem_stats(netem_summary)[link]
     n, k, p = s["received"], s["lost"], float(p)
     sigma = math.sqrt(p * (1 - p) / n)
     rate = k / n
@@ -268,12 +277,12 @@ def cmd_bernoulli(netem_log, link, p):
     return 0 if abs(rate - p) <= 4 * sigma else 1
 
 
-def cmd_gilbert_elliott(netem_log, link, p, r, h, k, nsigma):
-    """gilbert_elliott netem.log LINK P R H K NSIGMA: lost / received against the stationary
+def cmd_gilbert_elliott(netem_summary, link, p, r, h, k, nsigma):
+    """gilbert_elliott netem_summary.json LINK P R H K NSIGMA: lost / received against the stationary
     rate (r (1 - k) + p (1 - h)) / (p + r), within NSIGMA standard deviations of the rate
     over n samples (the state's autocorrelation lambda = 1 - p - r widens it)."""
     p, r, h, k, nsigma = map(float, (p, r, h, k, nsigma))
-    s = netem_log_stats(netem_log)[link]
+    s = netem_stats(netem_summary)[link]
     n, lost = s["received"], s["lost"]
     bad = p / (p + r)  # stationary P(Bad)
     rate = (r * (1 - k) + p * (1 - h)) / (p + r)
@@ -450,16 +459,16 @@ def cmd_rss_growth(samples, fraction, bound_mib, heading_samples=None):
     return 0 if ok else 1
 
 
-def cmd_link_accounting(netem_log, max_pending):
-    """link_accounting netem.log MAX_PENDING (the soak): per link, received = delivered +
+def cmd_link_accounting(netem_summary, max_pending):
+    """link_accounting netem_summary.json MAX_PENDING (the soak): per link, received = delivered +
     lost + late + pending (duplicate offers, not printed, counted in pending) with
     0 <= pending <= MAX_PENDING."""
-    stats = netem_log_stats(netem_log)
+    stats = netem_stats(netem_summary)
     ok = True
     for link in LINKS:
         s = stats.get(link)
         if s is None or any(k not in s for k in STAT_FIELDS):
-            print("%s: no final statistics in %s" % (link, netem_log))
+            print("%s: no final statistics in %s" % (link, netem_summary))
             ok = False
             continue
         pending = s["received"] - s["delivered"] - s["lost"] - s["late"]
@@ -470,9 +479,9 @@ def cmd_link_accounting(netem_log, max_pending):
     return 0 if ok else 1
 
 
-def cmd_binomial(netem_log, link, p, nsigma):
-    """binomial netem.log LINK P NSIGMA: lost / received within NSIGMA binomial sigmas of P."""
-    s = netem_log_stats(netem_log)[link]
+def cmd_binomial(netem_summary, link, p, nsigma):
+    """binomial netem_summary.json LINK P NSIGMA: lost / received within NSIGMA binomial sigmas of P."""
+    s = netem_stats(netem_summary)[link]
     n, k, p, nsigma = s["received"], s["lost"], float(p), float(nsigma)
     sigma = math.sqrt(p * (1 - p) / n)
     rate = k / n
@@ -481,8 +490,8 @@ def cmd_binomial(netem_log, link, p, nsigma):
     return 0 if abs(rate - p) <= nsigma * sigma else 1
 
 
-def cmd_fates(samples_csv, netem_log):
-    """fates netem_samples.csv netem.log: per link, netem_samples.csv has one row per offer
+def cmd_fates(samples_csv, netem_summary):
+    """fates netem_samples.csv netem_summary.json: per link, netem_samples.csv has one row per offer
     (rows = received) and as many lost / late rows as the final statistics count."""
     counts = {}
     with open(samples_csv) as f:
@@ -491,7 +500,7 @@ def cmd_fates(samples_csv, netem_log):
             w = line.split(",")
             key = (int(w[1]), int(w[2]))
             counts[key] = counts.get(key, 0) + 1
-    stats = netem_log_stats(netem_log)
+    stats = netem_stats(netem_summary)
     ok = True
     for i, link in enumerate(LINKS):
         s = stats[link]

@@ -14,7 +14,8 @@ check() {  # check NAME COMMAND...: passes when the command succeeds
   shift
   if "$@"; then passed=$((passed + 1)); echo "PASS: $name"; else failed=$((failed + 1)); echo "FAIL: $name"; fi
 }
-json_value() { sed -n "s/^ *\"$2\": \([^,]*\),\?$/\1/p" "$1"; }
+# json_value FILE KEY: the value at a dotted KEY of a JSON file (csvtools.py json).
+json_value() { /usr/bin/python3 "$root/tests/integration/csvtools.py" json "$1" "$2"; }
 below() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 <= b + 0) }'; }
 
 # 1. The paper scenario: exit 0, the CSV header, and tracking within the issue's bound.
@@ -29,9 +30,9 @@ check "summary reports tau_max = 0.5 s" awk -v t="$(json_value "$tmp/paper/summa
 check "the summary is printed" grep -q 'max |y2 - y_m|' "$tmp/paper.out"
 check "the resolved scenario is saved" grep -q 'tau_up: 0.3' "$tmp/paper/scenario.yaml"
 check "summary.json reports the robot's command screen (4000 accepted, 0 rejected)" \
-  grep -q '"downlink_screen": {"accepted": 4000, "rejected": 0' "$tmp/paper/summary.json"
-check "the screens' counts are printed as the robot prints them" \
-  grep -q '^  robot: commands accepted 4000, rejected 0 (non-finite 0' "$tmp/paper.out"
+  test "$(json_value "$tmp/paper/summary.json" downlink_screen.accepted) $(json_value "$tmp/paper/summary.json" downlink_screen.rejected)" = "4000 0"
+check "summary.json reports the three links (4000 headings received on the uplink)" \
+  test "$(json_value "$tmp/paper/summary.json" uplink.received)" = 4000
 
 # Long runs show their progress.
 "$sim" --scenario "$root/deploy/scenarios/paper.yaml" --duration 25 --progress --output "$tmp/long" \

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <fmt/core.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "app/node_app.hpp"
+#include "app/summary_json.hpp"
 #include "core/base/config_error.hpp"
 #include "core/record/csv_writer.hpp"
 #include "core/config/scenario_yaml.hpp"
@@ -31,79 +33,36 @@ using namespace ddmr;
 
 void write_summary_json(const std::string& path, const core::Scenario& s, const core::SimulationSummary& r,
                         double wall_seconds) {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write " + path);
-  out.precision(17);
-  const core::StabilityReport& st = r.stability;
-  out << "{\n"
-      << "  \"scenario\": \"" << s.name << "\",\n"
-      << "  \"duration\": " << r.duration << ",\n"
-      << "  \"inner_steps\": " << r.inner_steps << ",\n"
-      << "  \"tau\": " << st.tau << ",\n"
-      << "  \"tau_up\": " << s.links.tau_up << ",\n"
-      << "  \"tau_down\": " << s.links.tau_down << ",\n"
-      << "  \"tau_max\": " << st.tau_max << ",\n"
-      << "  \"delay_margin\": " << st.margin.tau << ",\n"
-      << "  \"crossing_frequency\": " << st.margin.frequency << ",\n"
-      << "  \"rightmost_root_real\": " << st.rightmost_root.real() << ",\n"
-      << "  \"rightmost_root_imag\": " << st.rightmost_root.imag() << ",\n"
-      << "  \"max_abs_err_y1\": " << r.max_abs_err_y1 << ",\n"
-      << "  \"max_abs_err_y2\": " << r.max_abs_err_y2 << ",\n"
-      << "  \"peak_voltage\": " << r.peak_voltage << ",\n"
-      << "  \"peak_current\": " << r.peak_current << ",\n"
-      << "  \"peak_wheel_speed\": " << r.peak_wheel_speed << ",\n"
-      << "  \"all_finite\": " << (r.all_finite ? "true" : "false") << ",\n"
-      << "  \"saturated_steps\": " << r.saturated_steps << ",\n"
-      << "  \"mode_changes\": " << r.mode_changes << ",\n"
-      << "  \"reengagements\": " << r.reengagements << ",\n"
-      << "  \"final_mode\": \"" << core::to_string(r.final_mode) << "\",\n"
-      << "  \"max_voltage_step\": " << r.max_voltage_step << ",\n"
-      << "  \"max_reengage_voltage_step\": " << r.max_reengage_voltage_step << ",\n";
-  const std::pair<const char*, const core::ScreenCounts*> screens[] = {
-      {"uplink_screen", &r.uplink_screen}, {"loopback_screen", &r.loopback_screen},
-      {"downlink_screen", &r.downlink_screen}};
-  for (const auto& [name, c] : screens) {
-    out << "  \"" << name << "\": {\"accepted\": " << c->accepted << ", \"rejected\": " << c->rejected()
-        << ", \"non_finite\": " << c->non_finite << ", \"out_of_range\": " << c->out_of_range
-        << ", \"duplicate\": " << c->duplicate << "},\n";
-  }
-  const std::pair<const char*, const core::LinkStats*> links[] = {
-      {"uplink", &r.uplink}, {"loopback", &r.loopback}, {"downlink", &r.downlink}};
-  for (const auto& [name, link] : links) {
-    out << "  \"" << name << "\": {\"received\": " << link->received << ", \"delivered\": " << link->delivered
-        << ", \"lost\": " << link->lost << ", \"late\": " << link->late << ", \"duplicated\": " << link->duplicated
-        << ", \"reordered\": " << link->reordered << ", \"truncated\": " << link->truncated << "},\n";
-  }
-  out
-      << "  \"wall_seconds\": " << wall_seconds << "\n"
-      << "}\n";
-  if (!out) throw std::runtime_error("writing " + path + " failed");
+  nlohmann::json j = r;  // its figures at top level (summary_json.hpp), and the run's own:
+  j["scenario"] = s.name;
+  j["tau_up"] = s.links.tau_up;
+  j["tau_down"] = s.links.tau_down;
+  j["wall_seconds"] = wall_seconds;
+  app::write_json_file(path, j);
 }
 
 void print_summary(const core::Scenario& s, const core::SimulationSummary& r, double wall_seconds) {
   const core::StabilityReport& st = r.stability;
-  std::printf("ddmr-sim: %s, %.3f s simulated in %.3f s wall (%.0fx real time), %lld inner steps\n",
-              s.name.c_str(), r.duration, wall_seconds, r.duration / std::max(wall_seconds, 1e-9),
-              static_cast<long long>(r.inner_steps));
-  std::printf("  tau = %.4f s (up %.4f, down %.4f)   tau_max = %.6f s   delay margin %.6f s at %.4f rad/s\n",
-              st.tau, s.links.tau_up, s.links.tau_down, st.tau_max, st.margin.tau, st.margin.frequency);
-  std::printf("  rightmost root of p_a at tau: %.5f %+.5fi 1/s%s\n", st.rightmost_root.real(),
-              st.rightmost_root.imag(),
-              st.tau >= st.tau_max ? "   (tau >= tau_max: unstable, the mode is hidden from r)" : "");
-  std::printf("  max |y2 - y_m|      = %.3e rad\n", r.max_abs_err_y2);
-  std::printf("  max |y1 - y1_model| = %.3e m/s\n", r.max_abs_err_y1);
-  std::printf("  peak |V| = %.3f V   peak |i| = %.3f A   peak |omega| = %.3f rad/s%s\n", r.peak_voltage,
-              r.peak_current, r.peak_wheel_speed,
-              r.all_finite ? "" : "   NOT FINITE (NaN or Inf in the state or run.csv)");
-  std::printf("  largest voltage step between inner periods %.4f V", r.max_voltage_step);
-  if (r.reengagements > 0) std::printf(", at re-engagement %.4f V", r.max_reengage_voltage_step);
-  std::printf("\n  safe mode: %lld mode changes, %lld re-engagements, final mode %s\n",
-              static_cast<long long>(r.mode_changes), static_cast<long long>(r.reengagements),
-              core::to_string(r.final_mode));
+  fmt::print("ddmr-sim: {}, {:.3f} s simulated in {:.3f} s wall ({:.0f}x real time), {} inner steps\n", s.name,
+             r.duration, wall_seconds, r.duration / std::max(wall_seconds, 1e-9), r.inner_steps);
+  fmt::print("  tau = {:.4f} s (up {:.4f}, down {:.4f})   tau_max = {:.6f} s   delay margin {:.6f} s at {:.4f} rad/s\n",
+             st.tau, s.links.tau_up, s.links.tau_down, st.tau_max, st.margin.tau, st.margin.frequency);
+  fmt::print("  rightmost root of p_a at tau: {:.5f} {:+.5f}i 1/s{}\n", st.rightmost_root.real(),
+             st.rightmost_root.imag(),
+             st.tau >= st.tau_max ? "   (tau >= tau_max: unstable, the mode is hidden from r)" : "");
+  fmt::print("  max |y2 - y_m|      = {:.3e} rad\n", r.max_abs_err_y2);
+  fmt::print("  max |y1 - y1_model| = {:.3e} m/s\n", r.max_abs_err_y1);
+  fmt::print("  peak |V| = {:.3f} V   peak |i| = {:.3f} A   peak |omega| = {:.3f} rad/s{}\n", r.peak_voltage,
+             r.peak_current, r.peak_wheel_speed,
+             r.all_finite ? "" : "   NOT FINITE (NaN or Inf in the state or run.csv)");
+  fmt::print("  largest voltage step between inner periods {:.4f} V", r.max_voltage_step);
+  if (r.reengagements > 0) fmt::print(", at re-engagement {:.4f} V", r.max_reengage_voltage_step);
+  fmt::print("\n  safe mode: {} mode changes, {} re-engagements, final mode {}\n", r.mode_changes, r.reengagements,
+             core::to_string(r.final_mode));
   // The processes' final lines, by the same screens (stations.hpp).
-  std::printf("  robot: loop-back headings %s\n", core::describe(r.loopback_screen).c_str());
-  std::printf("  robot: commands %s\n", core::describe(r.downlink_screen).c_str());
-  std::printf("  operator: uplink headings %s\n", core::describe(r.uplink_screen).c_str());
+  fmt::print("  robot: loop-back headings {}\n", core::describe(r.loopback_screen));
+  fmt::print("  robot: commands {}\n", core::describe(r.downlink_screen));
+  fmt::print("  operator: uplink headings {}\n", core::describe(r.uplink_screen));
 }
 
 }  // namespace
@@ -195,22 +154,22 @@ int main(int argc, char** argv) {
     hooks.on_record = [&csv](const core::RecordRow& row) { csv.row(core::record_values(row)); };
     hooks.on_mode_change = [quiet](core::TimeNs t, const core::Watchdog::Transition& change) {
       if (!quiet) {
-        std::printf("  t = %.4f s: %s -> %s (%s)\n", core::to_seconds(t), core::to_string(change.from),
-                    core::to_string(change.to), change.cause.c_str());
+        fmt::print("  t = {:.4f} s: {} -> {} ({})\n", core::to_seconds(t), core::to_string(change.from),
+                   core::to_string(change.to), change.cause);
       }
     };
     // Progress on stderr for long runs, only where someone watches it.
     if (!quiet && scenario.duration > 20.0 && (progress || isatty(STDERR_FILENO))) {
-      hooks.on_progress = [](double f) { std::fprintf(stderr, "\r  simulating %3.0f %%", 100.0 * f); };
+      hooks.on_progress = [](double f) { fmt::print(stderr, "\r  simulating {:3.0f} %", 100.0 * f); };
     }
     const auto start = std::chrono::steady_clock::now();
     const core::SimulationSummary summary = core::simulate(scenario, hooks);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (hooks.on_progress) std::fputc('\n', stderr);
+    if (hooks.on_progress) fmt::print(stderr, "\n");
     csv.close();
     write_summary_json(scenario.output + "/summary.json", scenario, summary, wall);
     print_summary(scenario, summary, wall);
-    std::printf("  wrote %s/run.csv, summary.json, scenario.yaml\n", scenario.output.c_str());
+    fmt::print("  wrote {}/run.csv, summary.json, scenario.yaml\n", scenario.output);
     return summary.all_finite ? 0 : 3;
   } catch (const core::ConfigError& e) {
     std::fprintf(stderr, "ddmr-sim: configuration error: %s\n", e.what());
