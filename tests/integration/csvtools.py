@@ -254,16 +254,22 @@ def cmd_sim_stat(summary, link, field):
     return 0
 
 
-def cmd_json(path, key):
-    """json FILE.json KEY: prints the value at KEY, a dotted path (robot_rows,
-    loopback_screen.rejected, loop_timing.robot.missed); numbers and strings as they are,
-    anything else (true, false, null, an object) as JSON."""
+def cmd_json(path, *keys):
+    """json FILE.json KEY...: prints the value at each KEY, a dotted path (robot_rows,
+    loopback_screen.rejected, loop_timing.robot.missed), separated by spaces; numbers and
+    strings as they are, anything else (true, false, null, an object) as JSON."""
+    if not keys:
+        raise ValueError("json FILE KEY...: no KEY")
     with open(path) as f:
-        value = dotted(json.load(f), key)
-    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-        print(json.dumps(value, sort_keys=True))
-    else:
-        print(value)
+        tree = json.load(f)
+    out = []
+    for key in keys:
+        value = dotted(tree, key)
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            out.append(json.dumps(value, sort_keys=True))
+        else:
+            out.append(str(value))
+    print(" ".join(out))
     return 0
 
 

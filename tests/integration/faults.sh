@@ -158,9 +158,9 @@ check_stop_and_reengage() {
     awk -v d="$d_ramp" -v w="$w1_stop" 'BEGIN { exit !(d - w <= 0.005 && w - d <= 0.005) }'
   check "re-engaged after the restart, within 3 s (closed_loop at $t_closed s, restart at $t_restart s)" \
     awk -v c="$t_closed" -v r="$t_restart" 'BEGIN { exit !(c > r && c - r <= 3) }'
-  summary=$(grep -E '^robot: [0-9]+ mode changes' "$tmp/robot.log")
-  check "robot: '$summary' = $n_changes changes, 1 stop, 1 re-engagement, final closed_loop" \
-    test "$summary" = "robot: $n_changes mode changes (1 stops, 1 re-engagements), final mode closed_loop"
+  summary=$("$py" "$tools" json "$out/robot_summary.json" mode_changes stops reengagements final_mode)
+  check "robot_summary.json: mode changes, stops, re-engagements, final mode '$summary' = $n_changes 1 1 closed_loop" \
+    test "$summary" = "$n_changes 1 1 closed_loop"
 
   # The robot's own record at 1 kHz agrees, and shows the stop.
   log="$out/robot_log.csv"

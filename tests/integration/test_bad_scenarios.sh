@@ -520,16 +520,17 @@ check "starved of commands, lockstep: the three processes exit 0" test $? -eq 0
 check "starved of commands: ddmr-sim exits 0" test $? -eq 0
 # (The loop-back counts differ by design: ddmr-sim hands every heading over at once, the
 # netem releases them as the lockstep promises go, and the robot stops at the end.)
-want=$(grep -o "robot: commands accepted .*" "$tmp/starved/logs/robot.log")
-got=$(grep -o "robot: commands accepted .*" "$tmp/starved_sim.out")
-check "starved of commands: ddmr-sim's '$got' is the robot's" test -n "$want" -a "$got" = "$want"
-check "starved of commands: the robot rejected every command as out of range" \
-  grep -q 'robot: commands accepted 0, rejected 1000 (non-finite 0, out of range 1000' "$tmp/starved/logs/robot.log"
+robot_json() { "$py" "$tools" json "$tmp/starved/robot_summary.json" "$1"; }
+sim_json() { "$py" "$tools" json "$tmp/starved_sim/summary.json" "$1"; }
+want=$(robot_json downlink_screen)
+got=$(sim_json downlink_screen)
+check "starved of commands: ddmr-sim's command screen $got is the robot's" test -n "$want" -a "$got" = "$want"
+check "starved of commands: the robot rejected every command as out of range ($(robot_json downlink_screen.accepted) accepted, $(robot_json downlink_screen.out_of_range) of $(robot_json downlink_screen.rejected) rejected out of range)" \
+  test "$(robot_json downlink_screen.accepted) $(robot_json downlink_screen.rejected) $(robot_json downlink_screen.out_of_range)" = "0 1000 1000"
 check "starved of commands: ddmr-sim's run.csv is byte-identical to the processes' (the stop included)" \
   cmp "$tmp/starved/run.csv" "$tmp/starved_sim/run.csv"
-for f in "$tmp/starved_sim.out" "$tmp/starved/logs/robot.log"; do
-  check "starved of commands: $(basename "$f") ends stopped" grep -q 'final mode stopped' "$f"
-done
+check "starved of commands: the robot ends stopped ($(robot_json final_mode))" test "$(robot_json final_mode)" = stopped
+check "starved of commands: ddmr-sim ends stopped ($(sim_json final_mode))" test "$(sim_json final_mode)" = stopped
 
 t1=$(date +%s.%N)
 echo "  $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }') s for $((passed + failed)) checks"

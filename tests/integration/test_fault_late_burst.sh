@@ -29,12 +29,11 @@ check "scenario: the late-burst episode is in links.uplink" \
 out="$tmp/a"
 launch "$out" "$scenario" lockstep --timeout 60
 check "lockstep: the three processes exit 0 (${launch_wall} s wall)" test "$launch_rc" -eq 0
-grep -hE '^netem: |^robot: [0-9]+ mode changes' "$out.launch" | sed 's/^/  /'
 
 # The netem: exactly the burst late, nothing lost.
 for link in uplink loopback downlink; do
   for field in lost late; do
-    declare "${link}_$field=$("$py" "$tools" netem_stat "$out/logs/netem.log" "$link" "$field")"
+    declare "${link}_$field=$("$py" "$tools" netem_stat "$out/netem_summary.json" "$link" "$field")"
   done
 done
 check "netem: uplink late = $uplink_late, exactly the 500 samples stamped in [2.0, 2.5)" test "$uplink_late" = 500
@@ -53,8 +52,9 @@ check "mode changes grace@2.3500 stopping@2.5500 closed_loop@3.0000 (got: $got)"
   test "$got" = "grace@2.3500 stopping@2.5500 closed_loop@3.0000"
 cause=$(awk 'NR == 1 { $1 = $2 = $3 = ""; sub(/^ +/, ""); print }' "$tmp/changes")
 check "the cause names the uplink ('$cause')" matches "$cause" '\(uplink\)'
-summary=$(grep -E '^robot: [0-9]+ mode changes' "$out/logs/robot.log")
-check "robot: '$summary'" test "$summary" = "robot: 3 mode changes (1 stops, 1 re-engagements), final mode closed_loop"
+summary=$("$py" "$tools" json "$out/robot_summary.json" mode_changes stops reengagements final_mode)
+check "robot_summary.json: mode changes, stops, re-engagements, final mode '$summary' = 3 1 1 closed_loop" \
+  test "$summary" = "3 1 1 closed_loop"
 seq_log=$("$py" "$tools" mode_sequence "$out/robot_log.csv")
 check "robot_log.csv: $seq_log" test "$seq_log" = "closed_loop@0.000 grace@2.350 stopping@2.550 closed_loop@3.000"
 v_min=$("$py" - "$out/robot_log.csv" <<'EOF'
@@ -86,13 +86,8 @@ else
   fail "run.csv is byte-identical to ddmr-sim's"
   tool compare "$out/run.csv" "$tmp/sim/run.csv" 0
 fi
-check "the netem's statistics equal the simulator's" tool stats_vs_sim "$out/logs/netem.log" "$tmp/sim/summary.json"
-sim_modes=$("$py" - "$tmp/sim/summary.json" <<'EOF'
-import json, sys
-s = json.load(open(sys.argv[1]))
-print(s["mode_changes"], s["reengagements"], s["final_mode"])
-EOF
-)
+check "the netem's statistics equal the simulator's" tool stats_vs_sim "$out/netem_summary.json" "$tmp/sim/summary.json"
+sim_modes=$("$py" "$tools" json "$tmp/sim/summary.json" mode_changes reengagements final_mode)
 check "ddmr-sim's safe mode: 3 mode changes, 1 re-engagement, final closed_loop (got: $sim_modes)" \
   test "$sim_modes" = "3 1 closed_loop"
 

@@ -2,7 +2,8 @@
 # The robot SIGKILLed in the middle of a real-time run (paper-network, tau 0.295 + 0.005)
 # and restarted 2 s later; the netem and the operator carry on (and exit 0). The new
 # robot learns from the netem's link configuration that a run is in progress and joins
-# it: it says so ("robot: joined at t = ..."), writes robot_log.joined-<ms>ms.csv, starts
+# it: it says so (a joined event; joined_at in robot_summary.joined-<ms>ms.json), writes
+# robot_log.joined-<ms>ms.csv, starts
 # stopped (mode stopping/stopped: it has no inputs of its own yet) and engages once its
 # inputs have been on time for recover_after (its first loop-back heading is due tau =
 # 0.3 s after it joined, so no earlier than join + 0.5 s); its final mode is closed_loop.
@@ -12,7 +13,7 @@
 # fewer robot rows than the run has (the gap while no robot ran): that is expected.
 #
 # What makes it fail, e.g.: a restarted robot that starts a run of its own at t = 0
-# (no "joined" line, robot_log.csv overwritten, the netem and operator see stamps from
+# (no joined report, robot_log.csv overwritten, the netem and operator see stamps from
 # the past), one that engages at once on nothing (first row in closed_loop, or engaged
 # before join + 0.5 s), one that never engages (final mode stopped), or a loop that does
 # not re-converge (the tail errors).
@@ -31,8 +32,10 @@ kill_and_restart robot 80
 
 check_exit_codes_after_kill robot
 
-t_join=$(sed -nE 's/^robot: joined at t = ([0-9.]+) s.*/\1/p' "$tmp/robot.2.log")
-check "the new robot joined the run in progress: 'robot: joined at t = ${t_join:-?} s', after its restart" \
+report=$(ls "$out"/robot_summary.joined-*ms.json 2>/dev/null | head -n 1)
+report="${report:-/nonexistent}"
+t_join=$("$py" "$tools" json "$report" joined_at)
+check "the new robot joined the run in progress: ${report##*/} joined_at ${t_join:-?} s, after its restart" \
   awk -v j="${t_join:-x}" -v r="$t_restart" 'BEGIN { exit !(j ~ /^[0-9.]+$/ && j > r && j - r < 3) }'
 log=$(ls "$out"/robot_log.joined-*ms.csv 2>/dev/null | head -n 1)
 check "the new robot wrote its own log ${log##*/} (robot_log.csv kept)" \
@@ -53,9 +56,9 @@ d_engage=$(awk -v c="${t_closed:-nan}" -v j="${t_join:-nan}" 'BEGIN { printf "%.
 echo "  measured: engaged $d_engage s after joining ($cause)"
 check "engaged 0.5 <= $d_engage <= 2 s after joining (tau + recover_after at the earliest)" \
   awk -v d="$d_engage" 'BEGIN { exit !(d >= 0.499 && d <= 2) }'
-summary=$(grep -E '^robot: [0-9]+ mode changes' "$tmp/robot.2.log")
-check "new robot: '$summary': $n_changes changes, no stop, 1 re-engagement, final closed_loop" \
-  test "$summary" = "robot: $n_changes mode changes (0 stops, 1 re-engagements), final mode closed_loop"
+summary=$("$py" "$tools" json "$report" mode_changes stops reengagements final_mode)
+check "new robot: mode changes, stops, re-engagements, final mode '$summary' = $n_changes 0 1 closed_loop" \
+  test "$summary" = "$n_changes 0 1 closed_loop"
 read -r v_rest n_rest <<< "$("$py" "$tools" max_abs_in_modes "$log" v 4 0.6)"
 echo "  measured: max |v| while stopped, from 0.6 s on: $v_rest m/s ($n_rest rows; the new robot may engage before it is at rest)"
 check "at rest if it stayed stopped 0.6 s: max |v| = $v_rest m/s < 0.01 m/s" \

@@ -30,10 +30,9 @@ check "scenario: the outage episode is in links.uplink" \
 out="$tmp/run"
 launch "$out" "$scenario" realtime --duration 9 --timeout 60
 check "the three processes exit 0 (${launch_wall} s wall for 9 s)" test "$launch_rc" -eq 0
-grep -hE '^netem: |^robot: [0-9]+ mode changes' "$out.launch" | sed 's/^/  /'
 
 # The netem lost the whole outage.
-lost=$("$py" "$tools" netem_stat "$out/logs/netem.log" uplink lost)
+lost=$("$py" "$tools" netem_stat "$out/netem_summary.json" uplink lost)
 check "netem: uplink lost $lost >= 1000 (the outage's 1000 samples and ~1 % of the rest)" test "${lost:-0}" -ge 1000
 read -r n_out first last <<< "$("$py" "$tools" fate_stamps "$out/netem_samples.csv" 0 1 3.0 4.0)"
 check "netem_samples.csv: every uplink heading stamped in [3.0, 4.0) lost ($n_out, stamps $first .. $last)" \
@@ -59,9 +58,9 @@ check "stopping a grace of 0.2 s later ($t_stopping s)" \
   awk -v a="${t_stopping:-x}" -v b="${t_grace:-0}" 'BEGIN { exit !(a ~ /^[0-9.]+$/ && a - b >= 0.199 && a - b <= 0.201) }'
 check "re-engaged at 4.49 <= $t_closed <= 4.6 s (outage end 4.0 + tau 0.3 + recover_after 0.2)" \
   awk -v t="${t_closed:-x}" 'BEGIN { exit !(t ~ /^[0-9.]+$/ && t >= 4.49 && t <= 4.6) }'
-summary=$(grep -E '^robot: [0-9]+ mode changes' "$out/logs/robot.log")
-check "robot: '$summary': $n_changes changes, 1 stop, 1 re-engagement, final closed_loop" \
-  test "$summary" = "robot: $n_changes mode changes (1 stops, 1 re-engagements), final mode closed_loop"
+summary=$("$py" "$tools" json "$out/robot_summary.json" mode_changes stops reengagements final_mode)
+check "robot_summary.json: mode changes, stops, re-engagements, final mode '$summary' = $n_changes 1 1 closed_loop" \
+  test "$summary" = "$n_changes 1 1 closed_loop"
 seq_log=$("$py" "$tools" mode_sequence "$out/robot_log.csv")
 echo "  robot_log.csv: $seq_log"
 check "robot_log.csv goes through the same modes" \

@@ -13,10 +13,10 @@ jitter=(--set links.seed=3 --set links.uplink.delay=0.135 --set links.uplink.jit
 # 1. tau_up = 0.3 s > max delay.
 launch "$tmp/hold" "$paper" lockstep "${jitter[@]}" --set links.tau_up=0.3
 check "tau_up 0.3: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
-log="$tmp/hold/logs/netem.log"
-late=$("$py" "$tools" netem_stat "$log" uplink late)
-reordered=$("$py" "$tools" netem_stat "$log" uplink reordered)
-delivered=$("$py" "$tools" netem_stat "$log" uplink delivered)
+netem="$tmp/hold/netem_summary.json"
+late=$("$py" "$tools" netem_stat "$netem" uplink late)
+reordered=$("$py" "$tools" netem_stat "$netem" uplink reordered)
+delivered=$("$py" "$tools" netem_stat "$netem" uplink delivered)
 check "tau_up 0.3: no uplink sample late (late $late)" test "${late:-x}" = 0
 check "tau_up 0.3: samples overtook each other (reordered $reordered of $delivered)" test "${reordered:-0}" -gt 0
 check "tau_up 0.3: every sample delivered ($delivered)" test "${delivered:-0}" -eq 4000
@@ -32,7 +32,7 @@ launch "$tmp/short" "$paper" lockstep "${jitter[@]}" --set links.tau_up=0.2
 check "tau_up 0.2: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
 simulate "$tmp/sim" "$paper" "${jitter[@]}" --set links.tau_up=0.2
 check "tau_up 0.2: ddmr-sim exits 0" test "$sim_rc" -eq 0
-late=$("$py" "$tools" netem_stat "$tmp/short/logs/netem.log" uplink late)
+late=$("$py" "$tools" netem_stat "$tmp/short/netem_summary.json" uplink late)
 read -r over fated < <("$py" "$tools" late_rows "$tmp/short/netem_samples.csv" 0 0.2)
 predicted=$("$py" "$tools" sim_stat "$tmp/sim/summary.json" uplink late)
 echo "  uplink late: netem $late, netem_samples.csv rows with delay > 0.2 s: $over (fate late: $fated), ddmr-sim $predicted"

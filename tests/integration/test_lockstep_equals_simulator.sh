@@ -12,9 +12,9 @@ check "paper, lockstep: the three processes exit 0 (${launch_wall} s)" test "$la
 simulate "$tmp/sim" "$paper"
 check "paper: ddmr-sim exits 0" test "$sim_rc" -eq 0
 check "paper: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/a/run.csv" "$tmp/sim/run.csv"
-check "paper: netem statistics equal the simulator's" tool stats_vs_sim "$tmp/a/logs/netem.log" "$tmp/sim/summary.json"
+check "paper: netem statistics equal the simulator's" tool stats_vs_sim "$tmp/a/netem_summary.json" "$tmp/sim/summary.json"
 check "paper: the recorder's netem_stats.csv ends with the netem's final statistics" \
-  tool recorded_stats "$tmp/a/netem_stats.csv" "$tmp/a/logs/netem.log"
+  tool recorded_stats "$tmp/a/netem_stats.csv" "$tmp/a/netem_summary.json"
 
 # 2. Determinism: a second run gives the same bytes.
 launch "$tmp/b" "$paper" lockstep
@@ -39,10 +39,10 @@ simulate "$tmp/simimp" "$paper" "${impaired[@]}"
 check "impaired heading links: ddmr-sim exits 0" test "$sim_rc" -eq 0
 check "impaired heading links: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/imp/run.csv" "$tmp/simimp/run.csv"
 check "impaired heading links: the netem's final stats equal the simulator's exactly" \
-  tool stats_vs_sim "$tmp/imp/logs/netem.log" "$tmp/simimp/summary.json"
+  tool stats_vs_sim "$tmp/imp/netem_summary.json" "$tmp/simimp/summary.json"
 check "impaired heading links: netem_stats.csv ends with the netem's final statistics" \
-  tool recorded_stats "$tmp/imp/netem_stats.csv" "$tmp/imp/logs/netem.log"
-lost=$("$py" "$tools" netem_stat "$tmp/imp/logs/netem.log" uplink lost)
+  tool recorded_stats "$tmp/imp/netem_stats.csv" "$tmp/imp/netem_summary.json"
+lost=$("$py" "$tools" netem_stat "$tmp/imp/netem_summary.json" uplink lost)
 check "impaired heading links: samples were lost (uplink lost $lost)" test "${lost:-0}" -gt 0
 
 # 4. The commands delayed too (tau_down > 0), with jitter, loss and duplicates on the
@@ -57,7 +57,7 @@ simulate "$tmp/simdown" "$paper" "${delayed[@]}"
 check "delayed commands: ddmr-sim exits 0" test "$sim_rc" -eq 0
 check "delayed commands: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/down/run.csv" "$tmp/simdown/run.csv"
 check "delayed commands: the netem's final stats equal the simulator's exactly" \
-  tool stats_vs_sim "$tmp/down/logs/netem.log" "$tmp/simdown/summary.json"
+  tool stats_vs_sim "$tmp/down/netem_summary.json" "$tmp/simdown/summary.json"
 # run.csv's r and g at t are the operator's tick at t (as in ddmr-sim's run.csv), whatever
 # order the robot's and the operator's telemetry reach the recorder in.
 check "delayed commands: ddmr-sim's run.csv r, g are the operator's values at the same tick" \

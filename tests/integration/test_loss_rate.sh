@@ -13,19 +13,19 @@ loss=(--duration 10 --set links.seed=5
 launch "$tmp/loss" "$paper" lockstep "${loss[@]}" --timeout 60
 check "lossy links: the run completes, all three exit 0 (${launch_wall} s, no deadlock)" test "$launch_rc" -eq 0
 out="$tmp/loss"
-log="$out/logs/netem.log"
+netem="$out/netem_summary.json"
 check "lossy links: run.csv has 10 s of rows (10000)" test "$(($(wc -l < "$out/run.csv") - 1))" -eq 10000
 check "lossy links: run.csv is complete" tool complete "$out/run.csv"
-check "uplink: lost / received within 4 binomial sigmas of 0.1" tool bernoulli "$log" uplink 0.1
+check "uplink: lost / received within 4 binomial sigmas of 0.1" tool bernoulli "$netem" uplink 0.1
 check "loop-back: lost / received near the Gilbert-Elliott stationary rate (r(1-k)+p(1-h))/(p+r)" \
-  tool gilbert_elliott "$log" loopback $p $r $h $k 5
+  tool gilbert_elliott "$netem" loopback $p $r $h $k 5
 for link in 0:uplink 1:loopback; do
   n=${link%%:*} name=${link#*:}
-  lost=$("$py" "$tools" netem_stat "$log" "$name" lost)
+  lost=$("$py" "$tools" netem_stat "$netem" "$name" lost)
   logged=$("$py" "$tools" fate_count "$out/netem_samples.csv" "$n" 1)
   check "$name: netem_samples.csv logs each loss ($logged rows, $lost lost)" test "${lost:-x}" = "${logged:-y}"
 done
-down=$("$py" "$tools" netem_stat "$log" downlink lost)
+down=$("$py" "$tools" netem_stat "$netem" downlink lost)
 check "downlink: no loss configured, none lost ($down)" test "${down:-x}" = 0
 err=$("$py" "$tools" json "$out/summary.json" max_abs_err_y2)
 csv_err=$("$py" "$tools" max_abs "$out/run.csv" err_y2)

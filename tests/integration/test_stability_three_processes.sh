@@ -21,8 +21,9 @@ for case in 0.45:-0.1630 0.55:0.1215; do  # tau_up : the rightmost root of contr
   tau=${case%%:*} spec_root=${case#*:}
   force=()
   [ "$tau" = 0.55 ] && force=(--force)  # beyond tau_max ddmr-sim runs and the operator engages only when forced
-  root=$("$sim" --scenario "$stability" --set links.tau_up=$tau --set duration=0.01 --output "$tmp/root_$tau" --quiet "${force[@]}" \
-    | sed -n 's/^ *rightmost root of p_a at tau: \([-+0-9.eE]*\) .*/\1/p')
+  "$sim" --scenario "$stability" --set links.tau_up=$tau --set duration=0.01 --output "$tmp/root_$tau" --quiet \
+    "${force[@]}" > /dev/null
+  root=$("$py" "$tools" json "$tmp/root_$tau/summary.json" rightmost_root_real)
   echo "  tau $tau: rightmost root of p_a (ddmr-sim): ${root:-?} 1/s"
   check "stability, tau_up $tau: ddmr-sim's rightmost root ${root:-?} is the spec's $spec_root (within 1e-3)" \
     awk -v a="$root" -v b="$spec_root" 'BEGIN { d = a - b; exit !(a != "" && d < 1e-3 && d > -1e-3) }'
