@@ -151,8 +151,15 @@ check "paper: the operator never used a sample before stamp + tau_up" \
   tool never_early "$out/operator.csv" "$out/robot.csv" 0.295 0.9
 check "paper: --record-all wrote the samples of every link" \
   sh -c "for f in heading_raw heading_uplink heading_loopback command_raw command_downlink netem_samples; do test -s $out/\$f.csv || exit 1; done"
-grep -hE '^netem: (uplink|loopback|downlink) |clock offset' "$out/logs/netem.log" | sed 's/^/  /'
-grep -hE 'loop timing' "$out/logs/robot.log" "$out/logs/operator.log" | sed 's/^ */  /'
+for link in uplink loopback downlink; do
+  echo "  netem $link received, delivered, lost, late, release error p99 [ns]:" \
+    "$("$py" "$tools" json "$out/netem_summary.json" "$link.received" "$link.delivered" "$link.lost" "$link.late" \
+      "$link.release_error_p99_ns" 2> /dev/null)"
+done
+echo "  netem clock offset + transport: $("$py" "$tools" json "$out/netem_summary.json" clock_offset 2> /dev/null)"
+for who in robot operator; do
+  echo "  $who loop timing: $("$py" "$tools" json "$out/summary.json" "loop_timing.$who" 2> /dev/null)"
+done
 compose "$project" docker-compose.yml "$out" down > "$tmp/paper.down" 2>&1
 check "paper: docker-compose down leaves no container or network ($(leftovers "$project" | tr '\n' ' '))" \
   test "$(leftovers "$project" | tr '\n' ' ')" = "0 0 "
@@ -184,8 +191,10 @@ check "secure: docker-compose up returns 0 ($up_rc, $up_s s) and each container 
   test "$up_rc/$rcs" = "0/netem=0 operator=0 robot=0"
 [ "$rcs" = "netem=0 operator=0 robot=0" ] || tail -n 20 "$tmp/secure.up" | sed 's/^/    /'
 tracks "secure paper (three containers, auth)" "$secure/summary.json"
-check "secure: the robot ran with DDS-Security (its readers refuse unexpected writers)" \
-  grep -q "^robot: 0 loop-back headings and 0 commands from unexpected writers (refused)" "$secure/logs/robot.log"
+got=$("$py" "$tools" json "$secure/robot_summary.json" unexpected_loopback_headings.samples unexpected_commands.samples \
+  unexpected_commands.refused 2> /dev/null)
+check "secure: the robot ran with DDS-Security (its readers refuse unexpected writers; samples, samples, refused: $got)" \
+  test "$got" = "0 0 true"
 sec down > "$tmp/secure.down" 2>&1
 check "secure: docker-compose down leaves no container or network" test "$(leftovers "$project" | tr '\n' ' ')" = "0 0 "
 
@@ -204,9 +213,9 @@ for k in 1 2; do
   check "two robots (lockstep): robot $k's run.csv equals ddmr-sim's for its scenario (1e-9)" \
     tool compare "$two/robot$k/run.csv" "$tmp/sim$k/run.csv" 1e-9
   check "two robots: robot $k saw no loop-back heading or command of the other robot" \
-    grep -q "^robot: ignored 0 loop-back headings and 0 commands for other robot ids" "$two/logs/robot$k.log"
+    test "$("$py" "$tools" json "$two/robot$k/robot_summary.json" foreign_loopback_headings foreign_commands 2> /dev/null)" = "0 0"
   check "two robots: operator $k saw no uplink heading of the other robot" \
-    grep -q "^  ignored 0 uplink headings for other robot ids" "$two/logs/operator$k.log"
+    test "$("$py" "$tools" json "$two/robot$k/summary.json" operator.foreign_uplink_headings 2> /dev/null)" = 0
 done
 compose "${project}two" docker-compose.two-robots.yml "$two" down > "$tmp/two.down" 2>&1
 check "two robots: down leaves no container or network" test "$(leftovers "${project}two" | tr '\n' ' ')" = "0 0 "

@@ -273,6 +273,19 @@ def cmd_json(path, *keys):
     return 0
 
 
+def cmd_ordered(path, *keys):
+    """ordered FILE.json KEY...: the values at the dotted KEYs are numbers in non-decreasing
+    order (e.g. loop_timing.min_ns loop_timing.mean_ns loop_timing.max_ns); prints them."""
+    with open(path) as f:
+        tree = json.load(f)
+    values = [dotted(tree, k) for k in keys]
+    print(" <= ".join("%s %s" % (k, v) for k, v in zip(keys, values)))
+    if len(values) < 2 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        print("not %d numbers" % len(values))
+        return 1
+    return 0 if all(a <= b for a, b in zip(values, values[1:])) else 1
+
+
 def cmd_bernoulli(netem_summary, link, p):
     """bernoulli netem_summary.json LINK P: lost / received within 4 binomial sigmas of P."""
     s = netem_stats(netem_summary)[link]

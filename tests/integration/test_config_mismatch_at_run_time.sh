@@ -63,7 +63,7 @@ wait "$rb"; rb_rc=$?
 wait "$op"; op_rc=$?
 wait "$n3"; n3_rc=$?
 grep -E "config_mismatch|mode_change" "$out/robot.log" | cut -c 1-240 | sed 's/^/  robot: /'
-grep -E "config_mismatch|withheld" "$out/operator.log" | cut -c 1-240 | sed 's/^/  operator: /'
+grep -E "config_mismatch" "$out/operator.log" | cut -c 1-240 | sed 's/^/  operator: /'
 check "robot, operator and the last netem exit 0 (got $rb_rc, $op_rc, $n3_rc)" \
   test "$rb_rc" -eq 0 -a "$op_rc" -eq 0 -a "$n3_rc" -eq 0
 [ "$n3_rc" -eq 0 ] || sed 's/^/  netem3.log: /' "$out/netem3.log"
@@ -76,10 +76,15 @@ undone_at=$(grep -n "matches again" "$out/robot.log" | head -1 | cut -d: -f1)
 check "the robot does not re-engage while refused (lines $refused_at..$undone_at of its log)" \
   test -n "$refused_at" -a -n "$undone_at" -a \
   "$(sed -n "${refused_at:-1},${undone_at:-1}p" "$out/robot.log" | grep -c -- "-> closed_loop")" -eq 0
-check "the operator withholds its commands meanwhile" grep -q "withheld [1-9][0-9]* commands (link configuration refused)" "$out/operator.log"
+withheld=$("$py" "$tools" json "$out/summary.json" operator.commands_withheld)
+check "the operator withholds its commands meanwhile (summary.json: operator.commands_withheld $withheld)" \
+  test "${withheld:-0}" -gt 0
+refusals=$("$py" "$tools" json "$out/robot_summary.json" config_refusals)
+check "the robot counts the refused change (robot_summary.json: config_refusals $refusals)" test "${refusals:-0}" -ge 1
 check "both see the engaged delay again" \
   test "$(grep -c "config_mismatch.*\(matches again\|engaged ones again\)" "$out/robot.log" "$out/operator.log" | awk -F: '{ s += $2 } END { print s }')" -ge 2
-check "the robot re-engages and ends in closed loop" grep -q "final mode closed_loop" "$out/robot.log"
+final=$("$py" "$tools" json "$out/robot_summary.json" final_mode)
+check "the robot re-engages and ends in closed loop (robot_summary.json: final_mode $final)" test "$final" = closed_loop
 check "the events of both are recorded" \
   test "$(grep -c config_mismatch "$out/events.csv")" -ge 3
 

@@ -26,6 +26,9 @@ kill_and_restart netem 60
 
 check_exit_codes_after_kill netem
 check "the restarted netem joined the run in progress" grep -q 'netem joined the run in progress' "$tmp/netem.2.log"
+joined_at=$("$py" "$tools" json "$out/netem_summary.json" joined_at)
+check "the restarted netem's netem_summary.json has the join time (joined_at $joined_at s, after the restart at $t_restart s)" \
+  awk -v j="$joined_at" -v r="$t_restart" 'BEGIN { exit !(j ~ /^[0-9.]+$/ && j > r && j - r < 3) }'
 samples2=$(ls "$out"/netem_samples.joined-*ms.csv 2>/dev/null | head -n 1)
 check "the restarted netem wrote ${samples2##*/}" test -s "${samples2:-/nonexistent}"
 
@@ -37,6 +40,8 @@ check_stop_and_reengage
 # DDS's second opinion: the killed netem's loop-back and downlink writers lose their liveliness.
 check "the robot reports the netem's lost writers (DDS liveliness)" \
   grep -q "writer_lost: DDS: .* writer(s) of the loop-back or command stream lost their liveliness" "$tmp/robot.log"
+lost=$("$py" "$tools" json "$out/robot_summary.json" dds.writers_lost)
+check "robot_summary.json counts them (dds.writers_lost $lost >= 1)" test "${lost:-0}" -ge 1
 check_voltages "$log" "$out/run.csv"
 
 # No NaN or Inf in what the living processes wrote (the killed netem's netem_samples.csv

@@ -3,10 +3,10 @@
 # and restarted 2 s later; the netem and the operator carry on (and exit 0). The new
 # robot learns from the netem's link configuration that a run is in progress and joins
 # it: it says so (a joined event; joined_at in robot_summary.joined-<ms>ms.json), writes
-# robot_log.joined-<ms>ms.csv, starts
-# stopped (mode stopping/stopped: it has no inputs of its own yet) and engages once its
-# inputs have been on time for recover_after (its first loop-back heading is due tau =
-# 0.3 s after it joined, so no earlier than join + 0.5 s); its final mode is closed_loop.
+# robot_log.joined-<ms>ms.csv, starts stopped (mode stopping/stopped: it has no inputs of
+# its own yet) and engages once its inputs have been on time for recover_after (its first
+# loop-back heading is due tau = 0.3 s after it joined, so no earlier than join + 0.5 s);
+# its final mode is closed_loop.
 # The simulated plant restarts with the process (at the operating point, heading 1 rad
 # against the model's 1.2), so the heading error must decay in closed loop: the
 # operator's run.csv must show the model matched again at its end. The operator records

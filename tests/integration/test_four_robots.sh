@@ -62,23 +62,25 @@ for clock in lockstep; do
   wall=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
   check "$clock: the netem, 4 operators and 4 robots exit 0 (got$rcs; ${wall} s)" test "$(echo $rcs | tr -d ' 0')" = ""
   [ "$(echo $rcs | tr -d ' 0')" = "" ] || tail -n 3 "$tmp/$clock"/*.log
-  grep -E "^netem: robot [0-9] uplink" "$tmp/$clock/netem.log" | sed 's/^/  /'
   for k in 1 2 3 4; do
     out="$tmp/$clock/robot$k"
+    netem_json() { "$py" "$tools" json "$out/netem_summary.json" "$@"; }
+    robot_json() { "$py" "$tools" json "$out/robot_summary.json" "$@"; }
+    echo "  robot $k's netem_summary.json: uplink received $(netem_json uplink.received), delivered $(netem_json uplink.delivered), lost $(netem_json uplink.lost)"
     simulate "$tmp/$clock/sim$k" "$tmp/$clock/robot$k.yaml"
     check "lockstep robot $k: run.csv is byte-identical to ddmr-sim's for its own scenario" \
       cmp "$out/run.csv" "$tmp/$clock/sim$k/run.csv"
-    check "$clock robot $k: its netem statistics count its own samples (3000 headings)" \
-      grep -q "^netem: robot $k uplink   received 3000," "$tmp/$clock/netem.log"
-    check "$clock robot $k: DDS lost none of its loop-back headings and commands" \
-      grep -q "^robot: DDS reported .* and 0 lost samples" "$tmp/$clock/robot$k.log"
+    check "$clock robot $k: its netem statistics (in its folder) are its own: robot_id $(netem_json robot_id), 3000 headings" \
+      test "$(netem_json robot_id uplink.received)" = "$k 3000"
+    check "$clock robot $k: DDS lost none of its loop-back headings and commands ($(robot_json dds.samples_lost))" \
+      test "$(robot_json dds.samples_lost)" = 0
     check "$clock robot $k: saw no loop-back heading or command of another robot (its partition)" \
-      grep -q "^robot: ignored 0 loop-back headings and 0 commands for other robot ids" "$tmp/$clock/robot$k.log"
+      test "$(robot_json foreign_loopback_headings foreign_commands)" = "0 0"
     check "$clock operator $k: saw no uplink heading of another robot (its partition)" \
-      grep -q "^  ignored 0 uplink headings for other robot ids" "$tmp/$clock/operator$k.log"
+      test "$("$py" "$tools" json "$out/summary.json" operator.foreign_uplink_headings)" = 0
+    check "$clock robot $k: the netem saw no sample in a robot's partition that names another robot" \
+      test "$(netem_json foreign_samples)" = 0
   done
-  check "$clock: the netem saw no sample in a robot's partition that names another robot" \
-    bash -c "! grep -q '^netem: ignored' '$tmp/$clock/netem.log'"
 done
 
 finish

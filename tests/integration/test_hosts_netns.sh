@@ -54,8 +54,10 @@ results() {
   [ "$(echo $rcs | tr -d ' 0')" = "" ] || tail -n 3 "$out"/*.log
   err=$("$py" -c "import json; print(json.load(open('$out/summary.json'))['max_abs_err_y2'])" 2> /dev/null)
   check "$1: max |y2 - y_m| = $err rad <= 1e-3 (the loopback runs' bound)" le "$err" 1e-3
-  grep -E "^netem: (uplink|downlink|clock offset)" "$out/netem.log" | sed 's/^/  /'
-  check "$1: the netem reports the clock offset it sees" grep -q "^netem: clock offset + transport" "$out/netem.log"
+  offset=$("$py" "$tools" json "$out/netem_summary.json" clock_offset 2> /dev/null)
+  echo "  netem_summary.json: clock offset + transport (heading arrival - stamp): $offset"
+  check "$1: the netem reports the clock offset it sees (clock_offset.n > 0)" \
+    test "$("$py" "$tools" json "$out/netem_summary.json" clock_offset.n 2> /dev/null)" -gt 0
 }
 
 # 1. Multicast discovery: each namespace routes multicast out of its eth0.

@@ -22,37 +22,39 @@ declare -A per_round=([nan]=3 [inf]=4 [huge]=2 [future]=2 [past]=3 [duplicate]=3
 kinds=(nan inf huge future past duplicate wrong-id)
 topics=(loopback downlink uplink)
 num='[0-9]+'
+fields="rejected, non-finite, out of range, future, stale, duplicate"
 
-# screen LOG PATTERN: "REJECTED NON_FINITE OUT_OF_RANGE FUTURE STALE DUPLICATE" from the last
-# line of LOG matching PATTERN (empty if there is none).
+# screen FILE.json KEY: "REJECTED NON_FINITE OUT_OF_RANGE FUTURE STALE DUPLICATE" of the
+# screen at KEY (empty if there is none).
 screen() {
-  grep -E "$2" "$1" | tail -n 1 |
-    sed -nE "s/.*accepted ($num), rejected ($num) \(non-finite ($num), out of range ($num), future ($num), stale ($num), duplicate ($num)\).*/\2 \3 \4 \5 \6 \7/p"
+  "$py" "$tools" json "$1" "$2.rejected" "$2.non_finite" "$2.out_of_range" "$2.future" "$2.stale" "$2.duplicate" \
+    2> /dev/null
 }
-robot_loopback='^robot: loop-back headings accepted'
-robot_commands='^robot: commands accepted'
-operator_uplink='^ *uplink headings accepted'
+# The three screens: FILE (in a run's folder) and KEY.
+robot_loopback=(robot_summary.json loopback_screen)
+robot_commands=(robot_summary.json downlink_screen)
+operator_uplink=(summary.json operator.uplink_screen)
 
 # conditions NAME OUT: how loaded the machine was during a run (a loaded machine delays
 # commands past their hold, and the robot then extrapolates over them), to read a failure by.
 conditions() {
-  local l late=()
-  for l in uplink loopback downlink; do late+=("$("$py" "$tools" netem_stat "$2/logs/netem.log" "$l" late 2>/dev/null)"); done
-  echo "  $1: netem late uplink/loopback/downlink ${late[0]:-?}/${late[1]:-?}/${late[2]:-?}; $(grep -hE 'loop timing' "$2/logs/operator.log" |
-    sed -nE 's/^ *([a-z]+) +loop timing.*(missed [0-9]+ of [0-9]+) deadlines.*/\1 \2/p' | paste -sd, - | sed 's/,/, /g') deadlines"
+  local l late=() who missed=()
+  for l in uplink loopback downlink; do late+=("$("$py" "$tools" netem_stat "$2/netem_summary.json" "$l" late 2>/dev/null)"); done
+  for who in operator robot; do
+    missed+=("$who missed $("$py" "$tools" json "$2/summary.json" "loop_timing.$who.missed" 2>/dev/null) of $("$py" "$tools" json "$2/summary.json" "loop_timing.$who.samples" 2>/dev/null)")
+  done
+  echo "  $1: netem late uplink/loopback/downlink ${late[0]:-?}/${late[1]:-?}/${late[2]:-?}; ${missed[0]}, ${missed[1]} deadlines"
 }
 
 # 1. Control: the same run without injection rejects and ignores nothing.
 clean="$tmp/clean"
 launch "$clean" "$paper" realtime "${rt[@]}" --timeout 40
 check "control: all three exit 0 (${launch_wall} s wall for 4 s)" test "$launch_rc" -eq 0
-for pattern in "$robot_loopback" "$robot_commands"; do
-  line=$(grep -E "$pattern" "$clean/logs/robot.log")
-  check "control: robot.log: '$line' rejects 0" test "$(screen "$clean/logs/robot.log" "$pattern" | cut -d' ' -f1)" = 0
+for where in "${robot_loopback[*]}" "${robot_commands[*]}" "${operator_uplink[*]}"; do
+  read -r file key <<< "$where"
+  got=$(screen "$clean/$file" "$key")
+  check "control: $file $key: $fields = ${got:-none}: rejects 0" test "${got:-x}" = "0 0 0 0 0 0"
 done
-line=$(grep -E "$operator_uplink" "$clean/logs/operator.log" | sed 's/^ *//')
-check "control: operator.log: '$line' rejects 0" \
-  test "$(screen "$clean/logs/operator.log" "$operator_uplink" | cut -d' ' -f1)" = 0
 check "control: no sample_rejected event in events.csv" bash -c "! grep -q sample_rejected '$clean/events.csv'"
 err_clean=$("$py" "$tools" json "$clean/summary.json" max_abs_err_y2)
 echo "  control: max |y2 - y_m| = $err_clean rad (summary.json)"
@@ -93,27 +95,23 @@ expected() {
   dup=${injected[$t.duplicate]:-0}
   echo "$((nf + range + fut + stale + dup)) $nf $range $fut $stale $dup"
 }
-fields="rejected, non-finite, out of range, future, stale, duplicate"
-got=$(screen "$out/logs/robot.log" "$robot_loopback")
+got=$(screen "$out/${robot_loopback[0]}" "${robot_loopback[1]}")
 check "robot loop-back headings: $fields = ${got:-none} (injected $(expected loopback))" \
   test "$got" = "$(expected loopback)"
-got=$(screen "$out/logs/robot.log" "$robot_commands")
+got=$(screen "$out/${robot_commands[0]}" "${robot_commands[1]}")
 check "robot commands: $fields = ${got:-none} (injected $(expected downlink))" test "$got" = "$(expected downlink)"
-got=$(screen "$out/logs/operator.log" "$operator_uplink")
+got=$(screen "$out/${operator_uplink[0]}" "${operator_uplink[1]}")
 check "operator uplink headings: $fields = ${got:-none} (injected $(expected uplink))" \
   test "$got" = "$(expected uplink)"
-grep -hE "$robot_loopback|$robot_commands|^robot: ignored" "$out/logs/robot.log" | sed 's/^/  /'
-grep -hE "$operator_uplink|^ *ignored" "$out/logs/operator.log" | sed 's/^ */  operator: /'
 
 # The other robot's samples: ignored, and counted.
-got=$(sed -nE "s/^robot: ignored ($num) loop-back headings and ($num) commands for other robot ids\$/\1 \2/p" \
-  "$out/logs/robot.log")
+got=$("$py" "$tools" json "$out/robot_summary.json" foreign_loopback_headings foreign_commands 2> /dev/null)
 want="${injected[loopback.wrong-id]:-0} ${injected[downlink.wrong-id]:-0}"
-check "robot: ignored loop-back headings and commands for other robot ids = ${got:-no such line} (injected $want)" \
+check "robot: ignored loop-back headings and commands for other robot ids = ${got:-none} (injected $want)" \
   test "$got" = "$want"
-got=$(sed -nE "s/^ *ignored ($num) uplink headings for other robot ids\$/\1/p" "$out/logs/operator.log")
+got=$("$py" "$tools" json "$out/summary.json" operator.foreign_uplink_headings 2> /dev/null)
 want="${injected[uplink.wrong-id]:-0}"
-check "operator: ignored uplink headings for other robot ids = ${got:-no such line} (injected $want)" \
+check "operator: ignored uplink headings for other robot ids = ${got:-none} (injected $want)" \
   test "$got" = "$want"
 
 # The closed loop is unaffected.

@@ -27,28 +27,38 @@ for f in heading_raw heading_uplink heading_loopback command_raw command_downlin
   check "real time --record-all: $f.csv recorded" test -s "$out/$f.csv"
 done
 
-# The netem's release error per link: min / mean / p99 / max.
-num='[0-9.]+'
+# The netem's release error per link (netem_summary.json): one per delivered sample,
+# min <= mean <= max and min <= p99 <= max.
+netem="$out/netem_summary.json"
 for link in uplink loopback downlink; do
-  line=$(grep -E "^netem: $link +received" "$out/logs/netem.log")
-  echo "  $line"
-  check "netem.log: $link release error min/mean/p99/max" \
-    grep -qE "^netem: $link +received .*release error min $num us, mean $num us, p99 $num us, max $num us" \
-    "$out/logs/netem.log"
+  read -r delivered errors <<< "$("$py" "$tools" json "$netem" "$link.delivered" "$link.release_errors")"
+  check "netem_summary.json: $link has a release error per delivered sample ($errors of $delivered)" \
+    test "${errors:-0}" -gt 0 -a "${errors:-0}" = "${delivered:-x}"
+  check "netem_summary.json: $link release error min <= mean <= max" \
+    tool ordered "$netem" "$link.release_error_min_ns" "$link.release_error_mean_ns" "$link.release_error_max_ns"
+  check "netem_summary.json: $link release error min <= p99 <= max" \
+    tool ordered "$netem" "$link.release_error_min_ns" "$link.release_error_p99_ns" "$link.release_error_max_ns"
 done
-check "netem: every heading and command delivered or accounted for" \
-  bash -c "grep -E '^netem: (uplink|loopback|downlink) ' '$out/logs/netem.log' | grep -c 'received 3000,' | grep -qx 3"
+received=$("$py" "$tools" json "$netem" uplink.received loopback.received downlink.received)
+check "netem: every heading and command received (uplink, loop-back, downlink: $received)" \
+  test "$received" = "3000 3000 3000"
 
-# Loop timing of the robot and the operator: min / mean / sd / p99 / max, missed deadlines.
-timing="loop timing \\(period [0-9]+ [nu]s\\): min $num us, mean $num us, sd $num us, p99 $num us, max $num us, missed [0-9]+ of [0-9]+"
-grep -hE 'loop timing' "$out/logs/robot.log" "$out/logs/operator.log" | sed 's/^ */  /'
-check "robot.log: loop timing min/mean/sd/p99/max and missed deadlines" grep -qE "^robot: $timing" "$out/logs/robot.log"
-check "operator.log: its own loop timing min/mean/sd/p99/max and missed deadlines" \
-  grep -qE "^ *operator +$timing" "$out/logs/operator.log"
+# Loop timing of the robot (robot_summary.json, and as the operator recorded it) and of
+# the operator (summary.json): min <= mean <= p99 <= max, every period measured.
+for where in "$out/robot_summary.json:loop_timing" "$out/summary.json:loop_timing.robot" \
+  "$out/summary.json:loop_timing.operator" "$out/summary.json:operator.loop_timing"; do
+  file=${where%%:*} key=${where#*:}
+  samples=$("$py" "$tools" json "$file" "$key.samples")
+  check "${file##*/} $key: ~3000 periods measured ($samples)" test "${samples:-0}" -ge 2970 -a "${samples:-0}" -le 3000
+  check "${file##*/} $key: min <= mean <= p99 <= max" \
+    tool ordered "$file" "$key.min_ns" "$key.mean_ns" "$key.p99_ns" "$key.max_ns"
+done
+check "summary.json: the robot's loop timing is the robot's own report" \
+  test "$("$py" "$tools" json "$out/summary.json" loop_timing.robot)" = "$("$py" "$tools" json "$out/robot_summary.json" loop_timing)"
 
 # What the recorder stored of the netem's statistics (netem_stats.csv, the operator's
 # summary) ends with the netem's final statistics, not a snapshot taken before the end.
 check "netem_stats.csv: the last row of each link is the netem's final statistics" \
-  tool recorded_stats "$out/netem_stats.csv" "$out/logs/netem.log"
+  tool recorded_stats "$out/netem_stats.csv" "$netem"
 
 finish

@@ -44,10 +44,19 @@ intrude "$tmp/plain-intruder.log"
 launch "$tmp/plain" "$paper" realtime "${rt[@]}" --timeout 60
 wait "${intruder_pids[@]}"
 sed 's/^/  plain: /' "$tmp/plain-intruder.log"
-grep -hE 'unexpected writers' "$tmp/plain/logs/robot.log" "$tmp/plain/logs/netem.log" "$tmp/plain/logs/operator.log" |
-  sed 's/^ */  plain: /'
-forged=$(sed -nE 's/^robot: ([0-9]+) loop-back headings and ([0-9]+) commands from unexpected writers.*/\2/p' \
-  "$tmp/plain/logs/robot.log")
+# unexpected FOLDER: what each process counted from unexpected writers (its summary file),
+# "SAMPLES REFUSED" per stream: robot loop-back, robot commands, netem raw headings, netem
+# raw commands, operator uplink.
+unexpected() {
+  local s
+  for s in robot_summary.json:unexpected_loopback_headings robot_summary.json:unexpected_commands \
+    netem_summary.json:unexpected_raw_headings netem_summary.json:unexpected_raw_commands \
+    summary.json:operator.unexpected_uplink_headings; do
+    "$py" "$tools" json "$1/${s%%:*}" "${s#*:}.samples" "${s#*:}.refused" 2> /dev/null || echo "none"
+  done | paste -sd' ' -
+}
+echo "  plain: from unexpected writers (samples refused: robot loop-back, commands; netem headings, commands; operator): $(unexpected "$tmp/plain")"
+forged=$("$py" "$tools" json "$tmp/plain/robot_summary.json" unexpected_commands.samples)
 for t in "${topics[@]}"; do
   check "plain: the intruder's writer on $t matched a reader" \
     grep -qE "^intruder: $t: [1-9][0-9]* forged, at most [1-9][0-9]* reader\(s\) matched" "$tmp/plain-intruder.log"
@@ -75,14 +84,13 @@ for t in "${topics[@]}"; do
 done
 check "secure: the outsider did forge (it was not idle)" \
   grep -qE '^intruder: ddmr/command/downlink: [1-9][0-9]* forged' "$tmp/outsider.log"
-check "secure: the robot got 0 samples from unexpected writers" \
-  grep -qE '^robot: 0 loop-back headings and 0 commands from unexpected writers' "$tmp/secure/logs/robot.log"
-check "secure: the netem got 0 samples from unexpected writers" \
-  grep -qE '^netem: 0 raw headings and 0 raw commands from unexpected writers' "$tmp/secure/logs/netem.log"
-check "secure: the operator got 0 samples from unexpected writers" \
-  grep -qE '^ *0 uplink headings from unexpected writers' "$tmp/secure/logs/operator.log"
-for pattern in '^robot: loop-back headings accepted' '^robot: commands accepted'; do
-  check "secure: robot.log: '$pattern ...' rejects 0" grep -qE "$pattern [0-9]+, rejected 0 " "$tmp/secure/logs/robot.log"
+got=$(unexpected "$tmp/secure")
+check "secure: robot, netem and operator got 0 samples from unexpected writers, and refuse them (got: $got)" \
+  test "$got" = "0 true 0 true 0 true 0 true 0 true"
+for key in loopback_screen downlink_screen; do
+  got=$("$py" "$tools" json "$tmp/secure/robot_summary.json" "$key.accepted" "$key.rejected")
+  check "secure: robot_summary.json $key: accepted, rejected = $got: rejects 0" \
+    bash -c "[[ '$got' =~ ^[1-9][0-9]*\ 0$ ]]"
 done
 err=$("$py" "$tools" json "$tmp/secure/summary.json" max_abs_err_y2)
 check "secure: the loop tracks its model (max |y2 - y_m| = $err rad < 1e-3)" le "$err" 1e-3

@@ -26,11 +26,16 @@ for level in auth sign encrypt; do
     test "$(grep -cE '^intruder: [a-z/_]+: [1-9][0-9]* forged, at most 0 reader' "$tmp/$level-intruder.log")" -eq 5
   check "$level: all three exit 0 (${launch_wall} s wall for 3 s)" test "$launch_rc" -eq 0
   err=$("$py" "$tools" json "$out/summary.json" max_abs_err_y2)
-  echo "  $level: max |y2 - y_m| = $err rad; $(grep -hE '^netem: downlink +received' "$out/logs/netem.log")"
+  echo "  $level: max |y2 - y_m| = $err rad; netem downlink received, delivered, lost, late:" \
+    "$("$py" "$tools" json "$out/netem_summary.json" downlink.received downlink.delivered downlink.lost downlink.late)"
   check "$level: max |y2 - y_m| = $err rad < 1e-3 rad" le "$err" 1e-3
-  check "$level: the robot refused no writer (0 unexpected, 'refused')" \
-    grep -qE '^robot: 0 loop-back headings and 0 commands from unexpected writers \(refused\)' "$out/logs/robot.log"
-  check "$level: the netem refused no writer" \
-    grep -qE '^netem: 0 raw headings and 0 raw commands from unexpected writers \(refused\)' "$out/logs/netem.log"
+  got=$("$py" "$tools" json "$out/robot_summary.json" unexpected_loopback_headings.samples unexpected_commands.samples \
+    unexpected_commands.refused)
+  check "$level: the robot got no sample from an unexpected writer, and refuses them (samples, samples, refused: $got)" \
+    test "$got" = "0 0 true"
+  got=$("$py" "$tools" json "$out/netem_summary.json" unexpected_raw_headings.samples unexpected_raw_commands.samples \
+    unexpected_raw_commands.refused)
+  check "$level: the netem got no sample from an unexpected writer, and refuses them (samples, samples, refused: $got)" \
+    test "$got" = "0 0 true"
 done
 finish

@@ -99,20 +99,20 @@ soak() {
   fi
 }
 
-# field FILE REGEX: the first number captured by the sed regex's group 1 in FILE.
-field() { sed -nE "s/$2/\1/p" "$1" | head -n 1; }
+# field FILE.json KEY: the value at the dotted KEY (empty if there is none).
+field() { "$py" "$tools" json "$1" "$2" 2> /dev/null; }
 
 # checks NAME OUT DURATION WINDOW RSS_BOUND MAX_PENDING CLOCK: the soak's checks on one run.
 checks() {
   local name="$1" out="$2" duration="$3" window="$4" bound="$5" max_pending="$6" clock="$7"
-  local log="$out/logs/netem.log" rlog="$out/logs/robot.log" olog="$out/logs/operator.log"
+  local netem_report="$out/netem_summary.json" robot_report="$out/robot_summary.json" summary="$out/summary.json"
   local rows expected sent tel up lo acc rej upd
   expected=$(awk -v d="$duration" 'BEGIN { printf "%d", d * 1000 }')  # record and sensor rates 1 kHz
   echo "  --- $name: what the processes printed"
   grep -vE '^\s*$' "$out.launch" | sed 's/^/  /'
 
   # Memory.
-  sent=$(field "$rlog" '^robot: ([0-9]+) heading samples sent.*')
+  sent=$(field "$robot_report" heading_samples_sent)
   echo "  --- $name: memory (VmRSS every 2 s, $(wc -l < "$out.rss") samples)"
   check "$name: no memory growth after warm-up (VmRSS at the end - at 20 % < $bound MiB, each process)" \
     tool rss_growth "$out.rss" 0.2 "$bound" "${sent:-$expected}"
@@ -148,36 +148,36 @@ checks() {
   # Statistics.
   echo "  --- $name: statistics"
   check "$name: per link received = delivered + lost + late (+ pending, at most $max_pending)" \
-    tool link_accounting "$log" "$max_pending"
+    tool link_accounting "$netem_report" "$max_pending"
   for link in uplink loopback; do
-    check "$name: $link loss rate within 5 binomial sigmas of $loss" tool binomial "$log" "$link" "$loss" 5
+    check "$name: $link loss rate within 5 binomial sigmas of $loss" tool binomial "$netem_report" "$link" "$loss" 5
   done
-  check "$name: downlink (no loss configured) lost 0" test "$("$py" "$tools" netem_stat "$log" downlink lost)" = 0
+  check "$name: downlink (no loss configured) lost 0" test "$("$py" "$tools" netem_stat "$netem_report" downlink lost)" = 0
   check "$name: netem_samples.csv has one row per offer and the lost / late counts of the statistics" \
-    tool fates "$out/netem_samples.csv" "$log"
+    tool fates "$out/netem_samples.csv" "$netem_report"
   check "$name: netem_stats.csv (the recorder) ends with the netem's final statistics" \
-    tool recorded_stats "$out/netem_stats.csv" "$log"
-  up=$("$py" "$tools" netem_stat "$log" uplink received)
-  lo=$("$py" "$tools" netem_stat "$log" loopback received)
+    tool recorded_stats "$out/netem_stats.csv" "$netem_report"
+  up=$("$py" "$tools" netem_stat "$netem_report" uplink received)
+  lo=$("$py" "$tools" netem_stat "$netem_report" loopback received)
   echo "  robot sent $sent heading samples; uplink received $up, loop-back received $lo"
   check "$name: the robot's heading samples sent = uplink received = loop-back received = $expected" \
     test "${sent:-x}" = "${up:-y}" -a "${sent:-x}" = "${lo:-z}" -a "${sent:-x}" = "$expected"
-  upd=$("$py" "$tools" netem_stat "$log" uplink delivered)
-  acc=$(field "$olog" '^ *uplink headings accepted ([0-9]+),.*')
-  rej=$(field "$olog" '^ *uplink headings accepted [0-9]+, rejected ([0-9]+).*')
+  upd=$("$py" "$tools" netem_stat "$netem_report" uplink delivered)
+  acc=$(field "$summary" operator.uplink_screen.accepted)
+  rej=$(field "$summary" operator.uplink_screen.rejected)
   echo "  operator: uplink headings accepted $acc, rejected $rej; uplink delivered $upd"
   check "$name: the operator took every heading the uplink delivered ($acc accepted + $rej rejected = $upd)" \
     test "$((${acc:-0} + ${rej:-0}))" = "${upd:-x}"
   check "$name: the operator rejected no uplink heading" test "${rej:-x}" = 0
-  tel=$(field "$rlog" '^robot: [0-9]+ heading samples sent, ([0-9]+) telemetry rows.*')
+  tel=$(field "$robot_report" telemetry_rows)
   local recorded csvrows
-  recorded=$("$py" "$tools" json "$out/summary.json" robot_rows)
+  recorded=$(field "$summary" robot_rows)
   csvrows=$(($(wc -l < "$out/robot.csv") - 1))
   echo "  robot telemetry: $tel sent, $recorded recorded (summary.json), $csvrows rows in robot.csv; expected $expected"
   check "$name: robot telemetry rows = duration x record rate (sent, summary.json, robot.csv)" \
     test "${tel:-x}" = "$expected" -a "${recorded:-x}" = "$expected" -a "$csvrows" = "$expected"
   local nonfinite
-  nonfinite=$(field "$rlog" '^robot: .* telemetry rows, ([0-9]+) non-finite steps.*')
+  nonfinite=$(field "$robot_report" non_finite_steps)
   check "$name: the robot had no non-finite step ($nonfinite)" test "${nonfinite:-x}" = 0
 }
 
