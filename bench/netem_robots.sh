@@ -40,11 +40,17 @@ while [ "$n" -le "$max" ]; do
     break
   }
   wait "$netem" || { printf "%8d  netem failed: %s\n" "$n" "$(tail -n 1 "$tmp/netem.log")"; break; }
-  # Every "release error ... p99 X us" of the netem's final lines, and the late counts.
-  grep " received .*release error" "$tmp/netem.log" | sed 's/.*p99 \([0-9.]*\) us.*/\1/' | sort -g > "$tmp/p99"
+  # Every link's release-error p99 [us] and late count (each robot's netem_summary.json).
+  for k in $(seq 1 "$n"); do
+    for link in uplink loopback downlink; do
+      /usr/bin/python3 "$root/tests/integration/csvtools.py" json "$tmp/r$k/netem_summary.json" \
+        "$link.release_error_p99_ns" "$link.late"
+    done
+  done > "$tmp/links"
+  awk '{ printf "%.1f\n", $1 / 1e3 }' "$tmp/links" | sort -g > "$tmp/p99"
   worst=$(tail -n 1 "$tmp/p99")
   median=$(awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }' "$tmp/p99")
-  late=$(grep " received " "$tmp/netem.log" | sed 's/.* late \([0-9]*\),.*/\1/' | awk '{ s += $1 } END { print s + 0 }')
+  late=$(awk '{ s += $2 } END { print s + 0 }' "$tmp/links")
   printf "%8d %14s %15s %10s\n" "$n" "$worst" "$median" "$late"
   if awk -v w="$worst" -v b="$bound" 'BEGIN { exit !(w <= b) }'; then [ "$best" -eq $((n / 2)) ] && best=$n; fi
   n=$((n * 2))

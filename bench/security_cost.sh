@@ -36,7 +36,6 @@ for p in robot netem operator; do
   chmod +x "$fake/$p/ddmr-$p"
 done
 
-num='[0-9.]+'
 printf "%-12s %4s %10s %10s %10s %10s %6s %6s %6s %10s %6s %6s %6s\n" config run "hop [us]" "up p99" "loop p99" \
   "down p99" late "r miss" "o miss" "y2 err" "cpu r" "cpu n" "cpu o"
 for config in plain auth sign encrypt encrypt-all; do
@@ -51,12 +50,14 @@ for config in plain auth sign encrypt encrypt-all; do
     DDMR_BUILD_DIR="$fake" DDMR_BENCH_CPU="$out/cpu" "$root/deploy/launch.sh" --scenario "$root/deploy/scenarios/paper.yaml" \
       --clock realtime --duration "$duration" --set links.tau_up=0.295 --set links.tau_down=0.005 --domain "$domain" \
       --output "$out" --timeout 120 --quiet "${sec[@]}" > "$out.log" 2>&1 || true
-    netem="$out/logs/netem.log"
-    hop=$(sed -nE "s/.*heading arrival - stamp\): min $num us, mean ($num) us.*/\1/p" "$netem")
-    p99() { sed -nE "s/^netem: $1 +received.*p99 ($num) us.*/\1/p" "$netem"; }
-    late=$(sed -nE 's/^netem: downlink +received [0-9]+, delivered [0-9]+, lost [0-9]+, late ([0-9]+).*/\1/p' "$netem")
-    rmiss=$(sed -nE 's/^robot: loop timing.*missed ([0-9]+) of.*/\1/p' "$out/logs/robot.log")
-    omiss=$(sed -nE 's/^ *operator +loop timing.*missed ([0-9]+) of.*/\1/p' "$out/logs/operator.log")
+    # The summary files (tests/integration/csvtools.py json: dotted keys); "-" when missing.
+    value() { /usr/bin/python3 "$root/tests/integration/csvtools.py" json "$out/$1" "$2" 2> /dev/null || echo "-"; }
+    us() { awk -v v="$1" 'BEGIN { if (v == "-") print v; else printf "%.1f", v / 1e3 }'; }
+    hop=$(us "$(value netem_summary.json clock_offset.mean_ns)")
+    p99() { us "$(value netem_summary.json "$1.release_error_p99_ns")"; }
+    late=$(value netem_summary.json downlink.late)
+    rmiss=$(value robot_summary.json loop_timing.missed)
+    omiss=$(value summary.json loop_timing.operator.missed)
     err=$(/usr/bin/python3 -c "import json,sys; print('%.2e' % json.load(open(sys.argv[1]))['max_abs_err_y2'])" \
       "$out/summary.json" 2>/dev/null || echo "-")
     cpu() { awk '{ printf "%.2f", $1 + $2 }' "$out/cpu/$1" 2>/dev/null || echo "-"; }
