@@ -16,6 +16,7 @@
 
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
+#include "app/summary_json.hpp"
 #include "core/config/run_timing.hpp"
 #include "netem_io.hpp"
 #include "serve.hpp"
@@ -67,7 +68,9 @@ int netem_main(int argc, char** argv) {
           r->ports.close();
           const core::TimeNs end = core::resolve_timing(r->node.scenario()).end;
           r->node.finish(lockstep || !r->node.started() ? end : app::steady_now() - r->node.epoch());
-          netem::print(r->summary(), robots.size() > 1);
+          const core::NetemSummary summary = r->summary();
+          netem::print(summary, robots.size() > 1);
+          app::write_json_file(app::netem_summary_path(r->node.scenario().output), summary);
           foreign += r->node.foreign_samples();
         }
         if (foreign > 0) {

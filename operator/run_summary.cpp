@@ -3,9 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <fstream>
 
+#include "app/summary_json.hpp"
 #include "core/design/design.hpp"
+#include "dds/conversions.hpp"
 
 namespace ddmr::op {
 
@@ -15,6 +16,55 @@ void print_timing(const char* who, double period_ns, std::uint64_t samples, std:
   fmt::print("  {:<8} loop timing (period {:.0f} us): min {:.1f} us, mean {:.1f} us, sd {:.1f} us, p99 {:.1f} us, "
              "max {:.1f} us, missed {} of {} deadlines\n",
              who, period_ns / 1e3, min / 1e3, mean / 1e3, sd / 1e3, p99 / 1e3, max / 1e3, missed, samples);
+}
+
+// The netem's statistics as the recorder last received them, under summary_json.hpp's
+// keys; the wire carries no late_copies, duplicate_offers nor release_errors. Null if none came.
+nlohmann::json link_stats_json(const ::ddmr::LinkStats* st) {
+  if (st == nullptr) return nullptr;
+  return {{"received", st->received()},
+          {"delivered", st->delivered()},
+          {"lost", st->lost()},
+          {"late", st->late()},
+          {"duplicated", st->duplicated()},
+          {"reordered", st->reordered()},
+          {"truncated", st->truncated()},
+          {"release_error_min_ns", st->release_error_min_ns()},
+          {"release_error_mean_ns", st->release_error_mean_ns()},
+          {"release_error_p99_ns", st->release_error_p99_ns()},
+          {"release_error_max_ns", st->release_error_max_ns()}};
+}
+
+// summary.json: the run's figures (the recorder's) at top level, the operator's own report,
+// the netem's latest link statistics and both loops' timing (null in lockstep).
+void write_summary_json(const core::Scenario& s, const Recorder& rec, const core::OperatorSummary& own,
+                        double wall_seconds) {
+  const core::SimulationSummary& r = rec.summary();
+  nlohmann::json j;
+  j["scenario"] = s.name;
+  j["clock"] = s.run.clock == core::ClockMode::kLockstep ? "lockstep" : "real time";
+  j["duration"] = s.duration;
+  j["tau"] = s.links.total();
+  j["tau_up"] = s.links.tau_up;
+  j["tau_down"] = s.links.tau_down;
+  j["tau_max"] = core::tau_max(s.design);
+  j["max_abs_err_y1"] = r.max_abs_err_y1;
+  j["max_abs_err_y2"] = r.max_abs_err_y2;
+  j["peak_voltage"] = r.peak_voltage;
+  j["peak_current"] = r.peak_current;
+  j["robot_rows"] = rec.robot_rows();
+  j["wall_seconds"] = wall_seconds;
+  j["missed_deadlines_operator"] = own.loop_timing ? own.loop_timing->missed : 0;
+  j["operator"] = own;
+  j["links"] = {{"uplink", link_stats_json(rec.latest_stats(0))},
+                {"loopback", link_stats_json(rec.latest_stats(1))},
+                {"downlink", link_stats_json(rec.latest_stats(2))}};
+  std::optional<core::LoopTiming::Report> robot_timing;
+  for (const auto& t : rec.timings()) {
+    if (t.node() == static_cast<std::uint8_t>(dds::TimingNode::kRobot)) robot_timing = dds::from_wire(t);  // the latest
+  }
+  j["loop_timing"] = {{"operator", app::or_null(own.loop_timing)}, {"robot", app::or_null(robot_timing)}};
+  app::write_json_file(app::operator_summary_path(s.output), j);
 }
 }  // namespace
 
@@ -60,14 +110,7 @@ void write_summary(const core::Scenario& s, const Recorder& rec, const core::Ope
     fmt::print("  withheld {} commands (link configuration refused)\n", own.commands_withheld);
   }
   std::fflush(stdout);
-  std::ofstream out(s.output + "/summary.json");
-  out.precision(17);
-  out << "{\n  \"scenario\": \"" << s.name << "\",\n  \"clock\": \"" << clock << "\",\n  \"duration\": " << s.duration
-      << ",\n  \"tau\": " << s.links.total() << ",\n  \"tau_up\": " << s.links.tau_up << ",\n  \"tau_down\": "
-      << s.links.tau_down << ",\n  \"tau_max\": " << core::tau_max(s.design) << ",\n  \"max_abs_err_y1\": "
-      << r.max_abs_err_y1 << ",\n  \"max_abs_err_y2\": " << r.max_abs_err_y2 << ",\n  \"peak_voltage\": "
-      << r.peak_voltage << ",\n  \"peak_current\": " << r.peak_current << ",\n  \"robot_rows\": " << rec.robot_rows()
-      << ",\n  \"wall_seconds\": " << wall_seconds << ",\n  \"missed_deadlines_operator\": " << timing.missed << "\n}\n";
+  write_summary_json(s, rec, own, wall_seconds);
 }
 
 }  // namespace ddmr::op

@@ -12,6 +12,7 @@
 #include "app/clock_driver.hpp"
 #include "app/node_app.hpp"
 #include "app/steady_clock.hpp"
+#include "app/summary_json.hpp"
 #include "core/nodes/agreement.hpp"
 #include "robot_io.hpp"
 
@@ -87,7 +88,9 @@ int robot_main(int argc, char** argv) {
         }
         node.finish();
         ports.close();
-        robot::print(robot::summary(node, io, waits, timing));
+        const core::RobotSummary summary = robot::summary(node, io, waits, timing);
+        robot::print(summary);
+        app::write_json_file(app::robot_summary_path(scenario.output, start.join), summary);
         io.flush("robot", timeout);
         return app::stop_requested() ? 130 : 0;
       });

@@ -243,6 +243,18 @@ inline ::ddmr::LoopTiming to_wire(std::uint32_t robot_id, TimingNode node, const
   w.err_max_ns(static_cast<long long>(r.max_ns));
   return w;
 }
+inline core::LoopTiming::Report from_wire(const ::ddmr::LoopTiming& w) {
+  core::LoopTiming::Report r;
+  r.period = w.period_ns();
+  r.samples = w.samples();
+  r.missed = w.missed();
+  r.min_ns = static_cast<double>(w.err_min_ns());
+  r.mean_ns = w.err_mean_ns();
+  r.stddev_ns = w.err_stddev_ns();
+  r.p99_ns = static_cast<double>(w.err_p99_ns());
+  r.max_ns = static_cast<double>(w.err_max_ns());
+  return r;
+}
 
 // Netem statistics ------------------------------------------------------------------------
 inline ::ddmr::LinkStats to_wire(std::uint32_t robot_id, core::LinkId link, core::TimeNs t, const core::LinkStats& s) {
