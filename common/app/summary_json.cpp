@@ -135,10 +135,6 @@ void to_json(json& j, const SimulationSummary& s) {
 
 namespace ddmr::app {
 
-const char* clock_name(core::ClockMode c) {
-  return c == core::ClockMode::kLockstep ? "lockstep" : "realtime";
-}
-
 void write_json_file(const std::string& path, const nlohmann::json& j) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot open " + path + " for writing");

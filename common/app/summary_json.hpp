@@ -12,7 +12,6 @@
 #include <string>
 
 #include "core/base/time.hpp"
-#include "core/config/scenario.hpp"
 #include "core/nodes/node_reports.hpp"
 #include "core/record/run_recorder.hpp"
 
@@ -42,9 +41,6 @@ template <typename T>
 nlohmann::json or_null(const std::optional<T>& v) {
   return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
-
-// The summaries' "clock": the scenario's word for it (lockstep | realtime).
-const char* clock_name(core::ClockMode c);
 
 // Writes `j` (indented, newline-terminated) to `path`; throws std::runtime_error naming
 // the path when the file cannot be opened or written.
