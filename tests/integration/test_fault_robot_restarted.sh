@@ -34,7 +34,8 @@ check_exit_codes_after_kill robot
 
 report=$(ls "$out"/robot_summary.joined-*ms.json 2>/dev/null | head -n 1)
 report="${report:-/nonexistent}"
-t_join=$("$py" "$tools" json "$report" joined_at)
+# joined_at is on the sensor grid (1 ms): to 3 decimals, as events.csv's time column starts.
+t_join=$("$py" "$tools" json "$report" joined_at | awk 'NF { printf "%.3f", $1 }')
 check "the new robot joined the run in progress: ${report##*/} joined_at ${t_join:-?} s, after its restart" \
   awk -v j="${t_join:-x}" -v r="$t_restart" 'BEGIN { exit !(j ~ /^[0-9.]+$/ && j > r && j - r < 3) }'
 log=$(ls "$out"/robot_log.joined-*ms.csv 2>/dev/null | head -n 1)
