@@ -40,6 +40,8 @@ ddmr_unit_test(test_node_cores unit/test_node_refusals.cpp unit/test_node_timing
 foreach(t test_lockstep_promises test_agreement test_node_cores)
   target_compile_definitions(${t} PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+ddmr_unit_test(test_summary_json unit/test_summary_json.cpp)
+target_link_libraries(test_summary_json PRIVATE ddmr_report)
 # The DDS-Security credential check, on files the openssl command line makes.
 add_executable(test_credentials unit/test_credentials.cpp)
 target_link_libraries(test_credentials PRIVATE ddmr_security GTest::gtest_main)
