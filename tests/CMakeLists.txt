@@ -42,6 +42,8 @@ ddmr_sim_test(test_closed_loop sim/test_closed_loop.cpp)
 target_compile_definitions(test_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ddmr_sim_test(test_faults_closed_loop sim/test_faults_closed_loop.cpp)
 target_compile_definitions(test_faults_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ddmr_sim_test(test_robustness sim/test_robustness.cpp)
+target_compile_definitions(test_robustness PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The core's layering on its include lines: no middleware, each folder only the folders
 # below it, yaml-cpp only inside config/, the mathematics on the standard library and Eigen.

@@ -139,6 +139,10 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.noise.heading_std, b.noise.heading_std);
   EXPECT_EQ(a.noise.heading_rate_std, b.noise.heading_rate_std);
   EXPECT_EQ(a.noise.seed, b.noise.seed);
+  EXPECT_EQ(a.plant_error.relative, b.plant_error.relative);
+  EXPECT_EQ(a.heading_sensor.resolution, b.heading_sensor.resolution);
+  EXPECT_EQ(a.heading_sensor.bias, b.heading_sensor.bias);
+  EXPECT_EQ(a.heading_sensor.rate_bias, b.heading_sensor.rate_bias);
   EXPECT_EQ(a.duration, b.duration);
   EXPECT_EQ(a.output, b.output);
 }
@@ -270,6 +274,11 @@ TEST(Scenario, every_value_round_trips_exactly_through_to_yaml) {
   s.noise.heading_std = 1e-4;
   s.noise.heading_rate_std = 2.5e-3;
   s.noise.seed = std::numeric_limits<std::uint64_t>::max();
+  for (std::size_t i = 0; i < kRobotParamCount; ++i) s.plant_error.relative[i] = 0.01 * static_cast<double>(i) - 0.05;
+  s.plant_error.relative[2] = 1.0 / 3.0;  // chassis_mass
+  s.heading_sensor.resolution = 2.0 * 3.14159265358979323846 / 4096.0;
+  s.heading_sensor.bias = -0.1 / 3.0;
+  s.heading_sensor.rate_bias = 1e-3;
   s.links.uplink.episodes = {{LinkEpisode::Kind::kOutage, 1.0, 0.5, 0.0}, {LinkEpisode::Kind::kDelay, 2.0, 0.25, 0.4}};
   s.safety.watchdog.overdue_after = 0.07;
   s.safety.stop_deceleration = 2.5;
@@ -293,6 +302,7 @@ TEST(Scenario, to_yaml_writes_defaults_and_only_the_reference_model_form_in_use)
   for (const char* key : {"robot:", "wheel_radius:", "inner_loop:", "lambda01:", "rates:", "plant_substeps: 2",
                           "operator: 1000", "schemes:", "midpoint_prediction", "operating_point:",
                           "disturbance:", "torque_pulses: []", "noise:", "seed: 1", "output: out/scenario",
+                          "plant_error:", "chassis_mass: 0", "heading_sensor:", "resolution: 0", "rate_bias: 0",
                           "gain: 1"}) {
     EXPECT_NE(yaml.find(key), std::string::npos) << key << " missing in\n" << yaml;
   }
@@ -329,6 +339,78 @@ TEST(Scenario, an_empty_optional_section_keeps_its_defaults) {
   const Scenario s = parse_scenario(with_extra("robot:\nnoise: {}\n"), "x");
   EXPECT_EQ(s.robot.wheel_radius, RobotParams{}.wheel_radius);
   EXPECT_EQ(s.noise.seed, 1u);
+}
+
+// ----- model error and the heading sensor ------------------------------------------
+
+TEST(Scenario, plant_error_gives_the_true_robot_as_the_nominal_one_times_one_plus_the_error) {
+  const Scenario s = parse_scenario(
+      with_extra("robot: {chassis_mass: 8}\nplant_error: {chassis_mass: 0.25, viscous_friction: -0.5}\n"), "x");
+  const RobotParams actual = s.true_robot();
+  EXPECT_EQ(s.robot.chassis_mass, 8.0);  // the nominal robot is untouched
+  EXPECT_EQ(actual.chassis_mass, 10.0);
+  EXPECT_EQ(actual.viscous_friction, 0.005);
+  EXPECT_EQ(actual.wheel_radius, s.robot.wheel_radius);
+  EXPECT_TRUE(s.plant_error.any());
+  EXPECT_FALSE(parse_scenario(kMinimal, "x").plant_error.any());
+}
+
+TEST(Scenario, every_robot_parameter_may_carry_a_plant_error) {
+  for (std::size_t i = 0; i < kRobotParamCount; ++i) {
+    const RobotParamField& f = robot_param_fields()[i];
+    const Scenario s = parse_scenario(with_extra("plant_error: {" + std::string(f.name) + ": 0.1}\n"), "x");
+    EXPECT_EQ(s.plant_error.relative[i], 0.1) << f.name;
+    EXPECT_EQ(s.true_robot().*f.member, s.robot.*f.member * 1.1) << f.name;
+  }
+}
+
+TEST(Scenario, a_plant_error_that_makes_the_true_robot_unphysical_is_refused_naming_it) {
+  EXPECT_CONFIG_ERROR(error_of(with_extra("plant_error: {chassis_mass: -1}\n")), "plant_error.chassis_mass",
+                      "the true chassis_mass = robot.chassis_mass * (1 + -1) = 0 kg, which must be a finite number > 0");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("plant_error: {armature_inductance: -2}\n")),
+                      "plant_error.armature_inductance", "> 0");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("plant_error: {viscous_friction: -1.5}\n")), "plant_error.viscous_friction",
+                      ">= 0");
+  // A true robot may lose its friction entirely, or have its centre of mass moved behind the axle.
+  EXPECT_EQ(parse_scenario(with_extra("plant_error: {viscous_friction: -1}\n"), "x").true_robot().viscous_friction, 0.0);
+  EXPECT_LT(parse_scenario(with_extra("plant_error: {com_offset: -3}\n"), "x").true_robot().com_offset, 0.0);
+}
+
+TEST(Scenario, plant_error_and_heading_sensor_keys_are_checked_like_every_section) {
+  EXPECT_CONFIG_ERROR(error_of(with_extra("plant_error: {chasis_mass: 0.1}\n")), "plant_error.chasis_mass",
+                      "did you mean 'chassis_mass'?");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("plant_eror: {chassis_mass: 0.1}\n")), "plant_eror",
+                      "did you mean 'plant_error'?");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("heading_sensor: {resolutoin: 0.01}\n")), "heading_sensor.resolutoin",
+                      "did you mean 'resolution'?");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("plant_error: {chassis_mass: 5%}\n")), "plant_error.chassis_mass",
+                      "must be a number");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("heading_sensor: {bias: .inf}\n")), "heading_sensor.bias", "finite");
+}
+
+TEST(Scenario, heading_sensor_bounds_are_enforced) {
+  EXPECT_CONFIG_ERROR(error_of(with_extra("heading_sensor: {resolution: -0.001}\n")), "heading_sensor.resolution",
+                      "[0, pi/2]");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("heading_sensor: {resolution: 2}\n")), "heading_sensor.resolution",
+                      "[0, pi/2]");
+  EXPECT_CONFIG_ERROR(error_of(with_extra("heading_sensor: {bias: 3.5}\n")), "heading_sensor.bias", "pi rad");
+  // The screens reject sensed headings beyond their bound: the biased resting heading too.
+  EXPECT_CONFIG_ERROR(error_of(with_extra("heading_sensor: {bias: 0.3}\nsafety: {screen: {max_abs_heading: 1.2}}\n")),
+                      "heading_sensor.bias", "safety.screen.max_abs_heading = 1.2");
+}
+
+TEST(Scenario, the_heading_sensor_quantizes_then_adds_its_biases) {
+  HeadingSensor sensor;
+  EXPECT_EQ(sensor.heading(1.2345), 1.2345);  // exact by default
+  EXPECT_TRUE(std::signbit(sensor.heading(-0.0)));
+  sensor.resolution = 0.25;
+  EXPECT_EQ(sensor.heading(1.1), 1.0);
+  EXPECT_EQ(sensor.heading(1.2), 1.25);
+  EXPECT_EQ(sensor.heading(-0.13), -0.25);
+  sensor.bias = 0.01;
+  EXPECT_DOUBLE_EQ(sensor.heading(1.1), 1.01);
+  sensor.rate_bias = -0.5;
+  EXPECT_EQ(sensor.heading_rate(2.0), 1.5);
 }
 
 // ----- malformed input ------------------------------------------------------------

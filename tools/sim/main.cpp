@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -119,6 +120,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   bool progress = false;
   bool force = false;
+  bool no_voltage_limit = false;
   ddmr::sim::SweepOptions sweep_options;
   app.add_option("--scenario", scenario_path, "scenario YAML file")->required();
   app.add_option("--set", overrides, "override one value, KEY=VALUE (dotted key, e.g. links.tau_up=0.45)");
@@ -129,6 +131,9 @@ int main(int argc, char** argv) {
   app.add_option("--fit-floor", sweep_options.fit_floor, "sweep: ignore |y2 - y_m| below this [rad]");
   app.add_flag("--force", force,
                "run even when tau >= tau_max (the loop is then unstable); a --sweep-tau may cross tau_max without it");
+  app.add_flag("--no-voltage-limit", no_voltage_limit,
+               "study the unsaturated loop: the drives never clip (safety.voltage_limit = the largest double); "
+               "excludes --set safety.voltage_limit");
   app.add_flag("--print-scenario", print_scenario, "print the resolved scenario and exit");
   app.add_flag("--quiet", quiet, "no progress output");
   app.add_flag("--progress", progress, "show progress even when stderr is not a terminal");
@@ -145,6 +150,17 @@ int main(int argc, char** argv) {
     }
     if (app.count("--duration") > 0) core::apply_override(scenario, "duration", std::to_string(duration));
     if (app.count("--output") > 0) scenario.output = output;  // "" too: validate() refuses it
+    if (no_voltage_limit) {
+      for (const std::string& kv : overrides) {
+        if (kv.rfind("safety.voltage_limit=", 0) == 0 || kv.rfind("safety=", 0) == 0) {
+          throw core::ConfigError("--no-voltage-limit", "cannot be combined with --set " + kv.substr(0, kv.find('=')) +
+                                                            ": both set the voltage limit");
+        }
+      }
+      // Finite, so the scenario stays valid and its resolved file says what was run; no
+      // finite voltage of the law reaches it (a non-finite one is still held at 0 V).
+      scenario.safety.voltage_limit = std::numeric_limits<double>::max();
+    }
     scenario.validate();
     if (print_scenario) {
       std::fputs(core::to_yaml(scenario).c_str(), stdout);

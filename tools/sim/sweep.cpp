@@ -38,14 +38,21 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
                const std::string& dir) {
   const std::vector<double> taus = range.values();
   core::CsvWriter table(dir + "/sweep.csv",
-                        {"tau", "fitted_rate", "rightmost_root_real", "rightmost_root_imag", "tau_max"});
+                        {"tau", "fitted_rate", "rightmost_root_real", "rightmost_root_imag", "tau_max",
+                         "second_root_real", "second_root_imag", "saturated_steps", "flag_saturated",
+                         "flag_roots_close"});
+  int flagged = 0;
   fmt::print("{:>8} {:>12} {:>12} {:>10} {:>8}\n", "tau [s]", "fitted [1/s]", "root [1/s]", "rel. diff", "points");
   for (std::size_t i = 0; i < taus.size(); ++i) {
     const double tau = taus[i];
     if (tau < scenario.links.tau_down) continue;  // tau_up would be negative
     const core::GrowthMeasurement m = core::measure_growth(scenario, tau, options.fit_start, options.fit_floor);
     const double fitted = m.fit.ok ? m.fit.rate : std::nan("");
-    table.row(std::vector<double>{tau, fitted, m.rightmost_root.real(), m.rightmost_root.imag(), m.tau_max});
+    const bool saturated = m.saturated_steps > 0;
+    const bool close = m.roots_too_close(options.root_separation);
+    table.row(std::vector<double>{tau, fitted, m.rightmost_root.real(), m.rightmost_root.imag(), m.tau_max,
+                                  m.second_root.real(), m.second_root.imag(),
+                                  static_cast<double>(m.saturated_steps), saturated ? 1.0 : 0.0, close ? 1.0 : 0.0});
 
     core::CsvWriter errors(dir + fmt::format("/errors_tau_{:.4f}.csv", tau), {"time", "err_y2"});
     for (std::size_t j = 0; j < m.time.size(); ++j) errors.row(std::vector<double>{m.time[j], m.err_y2[j]});
@@ -55,11 +62,25 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
                            ? (fitted - m.rightmost_root.real()) / std::abs(m.rightmost_root.real())
                            : std::nan("");
     fmt::print("{:8.4f} {:12.5f} {:12.5f} {:10.2e} {:8d}\n", tau, fitted, m.rightmost_root.real(), rel, m.fit.points);
+    if (saturated) {
+      fmt::print("warning: tau {:.4f} s: the drives saturated at {} V in {} inner steps of the fit's window "
+                 "[{:.3f}, {:.3f}] s; the loop was not linear there, so the fitted rate is not the root's "
+                 "(--no-voltage-limit removes the limit)\n",
+                 tau, scenario.safety.voltage_limit, m.saturated_steps, m.fit.t_first, m.fit.t_last);
+    }
+    if (close) {
+      fmt::print("warning: tau {:.4f} s: the two rightmost roots {:.5f}{:+.5f}i and {:.5f}{:+.5f}i 1/s differ in "
+                 "real part by less than {:.0f} %; the fit cannot tell their modes apart\n",
+                 tau, m.rightmost_root.real(), m.rightmost_root.imag(), m.second_root.real(), m.second_root.imag(),
+                 100.0 * options.root_separation);
+    }
+    flagged += (saturated || close) ? 1 : 0;
     if (options.progress) {
       fmt::print(stderr, "sweep: {}/{} delays done\n", i + 1, taus.size());
     }
   }
   table.close();
+  if (flagged > 0) fmt::print("warning: {} of the fits cannot be trusted (flag columns of sweep.csv)\n", flagged);
 
   // The theoretical curve on a grid ten times finer than the sweep.
   core::CsvWriter roots(dir + "/roots.csv", {"tau", "root_real", "root_imag"});

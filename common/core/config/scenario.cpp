@@ -92,6 +92,60 @@ void Noise::validate() const {
           "must be a finite number >= 0", heading_rate_std);
 }
 
+void HeadingSensor::validate() const {
+  constexpr double kPi = 3.14159265358979323846;
+  // An encoder has at least 4 counts a turn; a bias beyond half a turn is another zero.
+  require(std::isfinite(resolution) && resolution >= 0.0 && resolution <= kPi / 2.0, "resolution",
+          "must be a heading quantum in [0, pi/2] rad (0: exact)", resolution);
+  require(std::isfinite(bias) && std::abs(bias) <= kPi, "bias", "must be a finite offset of at most pi rad in magnitude",
+          bias);
+  require(std::isfinite(rate_bias), "rate_bias", "must be a finite offset [rad/s]", rate_bias);
+}
+
+double HeadingSensor::heading(double phi) const {
+  // Exact when no error is set: not even the sign of a zero changes.
+  const double quantized = resolution > 0.0 ? resolution * std::round(phi / resolution) : phi;
+  return bias != 0.0 ? quantized + bias : quantized;
+}
+
+double HeadingSensor::heading_rate(double phi_rate) const {
+  return rate_bias != 0.0 ? phi_rate + rate_bias : phi_rate;
+}
+
+bool PlantError::any() const {
+  return std::any_of(relative.begin(), relative.end(), [](double e) { return e != 0.0; });
+}
+
+RobotParams PlantError::true_robot(const RobotParams& nominal) const {
+  RobotParams actual = nominal;
+  const auto& fields = robot_param_fields();
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (relative[i] != 0.0) actual.*fields[i].member = nominal.*fields[i].member * (1.0 + relative[i]);
+  }
+  return actual;
+}
+
+void PlantError::validate(const RobotParams& nominal) const {
+  const auto& fields = robot_param_fields();
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    require(std::isfinite(relative[i]), fields[i].name, "must be a finite relative error", relative[i]);
+  }
+  const RobotParams actual = true_robot(nominal);
+  try {
+    actual.validate();
+  } catch (const ConfigError& e) {
+    // The rule is the true parameter's; the field is the error that broke it.
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      if (e.field() != fields[i].name) continue;
+      throw ConfigError(fields[i].name,
+                        "makes the true " + std::string(fields[i].name) + " = robot." + fields[i].name + " * (1 + " +
+                            show(relative[i]) + ") = " + show(actual.*fields[i].member) + " " + fields[i].unit +
+                            ", which " + e.rule());
+    }
+    throw;
+  }
+}
+
 void RunParams::validate() const {
   require(robot_id >= 1, "robot_id", "must be >= 1", robot_id);
   require(domain_id >= 0 && domain_id <= 232, "domain_id", "must be a DDS domain id in [0, 232]", domain_id);
@@ -122,6 +176,7 @@ void validate_for_realtime(const Scenario& s) {
 void Scenario::validate() const {
   require(!name.empty(), "name", "must not be empty", "\"\"");
   validate_within("robot", [&] { robot.validate(); });
+  validate_within("plant_error", [&] { plant_error.validate(robot); });
   validate_within("inner_loop", [&] { inner.validate(); });
   validate_within("design", [&] { design.validate(); });
   validate_within("reference_model", [&] { reference_model.validate(); });
@@ -132,6 +187,7 @@ void Scenario::validate() const {
   validate_within("commands.heading", [&] { commands.heading.validate(); });
   validate_within("disturbance", [&] { disturbance.validate(); });
   validate_within("noise", [&] { noise.validate(); });
+  validate_within("heading_sensor", [&] { heading_sensor.validate(); });
   validate_within("run", [&] { run.validate(); });
   validate_within("safety", [&] { safety.validate(); });
   require(std::isfinite(duration) && duration > 0.0, "duration", "must be a finite time > 0 s", duration);
@@ -173,6 +229,10 @@ void Scenario::validate() const {
           "must keep operating_point.heading + heading_history_offset at most safety.screen.max_abs_heading = " +
               show(screen.max_abs_heading) + " rad in magnitude (the robot's sample screen rejects headings beyond it)",
           disturbance.heading_history_offset);
+  require(std::abs(operating_point.heading + heading_sensor.bias) <= screen.max_abs_heading, "heading_sensor.bias",
+          "must keep operating_point.heading + bias at most safety.screen.max_abs_heading = " +
+              show(screen.max_abs_heading) + " rad in magnitude (the screens reject sensed headings beyond it)",
+          heading_sensor.bias);
 }
 
 void refuse_tau_beyond_tau_max(const Scenario& s, const std::string& whose, const std::string& remedy) {

@@ -1,6 +1,7 @@
 #pragma once
 // What one run is: every component's parameters, with their rules (validate()). Read
 // from and written to YAML by scenario_yaml.hpp; the control core sees only this struct.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -86,11 +87,43 @@ struct Disturbances {
   void validate() const;
 };
 
+// Measurement noise psi_n5, psi_n6: added by the robot's station to the loop-back
+// heading only (RobotStation::receive_heading), so layer 2 sees it and the operator's
+// uplink does not.
 struct Noise {
   double heading_std = 0.0;       // psi_n5 [rad], Gaussian, one draw per heading sample
   double heading_rate_std = 0.0;  // psi_n6 [rad/s]
   std::uint64_t seed = 1;         // the run is reproducible for a given seed
   void validate() const;          // finite, >= 0
+};
+
+// The remote orientation sensor's own errors, applied where the heading is sensed
+// (SimulatedRobot::sense): every heading sample carries them, so the uplink (outer
+// layer) and the loop-back (layer 2) see the same erroneous heading. Default: exact.
+//   sensed phi  = resolution * round(phi / resolution) + bias   (resolution 0: phi + bias)
+//   sensed phi' = phi' + rate_bias
+struct HeadingSensor {
+  double resolution = 0.0;  // [rad] quantum of the sensed heading, e.g. 2 pi / N for an N-count encoder; 0: exact
+  double bias = 0.0;        // [rad] constant offset of the sensed heading
+  double rate_bias = 0.0;   // [rad/s] constant offset of the sensed heading rate
+  void validate() const;    // resolution in [0, pi/2]; |bias| <= pi; rate_bias finite
+  bool exact() const { return resolution == 0.0 && bias == 0.0 && rate_bias == 0.0; }
+  double heading(double phi) const;           // [rad] what the sensor reports for phi
+  double heading_rate(double phi_rate) const;  // [rad/s]
+};
+
+// Model error: the TRUE robot differs from the nominal one (Scenario::robot) that
+// layers 1-2, the robot's prediction model and the design use. Per parameter, the
+// relative error of its true value: true = nominal * (1 + error), e.g. 0.05 = 5 % more.
+// Only the simulated plant integrates the true robot (SimulatedRobot); the controller
+// never sees it. Default: no error (the true robot is the nominal one).
+struct PlantError {
+  std::array<double, kRobotParamCount> relative{};  // [-] in robot_param_fields() order
+  bool any() const;
+  RobotParams true_robot(const RobotParams& nominal) const;
+  // Each error finite, and the true robot physical (RobotParams' rules: masses,
+  // inertias, resistances, ... > 0): the field named is the parameter's error.
+  void validate(const RobotParams& nominal) const;
 };
 
 // How the three processes run a scenario (ignored by the in-process simulator).
@@ -111,7 +144,8 @@ struct RunParams {
 
 struct Scenario {
   std::string name = "scenario";         // optional; default: the file's stem
-  RobotParams robot;                     // optional section (defaults: robot_params.hpp)
+  RobotParams robot;                     // optional section (defaults: robot_params.hpp): the nominal robot
+  PlantError plant_error;                // optional section: the true plant's relative errors
   InnerTuning inner;                     // optional section "inner_loop"
   DesignParams design;                   // required section
   ReferenceModelParams reference_model;  // required section
@@ -122,6 +156,7 @@ struct Scenario {
   Commands commands;                     // required section (both schedules required)
   Disturbances disturbance;              // optional section
   Noise noise;                           // optional section
+  HeadingSensor heading_sensor;          // optional section
   RunParams run;                         // optional section
   SafetyParams safety;                   // optional section
   double duration = 4.0;                 // [s] required, > 0, at least one inner period
@@ -129,6 +164,7 @@ struct Scenario {
 
   // Every section's rules (field names prefixed with their section) and the cross rules.
   void validate() const;
+  RobotParams true_robot() const { return plant_error.true_robot(robot); }  // what the plant integrates
 };
 
 // The extra rules of a real-time run, checked by the processes (not by validate(): the

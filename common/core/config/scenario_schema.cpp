@@ -13,23 +13,29 @@ using field_text::join;
 
 namespace {
 
+// The robot's keys and the plant error's are the same names (robot_param_fields()).
 const Table<RobotParams>& robot_table() {
-  using R = RobotParams;
-  static const Table<R> t = {
-      number("wheel_radius", &R::wheel_radius),
-      number("half_track", &R::half_track),
-      number("chassis_mass", &R::chassis_mass),
-      number("wheel_mass", &R::wheel_mass),
-      number("com_offset", &R::com_offset),
-      number("chassis_inertia", &R::chassis_inertia),
-      number("wheel_axle_inertia", &R::wheel_axle_inertia),
-      number("wheel_diameter_inertia", &R::wheel_diameter_inertia),
-      number("armature_resistance", &R::armature_resistance),
-      number("armature_inductance", &R::armature_inductance),
-      number("torque_constant", &R::torque_constant),
-      number("back_emf_constant", &R::back_emf_constant),
-      number("viscous_friction", &R::viscous_friction),
-  };
+  static const Table<RobotParams> t = [] {
+    Table<RobotParams> fields;
+    for (const RobotParamField& f : robot_param_fields()) fields.push_back(number(f.name, f.member));
+    return fields;
+  }();
+  return t;
+}
+
+const Table<PlantError>& plant_error_table() {
+  static const Table<PlantError> t = [] {
+    Table<PlantError> fields;
+    for (std::size_t i = 0; i < kRobotParamCount; ++i) {
+      fields.push_back({robot_param_fields()[i].name, Need::kOptional,
+                        [i](const YAML::Node& n, const std::string& path, PlantError& e) {
+                          e.relative[i] = read_number(n, path);
+                        },
+                        [i](YAML::Emitter& e, const PlantError& p) { emit_number(e, p.relative[i]); },
+                        {}});
+    }
+    return fields;
+  }();
   return t;
 }
 
@@ -219,6 +225,15 @@ const Table<Noise>& noise_table() {
   return t;
 }
 
+const Table<HeadingSensor>& heading_sensor_table() {
+  static const Table<HeadingSensor> t = {
+      number("resolution", &HeadingSensor::resolution),
+      number("bias", &HeadingSensor::bias),
+      number("rate_bias", &HeadingSensor::rate_bias),
+  };
+  return t;
+}
+
 const Table<RunParams>& run_table() {
   using R = RunParams;
   static const Table<R> t = {
@@ -275,6 +290,7 @@ const Table<Scenario>& scenario_table() {
     Table<Sc> fields = {
         text("name", &Sc::name),
         section("robot", &Sc::robot, robot_table()),
+        section("plant_error", &Sc::plant_error, plant_error_table()),
         section("inner_loop", &Sc::inner, inner_table()),
         section("design", &Sc::design, design_table(), Need::kRequired),
         section("reference_model", &Sc::reference_model, reference_model_table(), Need::kRequired),
@@ -285,6 +301,7 @@ const Table<Scenario>& scenario_table() {
         section("commands", &Sc::commands, commands_table(), Need::kRequired),
         section("disturbance", &Sc::disturbance, disturbance_table()),
         section("noise", &Sc::noise, noise_table()),
+        section("heading_sensor", &Sc::heading_sensor, heading_sensor_table()),
         section("run", &Sc::run, run_table()),
         section("safety", &Sc::safety, safety_table()),
         number("duration", &Sc::duration, Need::kRequired),

@@ -635,6 +635,34 @@ Complex QuasiPolynomial::rightmost_root() const {
   return roots.front();  // sorted: max Re, then Im >= 0 first
 }
 
+std::vector<Complex> QuasiPolynomial::rightmost_modes(std::size_t count) const {
+  std::vector<Complex> modes;
+  if (tau_ == 0.0 || p1_.degree() < 0) {
+    // A polynomial (p0 + p1): all its roots at once. Companion eigenvalues of a real root
+    // may carry an imaginary part of round-off size, of either sign.
+    for (const Complex& r : (p0_ + p1_).roots()) {
+      if (r.imag() >= -1e-9 * std::max(1.0, std::abs(r))) modes.push_back(r.imag() < 0.0 ? Complex(r.real(), 0.0) : r);
+    }
+    std::sort(modes.begin(), modes.end(), [](const Complex& a, const Complex& b) { return a.real() > b.real(); });
+  } else {
+    // Lower the bound by growing steps until `count` modes lie right of it: a retarded
+    // quasi-polynomial has infinitely many roots, in chains towards Re s -> -inf.
+    const Complex first = rightmost_root();
+    for (double step = std::max(1.0, std::abs(first.real()));; step *= 2.0) {
+      const double sigma = first.real() - step;
+      if (!std::isfinite(root_radius(*this, sigma)))
+        throw std::runtime_error("QuasiPolynomial::rightmost_modes: too few roots before exp(-sigma tau) overflows");
+      modes.clear();
+      for (const Complex& r : roots_right_of(sigma)) {
+        if (r.imag() >= 0.0) modes.push_back(r);
+      }
+      if (modes.size() >= count) break;
+    }
+  }
+  if (modes.size() > count) modes.resize(count);
+  return modes;
+}
+
 // ---------------------------------------------------------------- delay margin
 
 namespace {

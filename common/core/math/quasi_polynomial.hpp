@@ -61,6 +61,10 @@ class QuasiPolynomial {
   // of a bound that is lowered until at least one root is found.
   Complex rightmost_root() const;
 
+  // The `count` rightmost modes: the roots by decreasing real part, one per conjugate
+  // pair (the one with Im >= 0), the first being rightmost_root(). Throws as it does.
+  std::vector<Complex> rightmost_modes(std::size_t count) const;
+
  private:
   Polynomial p0_, p1_;
   double tau_;

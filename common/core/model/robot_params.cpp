@@ -30,6 +30,26 @@ void RobotParams::validate() const {
           "must be a finite number >= 0", viscous_friction);
 }
 
+const std::array<RobotParamField, kRobotParamCount>& robot_param_fields() {
+  using R = RobotParams;
+  static const std::array<RobotParamField, kRobotParamCount> fields = {{
+      {"wheel_radius", &R::wheel_radius, "m"},
+      {"half_track", &R::half_track, "m"},
+      {"chassis_mass", &R::chassis_mass, "kg"},
+      {"wheel_mass", &R::wheel_mass, "kg"},
+      {"com_offset", &R::com_offset, "m"},
+      {"chassis_inertia", &R::chassis_inertia, "kg m^2"},
+      {"wheel_axle_inertia", &R::wheel_axle_inertia, "kg m^2"},
+      {"wheel_diameter_inertia", &R::wheel_diameter_inertia, "kg m^2"},
+      {"armature_resistance", &R::armature_resistance, "Ohm"},
+      {"armature_inductance", &R::armature_inductance, "H"},
+      {"torque_constant", &R::torque_constant, "N m/A"},
+      {"back_emf_constant", &R::back_emf_constant, "V s/rad"},
+      {"viscous_friction", &R::viscous_friction, "N m s/rad"},
+  }};
+  return fields;
+}
+
 DerivedInertia derive_inertia(const RobotParams& p) {
   const double rw2 = p.wheel_radius * p.wheel_radius;
   const double bw2 = p.half_track * p.half_track;

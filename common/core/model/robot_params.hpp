@@ -1,6 +1,8 @@
 #pragma once
 // Physical parameters of the differential-drive robot (with the default robot's values)
 // and the coefficients a_ij of its input/output relation, always derived here.
+#include <array>
+#include <cstddef>
 
 namespace ddmr::core {
 
@@ -22,6 +24,16 @@ struct RobotParams {
   // Throws ConfigError naming the field and the rule.
   void validate() const;
 };
+
+// Every parameter by its name (the YAML key) and unit, in declaration order: the
+// scenario's robot and plant_error sections are built from this one list.
+struct RobotParamField {
+  const char* name;
+  double RobotParams::*member;
+  const char* unit;
+};
+constexpr std::size_t kRobotParamCount = 13;
+const std::array<RobotParamField, kRobotParamCount>& robot_param_fields();
 
 // The lumped masses and inertias m, I, M, J of the equations of motion.
 struct DerivedInertia {

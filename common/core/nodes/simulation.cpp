@@ -35,7 +35,14 @@ class SimRobotPorts final : public RobotPorts {
   SimRobotPorts(Mail& mail, RunRecorder& recorder, const SimulationHooks& hooks, std::uint32_t id)
       : mail_(mail), recorder_(recorder), hooks_(hooks), id_(id) {}
   void heading(const HeadingMessage& m) override { mail_.raw_headings.push_back(m); }
-  void telemetry(const RobotReport& report, const DelayedHeading&) override { recorder_.on_robot(report); }
+  void telemetry(const RobotReport& report, const DelayedHeading&) override {
+    recorder_.on_robot(report);
+    if (hooks_.on_robot_report) hooks_.on_robot_report(report, saturated_steps_ ? saturated_steps_() : 0);
+  }
+  // The robot node is built after its ports: it tells them its saturation count then.
+  void count_saturation_with(std::function<std::uint64_t()> saturated_steps) {
+    saturated_steps_ = std::move(saturated_steps);
+  }
   void marker(const StepPromise& p) override { mail_.to_netem.push_back({id_, MarkerSource::kRobot, p}); }
   void event(const Event&) override {}
   void mode_changed(TimeNs t, const Watchdog::Transition& change) override {
@@ -47,6 +54,7 @@ class SimRobotPorts final : public RobotPorts {
   RunRecorder& recorder_;
   const SimulationHooks& hooks_;
   std::uint32_t id_;
+  std::function<std::uint64_t()> saturated_steps_;
 };
 
 class SimOperatorPorts final : public OperatorPorts {
@@ -105,6 +113,7 @@ SimulationSummary simulate(const Scenario& given, const SimulationHooks& hooks) 
   SimOperatorPorts operator_ports(mail, recorder, id);
   SimNetemPorts netem_ports(mail, id);
   RobotNode robot(scenario, robot_ports);
+  robot_ports.count_saturation_with([&robot] { return robot.robot().station().saturated_steps(); });
   OperatorNode op(scenario, operator_ports);
   NetemNode netem(scenario, netem_ports);
   LockstepStepper robot_steps(robot), operator_steps(op);
@@ -183,20 +192,43 @@ SimulationSummary simulate(const Scenario& given, const SimulationHooks& hooks) 
   return summary;
 }
 
+bool GrowthMeasurement::roots_too_close(double separation) const {
+  return std::abs(rightmost_root.real() - second_root.real()) < separation * std::abs(rightmost_root.real());
+}
+
 GrowthMeasurement measure_growth(Scenario scenario, double tau, double fit_start, double floor) {
   scenario.links.tau_up = tau - scenario.links.tau_down;
   scenario.validate();
   GrowthMeasurement m;
   m.tau = tau;
+  std::vector<std::pair<double, std::uint64_t>> saturation;  // (t, clipped inner steps up to t)
   SimulationHooks hooks;
   hooks.on_record = [&m](const RecordRow& row) {
     m.time.push_back(row.time);
     m.err_y2.push_back(row.err_y2);
   };
+  hooks.on_robot_report = [&saturation](const RobotReport& r, std::uint64_t clipped) {
+    saturation.emplace_back(to_seconds(r.t), clipped);
+  };
   const SimulationSummary s = simulate(scenario, hooks);
   m.fit = fit_growth_rate(m.time, m.err_y2, fit_start, floor);
   m.rightmost_root = s.stability.rightmost_root;
+  const std::vector<Complex> modes =
+      QuasiPolynomial(characteristic_p0(scenario.design), characteristic_p1(scenario.design), tau).rightmost_modes(2);
+  m.second_root = modes.size() > 1 ? modes[1] : Complex(-std::numeric_limits<double>::infinity(), 0.0);
   m.tau_max = s.stability.tau_max;
+  if (!m.fit.ok) {
+    m.saturated_steps = s.saturated_steps;
+  } else {
+    // The steps of (t_first - one record period, t_last]: those the first fitted row's
+    // state already felt, up to the last one's.
+    std::uint64_t before = 0, through = 0;
+    for (const auto& [t, clipped] : saturation) {
+      if (t < m.fit.t_first) before = clipped;
+      if (t <= m.fit.t_last) through = clipped;
+    }
+    m.saturated_steps = static_cast<std::int64_t>(through - before);
+  }
   return m;
 }
 

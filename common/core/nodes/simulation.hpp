@@ -23,6 +23,10 @@ struct SimulationHooks {
   std::function<void(const RecordRow&)> on_record;  // every record period (optional)
   std::function<void(TimeNs, const Watchdog::Transition&)> on_mode_change;  // (optional)
   std::function<void(double fraction)> on_progress; // about every 1 % (optional)
+  // Every robot telemetry report (the record instants, before its row is complete), with
+  // the inner steps clipped at safety.voltage_limit up to and including that instant
+  // (optional): saturation between rows is counted too.
+  std::function<void(const RobotReport&, std::uint64_t saturated_steps)> on_robot_report;
 };
 
 // Runs the scenario's closed loop to its duration. Deterministic for a given scenario
@@ -31,12 +35,21 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
 
 // The growth/decay rate of y2 - y_m after the scenario's disturbance, for the loop
 // delay tau (tau_down kept, tau_up = tau - tau_down), against the rightmost root.
+// Two reasons not to trust the fit (docs/robustness.md):
+//  - saturated_steps > 0: the drives were clipped at the voltage limit within the fit's
+//    window, so the loop was not the linear one whose root it is compared with;
+//  - roots_too_close(): the two rightmost modes decay or grow at nearly the same rate, so
+//    the fitted rate may be either's or a mixture of both.
 struct GrowthMeasurement {
   double tau;
   GrowthFit fit;
   Complex rightmost_root;
+  Complex second_root;  // the next mode (Im >= 0) by decreasing real part
   double tau_max;
+  std::int64_t saturated_steps = 0;  // clipped inner steps within [fit.t_first, fit.t_last] (the run's, if no fit)
   std::vector<double> time, err_y2;  // the error signal at the record rate
+  // |Re r1 - Re r2| < separation |Re r1|: within that, the fit cannot tell the modes apart.
+  bool roots_too_close(double separation) const;
 };
 GrowthMeasurement measure_growth(Scenario scenario, double tau, double fit_start, double floor);
 

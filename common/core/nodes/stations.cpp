@@ -54,13 +54,16 @@ WheelTorques SimulatedRobot::TorqueSchedule::at(TimeNs t) const {
 }
 
 SimulatedRobot::SimulatedRobot(const Scenario& scenario, TimeNs join)
-    : plant_(scenario.robot),
+    : plant_(scenario.true_robot()),
+      sensor_(scenario.heading_sensor),
       station_(scenario, join),
       torques_(scenario.disturbance),
       substeps_(scenario.rates.plant_substeps),
       x_(plant_.operating_point(scenario.operating_point.linear_velocity, scenario.operating_point.heading)) {}
 
-HeadingSample SimulatedRobot::sense() const { return HeadingSample{x_[kPhi], plant_.heading_rate(x_)}; }
+HeadingSample SimulatedRobot::sense() const {
+  return HeadingSample{sensor_.heading(x_[kPhi]), sensor_.heading_rate(plant_.heading_rate(x_))};
+}
 
 SimulatedRobot::Step SimulatedRobot::step(TimeNs t) {
   Step s{x_, station_.control(t, x_)};

@@ -107,13 +107,17 @@ class OperatorStation {
 HeadingNoise heading_noise(const Noise& noise, TimeNs stamp);
 
 // The robot as the robot process simulates it: the plant, integrated finely, and its
-// on-board station. One inner step at a time.
+// on-board station. One inner step at a time. The plant is the TRUE robot
+// (scenario.true_robot(): the nominal one with scenario.plant_error); the station's
+// controller and model are the nominal scenario.robot.
 class SimulatedRobot {
  public:
-  // `join`: as for RobotStation; the plant starts at the operating point then.
+  // `join`: as for RobotStation; the plant starts at the (true plant's) operating point then.
   explicit SimulatedRobot(const Scenario& scenario, TimeNs join = 0);
 
-  // The remote orientation sensor: phi and phi' at the current instant.
+  // The remote orientation sensor: phi and phi' at the current instant, with the
+  // sensor's quantization and biases (scenario.heading_sensor): what every heading
+  // sample, uplink and loop-back alike, carries.
   HeadingSample sense() const;
   RobotStation& station() { return station_; }
   const RobotStation& station() const { return station_; }
@@ -144,6 +148,7 @@ class SimulatedRobot {
   };
 
   Plant plant_;
+  HeadingSensor sensor_;
   RobotStation station_;
   TorqueSchedule torques_;
   int substeps_;
