@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -110,12 +111,19 @@ TEST(Robustness, a_heading_bias_offsets_the_true_heading_by_minus_the_bias) {
   EXPECT_NEAR(rows.back().err_y2, -0.01, 1e-4);
 }
 
-TEST(Robustness, quantization_costs_matching_of_the_order_of_the_resolution) {
-  Scenario s = paper();
-  s.heading_sensor.resolution = 1e-4;
-  const double worst = max_abs_err_y2(run(s));
-  EXPECT_GT(worst, 1e-5);  // it is felt...
-  EXPECT_LT(worst, 2e-3);  // ... and stays of the resolution's order
+// Rounding the heading acts like a measurement error of up to half the resolution: it
+// is felt in proportion, and the loop filters it to well below the resolution.
+TEST(Robustness, quantization_costs_matching_in_proportion_to_the_resolution) {
+  const double exact = max_abs_err_y2(run(paper()));
+  std::vector<double> worst;
+  for (const double resolution : {1e-3, 1e-2}) {
+    Scenario s = paper();
+    s.heading_sensor.resolution = resolution;
+    worst.push_back(max_abs_err_y2(run(s)));
+    EXPECT_GT(worst.back(), 5.0 * exact) << resolution;
+    EXPECT_LT(worst.back(), 0.5 * resolution) << resolution;
+  }
+  EXPECT_GT(worst[1], 5.0 * worst[0]);
 }
 
 // ----- the tau sweep's flags -----------------------------------------------------------
@@ -137,6 +145,60 @@ TEST(Robustness, the_paper_design_fits_are_not_flagged) {
     EXPECT_EQ(m.saturated_steps, 0) << tau;
     EXPECT_FALSE(m.roots_too_close(0.2)) << tau << ": " << m.rightmost_root << " " << m.second_root;
   }
+}
+
+// A design that grows faster than the paper's (chi3 = 1000: tau_max = 0.337 s) at
+// tau = 0.4 s: its disturbance reaches the 24 V limit within the 30 s window, and the
+// clipped loop grows about 16 % slower than the root. The flag says so; without the
+// limit the same fit agrees with the root.
+TEST(Robustness, a_fit_whose_window_saw_saturated_drives_is_flagged) {
+  DesignParams fast;
+  fast.chi3 = 1000.0;
+  Scenario s = stability_run(fast);
+  const GrowthMeasurement clipped = measure_growth(s, 0.4, 2.0, 1e-9);
+  ASSERT_TRUE(clipped.fit.ok);
+  EXPECT_GT(clipped.saturated_steps, 0);
+  EXPECT_LT(clipped.fit.rate, 0.9 * clipped.rightmost_root.real()) << clipped.fit.rate << " " << clipped.rightmost_root;
+
+  s.safety.voltage_limit = std::numeric_limits<double>::max();  // what --no-voltage-limit sets
+  const GrowthMeasurement free_run = measure_growth(s, 0.4, 2.0, 1e-9);
+  ASSERT_TRUE(free_run.fit.ok);
+  EXPECT_EQ(free_run.saturated_steps, 0);
+  EXPECT_NEAR(free_run.fit.rate, free_run.rightmost_root.real(), 0.03 * free_run.rightmost_root.real());
+}
+
+// Saturation before the fit's window (here: only in the first second's transient) is
+// not the fit's concern.
+TEST(Robustness, saturation_outside_the_fit_window_is_not_counted_against_the_fit) {
+  Scenario s = stability_run(DesignParams{});
+  s.disturbance.torque_pulses = {{0.1, 0.05, 30.0, -30.0}};  // a kick the drives cannot follow at 24 V
+  SimulationSummary whole_run;
+  run(s, &whole_run);
+  ASSERT_GT(whole_run.saturated_steps, 0);
+  const GrowthMeasurement m = measure_growth(s, 0.3, 2.0, 1e-9);
+  ASSERT_TRUE(m.fit.ok);
+  EXPECT_EQ(m.saturated_steps, 0);
+}
+
+// chi1 = 1.6 next to the quadratic factor's rightmost root at tau = 0.3 s (chi3 =
+// chi2 makes it real, at -1.656): two real modes of nearly equal rate, which the fit
+// mixes (it lands outside both). Flagged; chi1 = 1.0, far from it, is not.
+TEST(Robustness, a_fit_whose_two_rightmost_modes_are_too_close_is_flagged) {
+  DesignParams close;
+  close.chi1 = 1.6;
+  close.chi3 = close.chi2;
+  const GrowthMeasurement m = measure_growth(stability_run(close), 0.3, 2.0, 1e-9);
+  EXPECT_NEAR(m.rightmost_root.real(), -1.6, 1e-9);
+  EXPECT_EQ(m.rightmost_root.imag(), 0.0);
+  EXPECT_NEAR(m.second_root.real(), -1.656, 1e-3);
+  EXPECT_EQ(m.second_root.imag(), 0.0);
+  EXPECT_TRUE(m.roots_too_close(0.2));
+  EXPECT_EQ(m.saturated_steps, 0);
+
+  close.chi1 = 1.0;
+  const GrowthMeasurement apart = measure_growth(stability_run(close), 0.3, 2.0, 1e-9);
+  EXPECT_FALSE(apart.roots_too_close(0.2)) << apart.rightmost_root << " " << apart.second_root;
+  EXPECT_NEAR(apart.fit.rate, apart.rightmost_root.real(), 0.03 * std::abs(apart.rightmost_root.real()));
 }
 
 }  // namespace
