@@ -84,6 +84,34 @@ check "sweep.csv has two delays" test "$(wc -l < "$tmp/stab/sweep/sweep.csv")" -
 check "roots.csv is written" test -s "$tmp/stab/sweep/roots.csv"
 check "tau 0.45 decays, tau 0.55 grows" awk -F, 'NR==2 { d = ($2 < 0) } NR==3 { g = ($2 > 0) } END { exit !(d && g) }' \
   "$tmp/stab/sweep/sweep.csv"
+check "sweep.csv has the trust flags' columns" grep -q \
+  '^tau,fitted_rate,rightmost_root_real,rightmost_root_imag,tau_max,second_root_real,second_root_imag,saturated_steps,flag_saturated,flag_roots_close$' \
+  "$tmp/stab/sweep/sweep.csv"
+check "the paper design's fits at 0.45 and 0.55 s are not flagged" \
+  awk -F, 'NR > 1 && ($9 != 0 || $10 != 0) { bad = 1 } END { exit bad }' "$tmp/stab/sweep/sweep.csv"
+check "... and no warning is printed" bash -c "! grep -q '^warning' '$tmp/sweep.out'"
+
+# 5. Fits that cannot be trusted are flagged (docs/robustness.md): a design that grows
+# faster than the paper's saturates at 24 V within the window; without the limit it does not.
+"$sim" --scenario "$root/deploy/scenarios/stability.yaml" --set design.chi3=1000 --output "$tmp/fast" \
+  --sweep-tau 0.4:0.4:0.1 --quiet > "$tmp/fast.out" 2>&1
+check "a saturated fit is flagged in sweep.csv" awk -F, 'NR == 2 { ok = ($8 > 0 && $9 == 1 && $10 == 0) } END { exit !ok }' \
+  "$tmp/fast/sweep/sweep.csv"
+check "... with a warning naming the delay and the limit" grep -q '^warning: tau 0.4000 s: the drives saturated at 24 V' \
+  "$tmp/fast.out"
+"$sim" --scenario "$root/deploy/scenarios/stability.yaml" --set design.chi3=1000 --output "$tmp/fast_free" \
+  --sweep-tau 0.4:0.4:0.1 --no-voltage-limit --quiet > "$tmp/fast_free.out" 2>&1
+check "--no-voltage-limit: nothing saturates, nothing is flagged" \
+  awk -F, 'NR == 2 { ok = ($8 == 0 && $9 == 0 && $10 == 0) } END { exit !ok }' "$tmp/fast_free/sweep/sweep.csv"
+expect_error "--no-voltage-limit excludes a --set of the limit" "--no-voltage-limit: cannot be combined with --set safety.voltage_limit" \
+  --scenario "$root/deploy/scenarios/stability.yaml" --no-voltage-limit --set safety.voltage_limit=30 --sweep-tau 0.4:0.4:0.1
+# chi1 next to the quadratic factor's real rightmost root: two modes of nearly equal rate.
+"$sim" --scenario "$root/deploy/scenarios/stability.yaml" --set design.chi1=1.6 --set design.chi3=217.2061 \
+  --output "$tmp/close" --sweep-tau 0.3:0.3:0.1 --quiet > "$tmp/close.out" 2>&1
+check "two rightmost roots too close to separate are flagged" \
+  awk -F, 'NR == 2 { ok = ($9 == 0 && $10 == 1) } END { exit !ok }' "$tmp/close/sweep/sweep.csv"
+check "... with a warning naming both roots" grep -q '^warning: tau 0.3000 s: the two rightmost roots -1.60000+0.00000i and -1.65616' \
+  "$tmp/close.out"
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
