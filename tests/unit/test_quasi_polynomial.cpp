@@ -522,5 +522,33 @@ TEST(DelayMargin, RejectsNonHurwitzOrNonRetarded) {
                std::invalid_argument);
 }
 
+// The sweep's second mode: one root per conjugate pair, by decreasing real part.
+TEST(QuasiPolynomial, rightmost_modes_of_a_polynomial_list_each_conjugate_pair_once) {
+  // (s + 0.5)(s + 2)(s^2 + 2 s + 5): modes -0.5, -1 + 2j, -2.
+  const Polynomial p = Polynomial({0.5, 1.0}) * Polynomial({2.0, 1.0}) * Polynomial({5.0, 2.0, 1.0});
+  const auto modes = QuasiPolynomial(p, Polynomial(), 0.0).rightmost_modes(3);
+  ASSERT_EQ(modes.size(), 3u);
+  EXPECT_NEAR(modes[0].real(), -0.5, 1e-12);
+  EXPECT_EQ(modes[0].imag(), 0.0);
+  EXPECT_NEAR(modes[1].real(), -1.0, 1e-12);
+  EXPECT_NEAR(modes[1].imag(), 2.0, 1e-12);
+  EXPECT_NEAR(modes[2].real(), -2.0, 1e-12);
+  EXPECT_EQ(QuasiPolynomial(p, Polynomial(), 0.0).rightmost_modes(10).size(), 3u);  // no more than there are
+}
+
+TEST(QuasiPolynomial, rightmost_modes_with_a_delay_start_at_the_rightmost_root) {
+  // (s + chi1)(s^2 + chi2 s + chi3 e^{-s tau}), the paper's design at tau = 0.3 s: the
+  // quadratic's complex pair first, then the real root -chi1.
+  const double chi1 = 1.42662, chi2 = 217.2061, chi3 = 676.2171;
+  const Polynomial factor({chi1, 1.0});
+  const QuasiPolynomial q(factor * Polynomial({0.0, chi2, 1.0}), factor * chi3, 0.3);
+  const auto modes = q.rightmost_modes(2);
+  ASSERT_EQ(modes.size(), 2u);
+  EXPECT_LT(std::abs(modes[0] - q.rightmost_root()), 1e-9);
+  EXPECT_GT(modes[0].imag(), 0.0);
+  EXPECT_NEAR(modes[1].real(), -chi1, 1e-9);
+  EXPECT_EQ(modes[1].imag(), 0.0);
+}
+
 }  // namespace
 }  // namespace ddmr::core
