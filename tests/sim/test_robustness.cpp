@@ -180,6 +180,19 @@ TEST(Robustness, saturation_outside_the_fit_window_is_not_counted_against_the_fi
   EXPECT_EQ(m.saturated_steps, 0);
 }
 
+// The paper's design at tau = 0.7 s without the voltage limit: the growing oscillation
+// drives the heading rate beyond the screens' bound, the robot stops, and the fit
+// measures the stop, not the mode. Flagged; at 0.6 s the robot stays in closed loop.
+TEST(Robustness, a_fit_whose_window_saw_the_safe_mode_is_flagged) {
+  Scenario s = stability_run(DesignParams{});
+  s.safety.voltage_limit = std::numeric_limits<double>::max();
+  const GrowthMeasurement stopped = measure_growth(s, 0.7, 2.0, 1e-9);
+  EXPECT_GT(stopped.safe_mode_rows, 0);
+  EXPECT_EQ(stopped.saturated_steps, 0);
+  const GrowthMeasurement engaged = measure_growth(s, 0.6, 2.0, 1e-9);
+  EXPECT_EQ(engaged.safe_mode_rows, 0);
+}
+
 // chi1 = 1.6 next to the quadratic factor's rightmost root at tau = 0.3 s (chi3 =
 // chi2 makes it real, at -1.656): two real modes of nearly equal rate, which the fit
 // mixes (it lands outside both). Flagged; chi1 = 1.0, far from it, is not.

@@ -85,10 +85,10 @@ check "roots.csv is written" test -s "$tmp/stab/sweep/roots.csv"
 check "tau 0.45 decays, tau 0.55 grows" awk -F, 'NR==2 { d = ($2 < 0) } NR==3 { g = ($2 > 0) } END { exit !(d && g) }' \
   "$tmp/stab/sweep/sweep.csv"
 check "sweep.csv has the trust flags' columns" grep -q \
-  '^tau,fitted_rate,rightmost_root_real,rightmost_root_imag,tau_max,second_root_real,second_root_imag,saturated_steps,flag_saturated,flag_roots_close$' \
+  '^tau,fitted_rate,rightmost_root_real,rightmost_root_imag,tau_max,second_root_real,second_root_imag,saturated_steps,flag_saturated,flag_roots_close,safe_mode_rows,flag_safe_mode$' \
   "$tmp/stab/sweep/sweep.csv"
 check "the paper design's fits at 0.45 and 0.55 s are not flagged" \
-  awk -F, 'NR > 1 && ($9 != 0 || $10 != 0) { bad = 1 } END { exit bad }' "$tmp/stab/sweep/sweep.csv"
+  awk -F, 'NR > 1 && ($9 != 0 || $10 != 0 || $12 != 0) { bad = 1 } END { exit bad }' "$tmp/stab/sweep/sweep.csv"
 check "... and no warning is printed" bash -c "! grep -q '^warning' '$tmp/sweep.out'"
 
 # 5. Fits that cannot be trusted are flagged (docs/robustness.md): a design that grows

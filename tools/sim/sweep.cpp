@@ -40,7 +40,7 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
   core::CsvWriter table(dir + "/sweep.csv",
                         {"tau", "fitted_rate", "rightmost_root_real", "rightmost_root_imag", "tau_max",
                          "second_root_real", "second_root_imag", "saturated_steps", "flag_saturated",
-                         "flag_roots_close"});
+                         "flag_roots_close", "safe_mode_rows", "flag_safe_mode"});
   int flagged = 0;
   fmt::print("{:>8} {:>12} {:>12} {:>10} {:>8}\n", "tau [s]", "fitted [1/s]", "root [1/s]", "rel. diff", "points");
   for (std::size_t i = 0; i < taus.size(); ++i) {
@@ -50,9 +50,11 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
     const double fitted = m.fit.ok ? m.fit.rate : std::nan("");
     const bool saturated = m.saturated_steps > 0;
     const bool close = m.roots_too_close(options.root_separation);
+    const bool safe_mode = m.safe_mode_rows > 0;
     table.row(std::vector<double>{tau, fitted, m.rightmost_root.real(), m.rightmost_root.imag(), m.tau_max,
                                   m.second_root.real(), m.second_root.imag(),
-                                  static_cast<double>(m.saturated_steps), saturated ? 1.0 : 0.0, close ? 1.0 : 0.0});
+                                  static_cast<double>(m.saturated_steps), saturated ? 1.0 : 0.0, close ? 1.0 : 0.0,
+                                  static_cast<double>(m.safe_mode_rows), safe_mode ? 1.0 : 0.0});
 
     core::CsvWriter errors(dir + fmt::format("/errors_tau_{:.4f}.csv", tau), {"time", "err_y2"});
     for (std::size_t j = 0; j < m.time.size(); ++j) errors.row(std::vector<double>{m.time[j], m.err_y2[j]});
@@ -74,7 +76,12 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
                  tau, m.rightmost_root.real(), m.rightmost_root.imag(), m.second_root.real(), m.second_root.imag(),
                  100.0 * options.root_separation);
     }
-    flagged += (saturated || close) ? 1 : 0;
+    if (safe_mode) {
+      fmt::print("warning: tau {:.4f} s: the robot left closed loop (safe mode) at {} record instants of the fit's "
+                 "window; the fitted rate is not the loop's (run the delay alone to see why)\n",
+                 tau, m.safe_mode_rows);
+    }
+    flagged += (saturated || close || safe_mode) ? 1 : 0;
     if (options.progress) {
       fmt::print(stderr, "sweep: {}/{} delays done\n", i + 1, taus.size());
     }

@@ -27,8 +27,8 @@ struct SweepOptions {
 };
 
 // Writes DIR/sweep.csv, DIR/roots.csv and DIR/errors_tau_<tau>.csv; prints a table and,
-// for every fit that cannot be trusted (saturated drives in its window, or two rightmost
-// modes too close to separate), a warning line; sweep.csv flags them in its columns.
+// for every fit that cannot be trusted (saturated drives or the safe mode in its window,
+// or two rightmost modes too close to separate), a warning line; sweep.csv flags them.
 void run_sweep(const core::Scenario& scenario, const SweepRange& range, const SweepOptions& options,
                const std::string& dir);
 

@@ -201,14 +201,19 @@ GrowthMeasurement measure_growth(Scenario scenario, double tau, double fit_start
   scenario.validate();
   GrowthMeasurement m;
   m.tau = tau;
-  std::vector<std::pair<double, std::uint64_t>> saturation;  // (t, clipped inner steps up to t)
+  struct Instant {
+    double t;
+    std::uint64_t clipped;  // inner steps clipped up to t
+    bool closed_loop;
+  };
+  std::vector<Instant> robot;
   SimulationHooks hooks;
   hooks.on_record = [&m](const RecordRow& row) {
     m.time.push_back(row.time);
     m.err_y2.push_back(row.err_y2);
   };
-  hooks.on_robot_report = [&saturation](const RobotReport& r, std::uint64_t clipped) {
-    saturation.emplace_back(to_seconds(r.t), clipped);
+  hooks.on_robot_report = [&robot](const RobotReport& r, std::uint64_t clipped) {
+    robot.push_back({to_seconds(r.t), clipped, r.mode == RobotMode::kClosedLoop});
   };
   const SimulationSummary s = simulate(scenario, hooks);
   m.fit = fit_growth_rate(m.time, m.err_y2, fit_start, floor);
@@ -217,18 +222,18 @@ GrowthMeasurement measure_growth(Scenario scenario, double tau, double fit_start
       QuasiPolynomial(characteristic_p0(scenario.design), characteristic_p1(scenario.design), tau).rightmost_modes(2);
   m.second_root = modes.size() > 1 ? modes[1] : Complex(-std::numeric_limits<double>::infinity(), 0.0);
   m.tau_max = s.stability.tau_max;
-  if (!m.fit.ok) {
-    m.saturated_steps = s.saturated_steps;
-  } else {
-    // The steps of (t_first - one record period, t_last]: those the first fitted row's
-    // state already felt, up to the last one's.
-    std::uint64_t before = 0, through = 0;
-    for (const auto& [t, clipped] : saturation) {
-      if (t < m.fit.t_first) before = clipped;
-      if (t <= m.fit.t_last) through = clipped;
-    }
-    m.saturated_steps = static_cast<std::int64_t>(through - before);
+  // The fit's window; without a fit, the window it was asked for.
+  const double first = m.fit.ok ? m.fit.t_first : fit_start;
+  const double last = m.fit.ok ? m.fit.t_last : std::numeric_limits<double>::infinity();
+  // The steps of (the record instant before `first`, last]: those the first fitted
+  // row's state already felt, up to the last one's.
+  std::uint64_t before = 0, through = 0;
+  for (const Instant& i : robot) {
+    if (i.t < first) before = i.clipped;
+    if (i.t <= last) through = i.clipped;
+    if (i.t >= first && i.t <= last && !i.closed_loop) ++m.safe_mode_rows;
   }
+  m.saturated_steps = static_cast<std::int64_t>(through - before);
   return m;
 }
 

@@ -38,6 +38,8 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
 // Two reasons not to trust the fit (docs/robustness.md):
 //  - saturated_steps > 0: the drives were clipped at the voltage limit within the fit's
 //    window, so the loop was not the linear one whose root it is compared with;
+//  - safe_mode_rows > 0: the robot left closed loop within the window (its screens
+//    rejected headings beyond their bounds, say), so the loop was not the designed one;
 //  - roots_too_close(): the two rightmost modes decay or grow at nearly the same rate, so
 //    the fitted rate may be either's or a mixture of both.
 struct GrowthMeasurement {
@@ -46,7 +48,9 @@ struct GrowthMeasurement {
   Complex rightmost_root;
   Complex second_root;  // the next mode (Im >= 0) by decreasing real part
   double tau_max;
-  std::int64_t saturated_steps = 0;  // clipped inner steps within [fit.t_first, fit.t_last] (the run's, if no fit)
+  // Within the fit's window [fit.t_first, fit.t_last] (without a fit: [fit_start, end]):
+  std::int64_t saturated_steps = 0;  // inner steps clipped at safety.voltage_limit
+  std::int64_t safe_mode_rows = 0;   // record instants at which the robot was not in closed loop
   std::vector<double> time, err_y2;  // the error signal at the record rate
   // |Re r1 - Re r2| < separation |Re r1|: within that, the fit cannot tell the modes apart.
   bool roots_too_close(double separation) const;
