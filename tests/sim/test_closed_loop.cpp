@@ -7,20 +7,13 @@
 #include "core/record/run_recorder.hpp"
 #include "core/config/scenario_yaml.hpp"
 #include "core/nodes/simulation.hpp"
+#include "closed_loop_runs.hpp"
 
 namespace ddmr::core {
 namespace {
 
-Scenario paper() { return load_scenario(DDMR_SOURCE_DIR "/deploy/scenarios/paper.yaml"); }
-
-std::vector<RecordRow> run(const Scenario& s, SimulationSummary* summary = nullptr) {
-  std::vector<RecordRow> rows;
-  SimulationHooks hooks;
-  hooks.on_record = [&rows](const RecordRow& r) { rows.push_back(r); };
-  const SimulationSummary out = simulate(s, hooks);
-  if (summary) *summary = out;
-  return rows;
-}
+using testing_runs::paper;
+using testing_runs::run;
 
 TEST(ClosedLoop, paper_scenario_matches_both_models_to_1e4) {
   SimulationSummary s;

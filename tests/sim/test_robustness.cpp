@@ -11,22 +11,15 @@
 
 #include "core/config/scenario_yaml.hpp"
 #include "core/nodes/simulation.hpp"
+#include "closed_loop_runs.hpp"
 #include "core/nodes/stations.hpp"
 #include "core/record/run_recorder.hpp"
 
 namespace ddmr::core {
 namespace {
 
-Scenario paper() { return load_scenario(DDMR_SOURCE_DIR "/deploy/scenarios/paper.yaml"); }
-
-std::vector<RecordRow> run(const Scenario& s, SimulationSummary* summary = nullptr) {
-  std::vector<RecordRow> rows;
-  SimulationHooks hooks;
-  hooks.on_record = [&rows](const RecordRow& r) { rows.push_back(r); };
-  const SimulationSummary out = simulate(s, hooks);
-  if (summary) *summary = out;
-  return rows;
-}
+using testing_runs::paper;
+using testing_runs::run;
 
 double max_abs_err_y2(const std::vector<RecordRow>& rows) {
   double m = 0.0;
