@@ -33,6 +33,7 @@ add_subdirectory(robot)
 add_subdirectory(netem)
 add_subdirectory(operator)
 add_subdirectory(tools/sim)
+add_subdirectory(tools/design)
 add_subdirectory(bench)
 
 include(CTest)
