@@ -33,6 +33,9 @@ ddmr_unit_test(test_sample_screen unit/test_sample_screen.cpp)
 ddmr_unit_test(test_watchdog unit/test_watchdog.cpp)
 ddmr_unit_test(test_safe_mode unit/test_safe_mode.cpp)
 ddmr_unit_test(test_single_writer unit/test_single_writer.cpp)
+ddmr_unit_test(test_synthesis unit/test_synthesis.cpp)
+target_link_libraries(test_synthesis PRIVATE ddmr_synthesis)
+target_compile_definitions(test_synthesis PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The DDS-Security credential check, on files the openssl command line makes.
 add_executable(test_credentials unit/test_credentials.cpp)
 target_link_libraries(test_credentials PRIVATE ddmr_security GTest::gtest_main)
@@ -53,7 +56,9 @@ set_tests_properties(core_layering PROPERTIES LABELS unit TIMEOUT 30)
 # The tools end to end: the simulator binary and the plot scripts.
 add_test(NAME ddmr_sim_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_sim.sh $<TARGET_FILE:ddmr-sim>)
 add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_plots.sh)
-set_tests_properties(ddmr_sim_end_to_end plot_scripts PROPERTIES LABELS tool TIMEOUT 300)
+add_test(NAME ddmr_design_end_to_end
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_design.sh $<TARGET_FILE:ddmr-design> $<TARGET_FILE:ddmr-sim>)
+set_tests_properties(ddmr_sim_end_to_end plot_scripts ddmr_design_end_to_end PROPERTIES LABELS tool TIMEOUT 300)
 
 # The DDS layer in one process (label dds): two participants on a per-PID domain.
 add_executable(test_dds_layer dds/test_dds_layer.cpp)

@@ -71,7 +71,7 @@ core::Scenario with_design(core::Scenario s, const core::DesignParams& d, double
 void print_design(const char* title, const core::DesignParams& d, double tau) {
   const core::StabilityReport st = core::analyse_stability(d, tau);
   const core::DesignGains g = core::derive_gains(d);
-  std::printf("%s: chi1 = %.6g 1/s, chi2 = %.6g 1/s, chi3 = %.6g 1/s^2, k2 = %.6g s\n", title, d.chi1, d.chi2,
+  std::printf("%s: chi1 = %.10g 1/s, chi2 = %.10g 1/s, chi3 = %.10g 1/s^2, k2 = %.10g s\n", title, d.chi1, d.chi2,
               d.chi3, d.k2);
   std::printf("  tau_max = %.6f s (closed form)   exact delay margin %.6f s at %.4f rad/s\n", st.tau_max,
               st.margin.tau, st.margin.frequency);

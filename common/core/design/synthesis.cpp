@@ -257,7 +257,7 @@ class Search {
 
   Point refine(Point start, bool with_voltage);
 
-  // The smallest chi1 that keeps the decay: 0.1 % (else 1, 5, 10, 25 or 50 %) above the decay of q, the
+  // The smallest chi1 that keeps the decay: 1.001 times the decay of q, else the next factor, the
   // first that is in the region, meets the constraints and whose p_a the root finder
   // certifies (-chi1 next to a near-double root of q is three roots in a cluster). The
   // fastest design needs no faster first-order factor; a smaller chi1 lowers lambda02,
@@ -266,7 +266,7 @@ class Search {
     std::optional<double> q_decay;
     evaluate(p.d, q_decay);
     if (!q_decay) return p;
-    for (double above : {1.001, 1.01, 1.05, 1.1, 1.25, 1.5}) {
+    for (double above : {1.001, 1.01, 1.05, 1.1, 1.25, 1.5, 2.0, 3.0, 5.0, 10.0}) {
       DesignParams d = p.d;
       d.chi1 = std::max(region_.chi1.lo, above * *q_decay);
       if (!(d.chi1 < p.d.chi1)) return p;
@@ -462,18 +462,23 @@ SynthesisResult Search::run() {
   std::optional<Point> chosen;
   std::optional<double> chosen_peak;
   for (std::size_t i = 0; i < finalists.size(); ++i) {
+    Point f = lower_chi1(finalists[i], false);
     std::optional<double> peak;
-    if (voltage_ok(finalists[i].d, peak)) {
-      chosen = finalists[i];
-      chosen_peak = peak;
-      if (i > 0 && options_.refine) {
-        chosen = refine(*chosen, true);
-      }
-      chosen = lower_chi1(*chosen, req_.max_voltage.has_value());
-      voltage_ok(chosen->d, chosen_peak);  // cached: it passed when it was accepted
-      break;
+    if (!voltage_ok(f.d, peak)) {
+      if (simulations_ >= options_.voltage_budget) break;
+      continue;
     }
-    if (simulations_ >= options_.voltage_budget) break;
+    if (i > 0 && req_.max_voltage && options_.refine) f = lower_chi1(refine(f, true), true);
+    try {
+      result.stability = analyse_stability(f.d, req_.tau);
+    } catch (const std::runtime_error&) {
+      ++root_failures_;  // the whole p_a not certified: the next finalist
+      continue;
+    }
+    voltage_ok(f.d, peak);  // cached: it passed when it was accepted
+    chosen = f;
+    chosen_peak = peak;
+    break;
   }
   result.evaluations = evaluations_;
   result.root_failures = root_failures_;
@@ -481,16 +486,18 @@ SynthesisResult Search::run() {
   if (!chosen) {
     std::ostringstream s;
     s.precision(6);
-    s << "no design in the searched region: --max-voltage " << *req_.max_voltage << " V is exceeded by all "
-      << simulations_ << " best designs simulated (smallest peak " << smallest_peak_ << " V)";
+    if (req_.max_voltage) {
+      s << "no design in the searched region: --max-voltage " << *req_.max_voltage << " V is exceeded by all "
+        << simulations_ << " best designs simulated (smallest peak " << smallest_peak_ << " V)";
+    } else {
+      s << "no design in the searched region: the root finder could not certify p_a for any of the "
+        << finalists.size() << " finalists";
+    }
     result.binding = s.str();
     return result;
   }
   result.found = true;
-  result.best = to_candidate(*chosen);
-  // The whole p_a, as everyone else sees the design (throws if the root finder cannot
-  // certify it: no unverified design leaves here).
-  result.stability = analyse_stability(chosen->d, req_.tau);
+  result.best = to_candidate(*chosen);  // result.stability: its whole p_a, certified above
   result.best.peak_voltage = chosen_peak;
   return result;
 }

@@ -67,7 +67,7 @@ struct SynthesisRequirement {
 struct SynthesisOptions {
   int refine_starts = 4;               // best grid cells refined (distinct (chi2, chi3))
   bool refine = true;                  // false: the coarse grid alone
-  double refine_min_step = 1e-7;       // stop when every step is below this fraction of its axis
+  double refine_min_step = 1e-6;       // stop when every step is below this fraction of its axis
   int max_evaluations = 20000;         // refinement evaluations (each a root search)
   int voltage_budget = 30;             // at most this many simulations
 };
