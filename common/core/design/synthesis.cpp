@@ -317,6 +317,16 @@ Point Search::refine(Point start, bool with_voltage) {
   }
   Point best = start;
   long used = 0;
+  // Takes d if it is feasible, better and (when asked) under the voltage cap.
+  auto try_move = [&](const DesignParams& d) {
+    ++used;
+    const Point p = evaluate(d);
+    std::optional<double> peak;
+    if (p.verdict != Verdict::kFeasible || !better(p, best)) return false;
+    if (with_voltage && !voltage_ok(p.d, peak)) return false;
+    best = p;
+    return true;
+  };
   while (used < options_.max_evaluations) {
     bool moved = false;
     for (int i = 0; i < 4 && !moved; ++i) {
@@ -327,14 +337,7 @@ Point Search::refine(Point start, bool with_voltage) {
         const double u = std::clamp(u0 + dir * step[i], to_u(i, axes[i]->lo), to_u(i, axes[i]->hi));
         if (u == u0) continue;
         field(d, i) = from_u(i, u);
-        ++used;
-        const Point p = evaluate(d);
-        std::optional<double> peak;
-        if (p.verdict != Verdict::kFeasible || !better(p, best)) continue;
-        if (with_voltage && !voltage_ok(p.d, peak)) continue;
-        best = p;
-        moved = true;
-        break;
+        if ((moved = try_move(d))) break;
       }
     }
     // Then the diagonals of each pair of axes: the best designs lie on a ridge (the double
@@ -353,14 +356,7 @@ Point Search::refine(Point start, bool with_voltage) {
           const double uj = std::clamp(to_u(j, field(d, j)) + sj * delta, to_u(j, axes[j]->lo), to_u(j, axes[j]->hi));
           field(d, i) = from_u(i, ui);
           field(d, j) = from_u(j, uj);
-          ++used;
-          const Point p = evaluate(d);
-          std::optional<double> peak;
-          if (p.verdict != Verdict::kFeasible || !better(p, best)) continue;
-          if (with_voltage && !voltage_ok(p.d, peak)) continue;
-          best = p;
-          moved = true;
-          break;
+          if ((moved = try_move(d))) break;
         }
       }
     }
