@@ -39,6 +39,10 @@ target_link_libraries(ddmr_model PUBLIC ddmr_math)
 ddmr_core_library(ddmr_design design/design.cpp)
 target_link_libraries(ddmr_design PUBLIC ddmr_math)
 
+# The search for a design meeting a delay bound (ddmr-design).
+ddmr_core_library(ddmr_synthesis design/synthesis.cpp)
+target_link_libraries(ddmr_synthesis PUBLIC ddmr_design)
+
 ddmr_core_library(ddmr_control control/onboard_controller.cpp control/outer_layer.cpp control/signals.cpp)
 target_link_libraries(ddmr_control PUBLIC ddmr_model ddmr_design)
 
