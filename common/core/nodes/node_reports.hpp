@@ -75,7 +75,7 @@ struct NetemSummary {
   LinkStats uplink, loopback, downlink;
   ClockOffset clock_offset;               // real time only (n = 0 in lockstep)
   std::optional<double> joined_at;        // [s] when the netem joined the run in progress
-  std::uint64_t foreign_samples = 0;      // netem-wide: robot_id not their partition's robot
+  std::uint64_t foreign_samples = 0;      // in this robot's partition, naming another robot_id
   // The transport's (filled by the process).
   UnexpectedWriters unexpected_raw_headings, unexpected_raw_commands;
 };
