@@ -40,6 +40,11 @@ ddmr_unit_test(test_node_cores unit/test_node_refusals.cpp unit/test_node_timing
 foreach(t test_lockstep_promises test_agreement test_node_cores)
   target_compile_definitions(${t} PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+ddmr_unit_test(test_summary_json unit/test_summary_json.cpp)
+target_link_libraries(test_summary_json PRIVATE ddmr_report)
+ddmr_unit_test(test_synthesis unit/test_synthesis.cpp)
+target_link_libraries(test_synthesis PRIVATE ddmr_synthesis)
+target_compile_definitions(test_synthesis PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The DDS-Security credential check, on files the openssl command line makes.
 add_executable(test_credentials unit/test_credentials.cpp)
 target_link_libraries(test_credentials PRIVATE ddmr_security GTest::gtest_main)
@@ -49,6 +54,8 @@ ddmr_sim_test(test_closed_loop sim/test_closed_loop.cpp)
 target_compile_definitions(test_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ddmr_sim_test(test_faults_closed_loop sim/test_faults_closed_loop.cpp)
 target_compile_definitions(test_faults_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ddmr_sim_test(test_robustness sim/test_robustness.cpp)
+target_compile_definitions(test_robustness PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The core's layering on its include lines: no middleware, each folder only the folders
 # below it, yaml-cpp only inside config/, the mathematics on the standard library and Eigen.
@@ -60,7 +67,9 @@ set_tests_properties(core_layering PROPERTIES LABELS unit TIMEOUT 30)
 # The tools end to end: the simulator binary and the plot scripts.
 add_test(NAME ddmr_sim_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_sim.sh $<TARGET_FILE:ddmr-sim>)
 add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_plots.sh)
-set_tests_properties(ddmr_sim_end_to_end plot_scripts PROPERTIES LABELS tool TIMEOUT 300)
+add_test(NAME ddmr_design_end_to_end
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_design.sh $<TARGET_FILE:ddmr-design> $<TARGET_FILE:ddmr-sim>)
+set_tests_properties(ddmr_sim_end_to_end plot_scripts ddmr_design_end_to_end PROPERTIES LABELS tool TIMEOUT 300)
 
 # The DDS layer in one process (label dds): two participants on a per-PID domain.
 add_executable(test_dds_layer dds/test_dds_layer.cpp)

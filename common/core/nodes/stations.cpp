@@ -54,14 +54,16 @@ WheelTorques SimulatedRobot::TorqueSchedule::at(TimeNs t) const {
 }
 
 SimulatedRobot::SimulatedRobot(const Scenario& scenario, TimeNs join)
-    : plant_(scenario.robot),
+    : plant_(scenario.true_robot()),
+      sensor_(scenario.heading_sensor),
       station_(scenario, join),
       torques_(scenario.disturbance),
       substeps_(scenario.rates.plant_substeps),
       x_(plant_.operating_point(scenario.operating_point.linear_velocity, scenario.operating_point.heading)) {}
 
 HeadingSample SimulatedRobot::sense(TimeNs t) const {
-  return HeadingSample{x_[kPhi], plant_.heading_rate(x_), plant_.heading_acceleration(x_, torques_.at(t))};
+  return HeadingSample{sensor_.heading(x_[kPhi]), sensor_.heading_rate(plant_.heading_rate(x_)),
+                       plant_.heading_acceleration(x_, torques_.at(t))};
 }
 
 SimulatedRobot::Step SimulatedRobot::step(TimeNs t) {
