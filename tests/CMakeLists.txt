@@ -55,6 +55,8 @@ target_compile_definitions(test_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_S
 ddmr_sim_test(test_faults_closed_loop sim/test_faults_closed_loop.cpp)
 target_compile_definitions(test_faults_closed_loop PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ddmr_sim_test(test_robustness sim/test_robustness.cpp)
+ddmr_sim_test(test_sample_rates sim/test_sample_rates.cpp)
+target_compile_definitions(test_sample_rates PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_robustness PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The core's layering on its include lines: no middleware, each folder only the folders

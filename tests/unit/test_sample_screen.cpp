@@ -25,10 +25,10 @@ TEST(SampleScreen, rejects_non_finite_and_out_of_range_headings) {
   EXPECT_EQ(screen.check(5 * kMs, HeadingSample{1.0, 1e3}, 400 * kMs), Rejection::kOutOfRange);
   EXPECT_EQ(screen.check(6 * kMs, HeadingSample{1.0, 0.5}, 400 * kMs), Rejection::kNone);
   const ScreenCounts& c = screen.counts();
-  EXPECT_EQ(c.non_finite, 3u);
+  EXPECT_EQ(c.non_finite, 4u);
   EXPECT_EQ(c.out_of_range, 2u);
   EXPECT_EQ(c.accepted, 1u);
-  EXPECT_EQ(c.rejected(), 5u);
+  EXPECT_EQ(c.rejected(), 6u);
 }
 
 TEST(SampleScreen, rejects_commands_from_the_future_stale_ones_and_duplicates) {

@@ -44,8 +44,8 @@ struct Rates {
 
 struct Schemes {
   InnerLoopScheme inner_loop = InnerLoopScheme::kMidpointPrediction;  // sample_instant | midpoint_prediction
-  HoldOrder command_hold = HoldOrder::kSecond;  // zero_order | first_order | second_order
-  HoldOrder heading_hold = HoldOrder::kSecond;  // zero_order | first_order | second_order
+  HoldOrder command_hold = HoldOrder::kSecond;  // zero_order | first_order | second_order | fourth_order (docs/holds.md)
+  HoldOrder heading_hold = HoldOrder::kSecond;  // zero_order | first_order | second_order | fourth_order
 };
 
 struct OperatingPoint {
