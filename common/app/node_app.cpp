@@ -103,13 +103,17 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
   app.add_flag("--quiet", o.quiet, "log warnings and errors only");
 }
 
-core::Scenario resolve_scenario(const NodeOptions& o) {
-  core::Scenario s = core::load_scenario(o.scenario_path);
-  for (const std::string& kv : o.overrides) {
+void apply_set_options(core::Scenario& s, const std::vector<std::string>& key_values) {
+  for (const std::string& kv : key_values) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos) throw core::ConfigError("--set", "expected KEY=VALUE (got '" + kv + "')");
     core::apply_override(s, kv.substr(0, eq), kv.substr(eq + 1));
   }
+}
+
+core::Scenario resolve_scenario(const NodeOptions& o) {
+  core::Scenario s = core::load_scenario(o.scenario_path);
+  apply_set_options(s, o.overrides);
   if (o.duration) core::apply_override(s, "duration", std::to_string(*o.duration));
   if (o.clock) core::apply_override(s, "run.clock", *o.clock);
   if (o.robot_id) core::apply_override(s, "run.robot_id", std::to_string(*o.robot_id));

@@ -39,6 +39,10 @@ struct NodeOptions {
 // --security-level, --quiet).
 void add_node_options(CLI::App& app, NodeOptions& options);
 
+// Each --set KEY=VALUE, in order (ConfigError "--set" for an item without '=', the
+// scenario's own error for a bad key or value).
+void apply_set_options(core::Scenario& scenario, const std::vector<std::string>& key_values);
+
 // The scenario file with the command line applied and validated (ConfigError on bad input).
 core::Scenario resolve_scenario(const NodeOptions& options);
 

@@ -123,11 +123,7 @@ int main(int argc, char** argv) {
   try {
     // Configuration phase: every error names the option or key and exits 2.
     core::Scenario scenario = core::load_scenario(scenario_path);
-    for (const std::string& kv : overrides) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos) throw core::ConfigError("--set", "expected KEY=VALUE (got '" + kv + "')");
-      core::apply_override(scenario, kv.substr(0, eq), kv.substr(eq + 1));
-    }
+    app::apply_set_options(scenario, overrides);
     scenario.validate();
     std::string tau_source;
     if (tau_opt->count() > 0) {

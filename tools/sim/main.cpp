@@ -102,11 +102,7 @@ int main(int argc, char** argv) {
   try {
     // Configuration phase: every error here names what is wrong and exits 2.
     core::Scenario scenario = core::load_scenario(scenario_path);
-    for (const std::string& kv : overrides) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos) throw core::ConfigError("--set", "expected KEY=VALUE (got '" + kv + "')");
-      core::apply_override(scenario, kv.substr(0, eq), kv.substr(eq + 1));
-    }
+    app::apply_set_options(scenario, overrides);
     if (app.count("--duration") > 0) core::apply_override(scenario, "duration", std::to_string(duration));
     if (app.count("--output") > 0) scenario.output = output;  // "" too: validate() refuses it
     if (no_voltage_limit) {
