@@ -35,6 +35,7 @@ add_subdirectory(netem)
 add_subdirectory(operator)
 add_subdirectory(tools/sim)
 add_subdirectory(tools/design)
+add_subdirectory(tools/study)
 add_subdirectory(bench)
 
 include(CTest)
