@@ -153,6 +153,7 @@ std::string describe(const study::VarySpec& s) {
 // Runs tools/plot_study.py on DIR; its own messages (matplotlib missing, say) pass through.
 int run_plot_script(const std::string& dir) {
   const std::string script = DDMR_PLOT_STUDY_SCRIPT;
+  std::fflush(stdout);  // our lines before the script's
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("cannot start /usr/bin/python3");
   if (pid == 0) {
