@@ -72,6 +72,8 @@ add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_p
 add_test(NAME ddmr_design_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_design.sh $<TARGET_FILE:ddmr-design> $<TARGET_FILE:ddmr-sim>)
 set_tests_properties(ddmr_sim_end_to_end plot_scripts ddmr_design_end_to_end PROPERTIES LABELS tool TIMEOUT 300)
+add_test(NAME ddmr_study_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_study.sh $<TARGET_FILE:ddmr-study>)
+set_tests_properties(ddmr_study_end_to_end PROPERTIES LABELS tool TIMEOUT 120)
 
 # The DDS layer in one process (label dds): two participants on a per-PID domain.
 add_executable(test_dds_layer dds/test_dds_layer.cpp)
