@@ -15,9 +15,10 @@ import sys
 PROG = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else "plot_study.py"
 # samples.csv: sample, <varied keys...>, valid, <METRICS...>, stable
 METRICS = ["max_abs_err_y2", "max_abs_err_y1", "settling_time", "overshoot",
-           "peak_voltage", "peak_current", "growth_rate"]
+           "peak_voltage", "peak_current", "growth_rate", "saturated_steps"]
 UNITS = {"max_abs_err_y2": "rad", "max_abs_err_y1": "m/s", "settling_time": "s", "overshoot": "-",
-         "peak_voltage": "V", "peak_current": "A", "growth_rate": "1/s"}
+         "peak_voltage": "V", "peak_current": "A", "growth_rate": "1/s",
+         "saturated_steps": "-"}
 DPI = 150
 
 

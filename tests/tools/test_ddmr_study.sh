@@ -38,11 +38,11 @@ check "sample i draws the same values in a smaller study (its own stream)" \
 # 2. The files: N rows, the drawn values within their bounds, the percentiles.
 check "samples.csv has a header and 6 rows" test "$(wc -l < "$tmp/two/samples.csv")" -eq 7
 check "samples.csv's header names the varied keys and the metrics" grep -qx \
-  'sample,plant_error.chassis_mass,plant_error.chassis_inertia,valid,max_abs_err_y2,max_abs_err_y1,settling_time,overshoot,peak_voltage,peak_current,growth_rate,stable' \
+  'sample,plant_error.chassis_mass,plant_error.chassis_inertia,valid,max_abs_err_y2,max_abs_err_y1,settling_time,overshoot,peak_voltage,peak_current,growth_rate,saturated_steps,stable' \
   <(head -1 "$tmp/two/samples.csv")
 check "the uniform draws lie in [-0.05, 0.05) and differ" awk -F, 'NR > 1 { if ($2 < -0.05 || $2 >= 0.05) bad = 1; seen[$2] = 1; n++ }
   END { exit !(!bad && length(seen) == n) }' "$tmp/two/samples.csv"
-check "every sample ran and is stable" awk -F, 'NR > 1 && ($4 != 1 || $12 != 1) { bad = 1 } END { exit bad }' "$tmp/two/samples.csv"
+check "every sample ran and is stable" awk -F, 'NR > 1 && ($4 != 1 || $13 != 1) { bad = 1 } END { exit bad }' "$tmp/two/samples.csv"
 for m in max_abs_err_y2 max_abs_err_y1 peak_voltage growth_rate overshoot; do
   p5="$(json_value "$tmp/two/summary.json" metrics.$m.p5)"
   p50="$(json_value "$tmp/two/summary.json" metrics.$m.p50)"
@@ -62,7 +62,7 @@ check "the summary is printed" grep -q 'max_abs_err_y2  p5' "$tmp/two.out"
 # Beyond tau_max (0.5 s for the paper's design) every sample grows: all counted unstable.
 "$study" "${short[@]}" --vary links.tau_up=uniform:0.6:0.7 --samples 3 --output "$tmp/beyond" > /dev/null 2>&1
 check "delays beyond tau_max are counted unstable (3 of 3)" test "$(json_value "$tmp/beyond/summary.json" unstable)" = 3
-check "and marked stable = 0 with a growing fitted rate" awk -F, 'NR > 1 && !($NF == 0 && $(NF - 1) > 0) { bad = 1 } END { exit bad }' \
+check "and marked stable = 0 with a growing fitted rate" awk -F, 'NR > 1 && !($NF == 0 && $(NF - 2) > 0) { bad = 1 } END { exit bad }' \
   "$tmp/beyond/samples.csv"
 
 # A draw that breaks its key's rule is not run, and said so (half of N(0, 1e-4) is < 0).

@@ -50,7 +50,7 @@ const std::vector<MetricColumn>& metric_columns() {
       {"max_abs_err_y2", &RunMetrics::max_abs_err_y2}, {"max_abs_err_y1", &RunMetrics::max_abs_err_y1},
       {"settling_time", &RunMetrics::settling_time},   {"overshoot", &RunMetrics::overshoot},
       {"peak_voltage", &RunMetrics::peak_voltage},     {"peak_current", &RunMetrics::peak_current},
-      {"growth_rate", &RunMetrics::growth_rate},
+      {"growth_rate", &RunMetrics::growth_rate},       {"saturated_steps", &RunMetrics::saturated_steps},
   };
   return columns;
 }
@@ -392,14 +392,14 @@ int main(int argc, char** argv) {
         if (cases[i].parameter != "nominal") core::apply_override(s, cases[i].parameter, text(cases[i].error));
         cases[i].metrics = study::run_and_measure(s, metric_options);
       }, bar);
-      TextCsv csv(output + "/sensitivity.csv", {"parameter", "error", "max_abs_err_y2", "growth_rate", "stable"});
+      TextCsv csv(output + "/sensitivity.csv", {"parameter", "error", "max_abs_err_y2", "growth_rate", "stable", "saturated_steps"});
       fmt::print("ddmr-study: sensitivity to +-{} % plant error, one parameter at a time\n", text(sensitivity_percent));
-      fmt::print("  {:<36} {:>8} {:>14} {:>12}\n", "parameter", "error", "max|y2-y_m|", "rate [1/s]");
+      fmt::print("  {:<36} {:>8} {:>14} {:>12} {:>10}\n", "parameter", "error", "max|y2-y_m|", "rate [1/s]", "saturated");
       for (const Case& c : cases) {
         csv.row({c.parameter, text(c.error), text(c.metrics.max_abs_err_y2), text(c.metrics.growth_rate),
-                 c.metrics.stable ? "1" : "0"});
-        fmt::print("  {:<36} {:>+8.4f} {:>14.4e} {:>12.5f}\n", c.parameter, c.error, c.metrics.max_abs_err_y2,
-                   c.metrics.growth_rate);
+                 c.metrics.stable ? "1" : "0", text(c.metrics.saturated_steps)});
+        fmt::print("  {:<36} {:>+8.4f} {:>14.4e} {:>12.5f} {:>10.0f}{}\n", c.parameter, c.error, c.metrics.max_abs_err_y2,
+                   c.metrics.growth_rate, c.metrics.saturated_steps, c.metrics.stable ? "" : "   NOT STABLE");
       }
       csv.close();
       fmt::print("  wrote {}/sensitivity.csv\n", output);

@@ -160,6 +160,7 @@ RunMetrics MetricRecorder::finish(const core::SimulationSummary& summary) const 
   m.max_abs_err_y1 = summary.max_abs_err_y1;
   m.peak_voltage = summary.peak_voltage;
   m.peak_current = summary.peak_current;
+  m.saturated_steps = static_cast<double>(summary.saturated_steps);
   m.all_finite = summary.all_finite;
   m.settling_time = (any_row_ && !outside_at_end_) ? settled_from_ : kNaN;
   m.overshoot = step_.size() != 0.0 ? overshoot_ : kNaN;

@@ -67,6 +67,7 @@ struct RunMetrics {
   double peak_voltage = kNaN;    // [V]
   double peak_current = kNaN;    // [A]
   double growth_rate = kNaN;     // [1/s] fitted to y2 - y_m from fit_start; NaN: too few points above the floor
+  double saturated_steps = kNaN;  // [-] inner steps clipped at safety.voltage_limit (the loop was not linear)
   double tail_max_abs_err_y2 = kNaN;  // [rad] max |y2 - y_m| from fit_start on
   bool all_finite = false;
   bool stable = false;  // finite, and the fitted rate < 0 or the error below the floor from fit_start on
