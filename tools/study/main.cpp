@@ -6,11 +6,11 @@
 //        (percentiles, unstable count), DIR/worst_<1..3>.csv (err_y2 of the worst samples)
 //   --sensitivity PERCENT -> DIR/sensitivity.csv (plant_error of +-PERCENT per parameter)
 //   --plot -> tools/plot_study.py DIR (docs/robustness.md, "Studies")
+#include <fmt/core.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <fmt/core.h>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -58,7 +58,8 @@ const std::vector<MetricColumn>& metric_columns() {
 // A progress bar on stderr, redrawn as tasks finish (from any worker).
 class Progress {
  public:
-  Progress(bool enabled, std::string what, std::size_t total) : enabled_(enabled), what_(std::move(what)), total_(total) {}
+  Progress(bool enabled, std::string what, std::size_t total)
+      : enabled_(enabled), what_(std::move(what)), total_(total) {}
   void done_one() {
     if (!enabled_) return;
     std::lock_guard<std::mutex> lock(mutex_);
@@ -104,7 +105,8 @@ void run_parallel(std::size_t n, unsigned threads, const std::function<void(std:
 
 std::string text(double v) { return study::value_text(v); }
 
-// A CSV of text cells (samples.csv has a text-free header but sensitivity.csv names keys).
+// A CSV of text cells: sensitivity.csv names its parameters, and each value is written in
+// its shortest round-trip form (core::CsvWriter takes doubles only).
 class TextCsv {
  public:
   TextCsv(const std::string& path, const std::vector<std::string>& header) : path_(path), out_(path) {
@@ -190,7 +192,8 @@ int main(int argc, char** argv) {
   app.add_option("--samples", samples, "number of samples");
   app.add_option("--seed", seed, "study seed: sample i draws from its own stream of (seed, i)");
   app.add_option("--output", output, "output folder")->required();
-  app.add_option("--threads", threads, "worker threads (default: one per hardware thread); results do not depend on it");
+  app.add_option("--threads", threads,
+                 "worker threads (default: one per hardware thread); results do not depend on it");
   app.add_option("--sensitivity", sensitivity_percent,
                  "one-at-a-time sweep: plant_error of +PERCENT and -PERCENT per robot parameter "
                  "(only the plant_error keys of --vary, if any)");
@@ -229,24 +232,29 @@ int main(int argc, char** argv) {
     }
     const bool sensitivity = app.count("--sensitivity") > 0;
     if (sensitivity && !(sensitivity_percent > 0.0 && sensitivity_percent < 100.0)) {
-      throw core::ConfigError("--sensitivity", "must be a percentage in (0, 100) (got " + text(sensitivity_percent) + ")");
+      throw core::ConfigError("--sensitivity",
+                              "must be a percentage in (0, 100) (got " + text(sensitivity_percent) + ")");
     }
     if (samples == 0 && !sensitivity) {
       throw core::ConfigError("--samples", "must be >= 1 (or give --sensitivity)");
     }
     if (samples > 0 && specs.empty()) throw core::ConfigError("--vary", "a study needs at least one --vary");
-    if (samples > 1000000) throw core::ConfigError("--samples", "at most 1000000 (got " + std::to_string(samples) + ")");
+    if (samples > 1000000)
+      throw core::ConfigError("--samples", "at most 1000000 (got " + std::to_string(samples) + ")");
     if (!(metric_options.settle_band > 0.0 && std::isfinite(metric_options.settle_band))) {
-      throw core::ConfigError("--settle-band", "must be a finite error > 0 rad (got " + text(metric_options.settle_band) + ")");
+      throw core::ConfigError("--settle-band",
+                              "must be a finite error > 0 rad (got " + text(metric_options.settle_band) + ")");
     }
     if (!(metric_options.fit_start >= 0.0 && metric_options.fit_start < base.duration)) {
-      throw core::ConfigError("--fit-start", "must be a time in [0, duration = " + text(base.duration) +
-                                                 " s) (got " + text(metric_options.fit_start) + ")");
+      throw core::ConfigError("--fit-start", "must be a time in [0, duration = " + text(base.duration) + " s) (got " +
+                                                 text(metric_options.fit_start) + ")");
     }
     if (!(metric_options.fit_floor > 0.0 && std::isfinite(metric_options.fit_floor))) {
-      throw core::ConfigError("--fit-floor", "must be a finite error > 0 rad (got " + text(metric_options.fit_floor) + ")");
+      throw core::ConfigError("--fit-floor",
+                              "must be a finite error > 0 rad (got " + text(metric_options.fit_floor) + ")");
     }
-    if (threads < 1 || threads > 1024) throw core::ConfigError("--threads", "must be in [1, 1024] (got " + std::to_string(threads) + ")");
+    if (threads < 1 || threads > 1024)
+      throw core::ConfigError("--threads", "must be in [1, 1024] (got " + std::to_string(threads) + ")");
     core::require_writable_folder(output, "--output");
     {
       std::ofstream resolved(output + "/scenario.yaml");
@@ -260,26 +268,29 @@ int main(int argc, char** argv) {
       std::mutex worst_mutex;
       const std::size_t kWorst = 3;
       Progress bar(show_progress, "samples", samples);
-      run_parallel(samples, threads, [&](std::size_t i) {
-        SampleResult& r = results[i];
-        r.values = study::draw_sample(specs, seed, i);
-        core::Scenario s;
-        try {
-          s = study::sample_scenario(base, specs, r.values);
-        } catch (const core::ConfigError& e) {
-          r.invalid_reason = e.what();
-          return;
-        }
-        WorstTrace trace{i, 0.0, {}, {}};
-        r.metrics = study::run_and_measure(s, metric_options, &trace.time, &trace.err_y2);
-        r.valid = true;
-        trace.badness = r.metrics.all_finite && std::isfinite(r.metrics.max_abs_err_y2) ? r.metrics.max_abs_err_y2
-                                                                                        : INFINITY;
-        std::lock_guard<std::mutex> lock(worst_mutex);
-        worst.push_back(std::move(trace));
-        std::sort(worst.begin(), worst.end(), worse);
-        if (worst.size() > kWorst) worst.resize(kWorst);
-      }, bar);
+      run_parallel(
+          samples, threads,
+          [&](std::size_t i) {
+            SampleResult& r = results[i];
+            r.values = study::draw_sample(specs, seed, i);
+            core::Scenario s;
+            try {
+              s = study::sample_scenario(base, specs, r.values);
+            } catch (const core::ConfigError& e) {
+              r.invalid_reason = e.what();
+              return;
+            }
+            WorstTrace trace{i, 0.0, {}, {}};
+            r.metrics = study::run_and_measure(s, metric_options, &trace.time, &trace.err_y2);
+            r.valid = true;
+            trace.badness =
+                r.metrics.all_finite && std::isfinite(r.metrics.max_abs_err_y2) ? r.metrics.max_abs_err_y2 : INFINITY;
+            std::lock_guard<std::mutex> lock(worst_mutex);
+            worst.push_back(std::move(trace));
+            std::sort(worst.begin(), worst.end(), worse);
+            if (worst.size() > kWorst) worst.resize(kWorst);
+          },
+          bar);
 
       std::vector<std::string> header{"sample"};
       for (const auto& s : specs) header.push_back(s.key);
@@ -336,9 +347,11 @@ int main(int argc, char** argv) {
       for (std::size_t k = 0; k < worst.size(); ++k) {
         const std::string name = "worst_" + std::to_string(k + 1) + ".csv";
         TextCsv trace(output + "/" + name, {"time", "err_y2"});
-        for (std::size_t n = 0; n < worst[k].time.size(); ++n) trace.row({text(worst[k].time[n]), text(worst[k].err_y2[n])});
+        for (std::size_t n = 0; n < worst[k].time.size(); ++n)
+          trace.row({text(worst[k].time[n]), text(worst[k].err_y2[n])});
         trace.close();
-        j["worst"].push_back({{"file", name}, {"sample", worst[k].sample},
+        j["worst"].push_back({{"file", name},
+                              {"sample", worst[k].sample},
                               {"max_abs_err_y2", json_number(results[worst[k].sample].metrics.max_abs_err_y2)}});
       }
       app::write_json_file(output + "/summary.json", j);
@@ -347,12 +360,15 @@ int main(int argc, char** argv) {
                  samples, base.name, seed, unstable, invalid);
       for (const auto& c : metric_columns()) {
         const auto& m = j["metrics"][c.name];
-        auto show = [](const nlohmann::json& v) { return v.is_null() ? std::string("-") : fmt::format("{:.4g}", v.get<double>()); };
+        auto show = [](const nlohmann::json& v) {
+          return v.is_null() ? std::string("-") : fmt::format("{:.4g}", v.get<double>());
+        };
         fmt::print("  {:<15} p5 {:>10}  p50 {:>10}  p95 {:>10}  max {:>10}\n", c.name, show(m["p5"]), show(m["p50"]),
                    show(m["p95"]), show(m["max"]));
       }
       for (const auto& bad : invalid_samples) {
-        fmt::print("warning: sample {} not run: {}\n", bad["sample"].get<std::size_t>(), bad["error"].get<std::string>());
+        fmt::print("warning: sample {} not run: {}\n", bad["sample"].get<std::size_t>(),
+                   bad["error"].get<std::string>());
       }
       fmt::print("  wrote {}/samples.csv, summary.json, worst_*.csv, scenario.yaml\n", output);
     }
@@ -386,20 +402,26 @@ int main(int argc, char** argv) {
         cases.push_back({p, -sensitivity_percent / 100.0, {}});
       }
       Progress bar(show_progress, "sensitivity", cases.size());
-      run_parallel(cases.size(), threads, [&](std::size_t i) {
-        core::Scenario s = base;
-        // Alone: this one error, the scenario's other values as they are.
-        if (cases[i].parameter != "nominal") core::apply_override(s, cases[i].parameter, text(cases[i].error));
-        cases[i].metrics = study::run_and_measure(s, metric_options);
-      }, bar);
-      TextCsv csv(output + "/sensitivity.csv", {"parameter", "error", "max_abs_err_y2", "growth_rate", "stable", "saturated_steps"});
+      run_parallel(
+          cases.size(), threads,
+          [&](std::size_t i) {
+            core::Scenario s = base;
+            // Alone: this one error, the scenario's other values as they are.
+            if (cases[i].parameter != "nominal") core::apply_override(s, cases[i].parameter, text(cases[i].error));
+            cases[i].metrics = study::run_and_measure(s, metric_options);
+          },
+          bar);
+      TextCsv csv(output + "/sensitivity.csv",
+                  {"parameter", "error", "max_abs_err_y2", "growth_rate", "stable", "saturated_steps"});
       fmt::print("ddmr-study: sensitivity to +-{} % plant error, one parameter at a time\n", text(sensitivity_percent));
-      fmt::print("  {:<36} {:>8} {:>14} {:>12} {:>10}\n", "parameter", "error", "max|y2-y_m|", "rate [1/s]", "saturated");
+      fmt::print("  {:<36} {:>8} {:>14} {:>12} {:>10}\n", "parameter", "error", "max|y2-y_m|", "rate [1/s]",
+                 "saturated");
       for (const Case& c : cases) {
         csv.row({c.parameter, text(c.error), text(c.metrics.max_abs_err_y2), text(c.metrics.growth_rate),
                  c.metrics.stable ? "1" : "0", text(c.metrics.saturated_steps)});
-        fmt::print("  {:<36} {:>+8.4f} {:>14.4e} {:>12.5f} {:>10.0f}{}\n", c.parameter, c.error, c.metrics.max_abs_err_y2,
-                   c.metrics.growth_rate, c.metrics.saturated_steps, c.metrics.stable ? "" : "   NOT STABLE");
+        fmt::print("  {:<36} {:>+8.4f} {:>14.4e} {:>12.5f} {:>10.0f}{}\n", c.parameter, c.error,
+                   c.metrics.max_abs_err_y2, c.metrics.growth_rate, c.metrics.saturated_steps,
+                   c.metrics.stable ? "" : "   NOT STABLE");
       }
       csv.close();
       fmt::print("  wrote {}/sensitivity.csv\n", output);
@@ -408,7 +430,8 @@ int main(int argc, char** argv) {
     if (plot) {
       const int rc = run_plot_script(output);
       if (rc != 0) {
-        std::fprintf(stderr, "ddmr-study: error: tools/plot_study.py failed (exit %d); the study's files are written\n", rc);
+        std::fprintf(stderr, "ddmr-study: error: tools/plot_study.py failed (exit %d); the study's files are written\n",
+                     rc);
         return 1;
       }
     }

@@ -168,7 +168,8 @@ RunMetrics MetricRecorder::finish(const core::SimulationSummary& summary) const 
   m.growth_rate = fit.ok ? fit.rate : kNaN;
   double tail = 0.0;
   for (std::size_t i = 0; i < time_.size(); ++i) {
-    if (time_[i] >= options_.fit_start) tail = std::max(tail, std::isfinite(err_y2_[i]) ? std::abs(err_y2_[i]) : INFINITY);
+    if (time_[i] >= options_.fit_start)
+      tail = std::max(tail, std::isfinite(err_y2_[i]) ? std::abs(err_y2_[i]) : INFINITY);
   }
   m.tail_max_abs_err_y2 = tail;
   m.stable = m.all_finite && ((fit.ok && fit.rate < 0.0) || tail < options_.fit_floor);

@@ -17,8 +17,8 @@ struct VarySpec {
   enum class Kind { kUniform, kNormal };
   std::string key;  // a dotted scenario key, as --set takes it
   Kind kind = Kind::kUniform;
-  double a = 0.0;   // LO or MEAN
-  double b = 0.0;   // HI or SD
+  double a = 0.0;  // LO or MEAN
+  double b = 0.0;  // HI or SD
   double centre() const { return kind == Kind::kUniform ? 0.5 * (a + b) : a; }
 };
 // Throws std::invalid_argument with the rule (the caller names the option).
@@ -60,14 +60,14 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // What one run measured. NaN where a figure does not exist (see the fields).
 struct RunMetrics {
-  double max_abs_err_y2 = kNaN;  // [rad] max |y2 - y_m|
-  double max_abs_err_y1 = kNaN;  // [m/s] max |y1 - y1_model|
-  double settling_time = kNaN;   // [s] first time after which |y2 - y_m| < band; NaN: not settled by the end
-  double overshoot = kNaN;       // [-] max(0, y2 past the first heading step's target) / |step|; NaN: no step
-  double peak_voltage = kNaN;    // [V]
-  double peak_current = kNaN;    // [A]
-  double growth_rate = kNaN;     // [1/s] fitted to y2 - y_m from fit_start; NaN: too few points above the floor
-  double saturated_steps = kNaN;  // [-] inner steps clipped at safety.voltage_limit (the loop was not linear)
+  double max_abs_err_y2 = kNaN;       // [rad] max |y2 - y_m|
+  double max_abs_err_y1 = kNaN;       // [m/s] max |y1 - y1_model|
+  double settling_time = kNaN;        // [s] first time after which |y2 - y_m| < band; NaN: not settled by the end
+  double overshoot = kNaN;            // [-] max(0, y2 past the first heading step's target) / |step|; NaN: no step
+  double peak_voltage = kNaN;         // [V]
+  double peak_current = kNaN;         // [A]
+  double growth_rate = kNaN;          // [1/s] fitted to y2 - y_m from fit_start; NaN: too few points above the floor
+  double saturated_steps = kNaN;      // [-] inner steps clipped at safety.voltage_limit (the loop was not linear)
   double tail_max_abs_err_y2 = kNaN;  // [rad] max |y2 - y_m| from fit_start on
   bool all_finite = false;
   bool stable = false;  // finite, and the fitted rate < 0 or the error below the floor from fit_start on
@@ -97,8 +97,8 @@ class MetricRecorder {
   MetricOptions options_;
   HeadingStep step_;
   std::vector<double> time_, err_y2_;
-  double settled_from_ = 0.0;   // the row after the latest one outside the band
-  bool outside_at_end_ = false; // the latest row was outside the band: not settled (yet)
+  double settled_from_ = 0.0;    // the row after the latest one outside the band
+  bool outside_at_end_ = false;  // the latest row was outside the band: not settled (yet)
   bool any_row_ = false;
   double overshoot_ = 0.0;
 };
