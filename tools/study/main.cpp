@@ -208,11 +208,7 @@ int main(int argc, char** argv) {
   try {
     // Configuration phase: every error names what is wrong and exits 2.
     core::Scenario base = core::load_scenario(scenario_path);
-    for (const std::string& kv : overrides) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos) throw core::ConfigError("--set", "expected KEY=VALUE (got '" + kv + "')");
-      core::apply_override(base, kv.substr(0, eq), kv.substr(eq + 1));
-    }
+    app::apply_set_options(base, overrides);
     base.output = output;
     base.validate();
     std::vector<study::VarySpec> specs;
