@@ -24,7 +24,7 @@ COPY idl idl
 COPY robot robot
 COPY netem netem
 COPY operator operator
-COPY tools/sim tools/sim
+COPY tools tools
 COPY bench bench
 COPY deploy/dds deploy/dds
 COPY deploy/container-entry.sh deploy/
