@@ -6,16 +6,7 @@
 set -u
 design="$1"
 sim="$2"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-passed=0
-failed=0
-check() {  # check NAME COMMAND...: passes when the command succeeds
-  local name="$1"
-  shift
-  if "$@"; then passed=$((passed + 1)); echo "PASS: $name"; else failed=$((failed + 1)); echo "FAIL: $name"; fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/harness.sh"
 paper="$root/deploy/scenarios/paper.yaml"
 small=(--chi1 0.5:20:7 --chi2 50:217.2061:6 --chi3 50:2000:7 --k2 0:0.3:4)
 

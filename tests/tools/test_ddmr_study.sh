@@ -5,19 +5,8 @@
 #   tests/tools/test_ddmr_study.sh path/to/ddmr-study
 set -u
 study="$1"
-root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+source "$(dirname "${BASH_SOURCE[0]}")/harness.sh"
 paper="$root/deploy/scenarios/paper.yaml"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
-passed=0
-failed=0
-check() {  # check NAME COMMAND...: passes when the command succeeds
-  local name="$1"
-  shift
-  if "$@"; then passed=$((passed + 1)); echo "PASS: $name"; else failed=$((failed + 1)); echo "FAIL: $name"; fi
-}
-json_value() { /usr/bin/python3 "$root/tests/integration/csvtools.py" json "$1" "$2"; }
-below() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 <= b + 0) }'; }
 # A short study: 2 s runs (the heading step is at 0.5 s), the fit from 1 s.
 short=(--scenario "$paper" --set duration=2 --fit-start 1 --quiet)
 mass=(--vary plant_error.chassis_mass=uniform:-0.05:0.05 --vary plant_error.chassis_inertia=normal:0:0.02)
