@@ -5,8 +5,9 @@
 namespace ddmr::core {
 
 OuterLayer::OuterLayer(const DesignParams& design, const ReferenceModel& model, TimeNs tau_total,
-                       double initial_heading)
+                       double initial_heading, HoldOrder command_hold)
     : gains_(derive_gains(design)),
+      command_hold_(command_hold),
       model_(model),
       p0_(characteristic_p0(design)),
       p1_(characteristic_p1(design)),
@@ -49,15 +50,16 @@ OuterLayerOutput OuterLayer::step(TimeNs t, double r, double w1, const DelayedHe
   const double k1 = gains_.k1, k2 = gains_.k2;
   out.command.w1 = w1;
   out.command.w2_tilde = k1 * psi.psi5 + k2 * psi.psi6 + out.g;
-  // d/dt of w2_tilde with psi5' = psi6, psi6' = phi'' and, from a fourth-order heading
-  // hold, phi''' = phi_jerk (0 otherwise); phi'''' is not known here.
+  // d/dt of w2_tilde with psi5' = psi6 and psi6' = phi''. For the fourth-order command
+  // hold, also the next two derivatives, with phi''' and phi'''' from the fourth-order
+  // heading hold (phi''''' is not known here); the other holds need none of them.
   out.command.w2_tilde_rate = k1 * psi.psi6 + k2 * psi.phi_ddot + out.g_rate;
   out.command.w2_tilde_acc = k1 * psi.phi_ddot + out.g_acc;
-  if (psi.phi_jerk != 0.0) {
+  if (command_hold_ == HoldOrder::kFourth) {
     out.command.w2_tilde_acc += k2 * psi.phi_jerk;
+    out.command.w2_tilde_jerk = k1 * psi.phi_jerk + k2 * psi.phi_snap + precompensator(now, delayed, 3);
+    out.command.w2_tilde_snap = k1 * psi.phi_snap + precompensator(now, delayed, 4);
   }
-  out.command.w2_tilde_jerk = k1 * psi.phi_jerk + k2 * psi.phi_snap + precompensator(now, delayed, 3);
-  out.command.w2_tilde_snap = k1 * psi.phi_snap + precompensator(now, delayed, 4);
   out.command.heading_stamp = psi.stamp;
   return out;
 }

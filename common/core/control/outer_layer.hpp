@@ -19,8 +19,10 @@ struct OuterLayerOutput {
 class OuterLayer {
  public:
   // tau_total [ns] = tau_up + tau_down, the delay every feedback path sees. The model
-  // starts at rest with output `initial_heading` (the operating point).
-  OuterLayer(const DesignParams& design, const ReferenceModel& model, TimeNs tau_total, double initial_heading);
+  // starts at rest with output `initial_heading` (the operating point). `command_hold`:
+  // how the robot holds the commands, hence which derivatives they must carry.
+  OuterLayer(const DesignParams& design, const ReferenceModel& model, TimeNs tau_total, double initial_heading,
+             HoldOrder command_hold = HoldOrder::kSecond);
 
   // One tick at t (non-decreasing): r and w1 are the commands in force from t on,
   // psi the delayed heading seen at t.
@@ -37,6 +39,7 @@ class OuterLayer {
                         int extra) const;
 
   DesignGains gains_;
+  HoldOrder command_hold_;
   const ReferenceModel& model_;
   Polynomial p0_, p1_;
   TimeNs tau_total_;

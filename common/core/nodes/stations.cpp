@@ -145,7 +145,7 @@ OperatorStation::OperatorStation(const Scenario& scenario)
       timing_(resolve_timing(scenario)),
       model_(scenario.reference_model),
       resting_r_(resting_reference(scenario, model_)),
-      outer_(scenario.design, model_, timing_.tau, resting_r_),
+      outer_(scenario.design, model_, timing_.tau, resting_r_, scenario.schemes.command_hold),
       uplink_(timing_.tau_up, resting_heading(scenario)),
       period_(timing_.outer) {}
 
