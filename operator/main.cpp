@@ -55,6 +55,7 @@ int operator_main(int argc, char** argv) {
         if (!link) return 130;
         core::adopt_links_as_operator(scenario, dds::from_wire(*link), force);
         if (realtime) core::validate_for_realtime(scenario);
+        const core::RunTiming timing = core::resolve_timing(scenario);  // with the adopted delays
         io.design.write(dds::to_wire(core::announce_design(scenario)));
         // In lockstep the netem must read our markers from the first one on (the robot reads
         // them too): a marker sent before its reader matched is lost, and the run stalls.
@@ -73,7 +74,7 @@ int operator_main(int argc, char** argv) {
           if (!wire) return 130;
           start = dds::from_wire(*wire);
           core::check_run_start(scenario, *start);
-          join = core::operator_join(*start, app::steady_now(), core::resolve_timing(scenario).outer);
+          join = core::operator_join(*start, app::steady_now(), timing.outer);
           if (join > 0) scenario.output += "/joined-" + std::to_string(join / 1'000'000) + "ms";
         }
         std::filesystem::create_directories(scenario.output);
@@ -110,27 +111,26 @@ int operator_main(int argc, char** argv) {
                                       scenario.output});
         }
         const auto wall_start = std::chrono::steady_clock::now();
-        std::optional<core::LoopTiming::Report> timing;
+        std::optional<core::LoopTiming::Report> loop_timing;
         if (realtime) {
           node.catch_up();
-          timing = app::run_realtime(node, start->epoch, transport);
+          loop_timing = app::run_realtime(node, start->epoch, transport);
         } else {
           app::run_lockstep(node, transport, timeout);
         }
 
         // The records: until the robot's telemetry is complete, then the netem's final statistics.
-        const core::RunTiming t = core::resolve_timing(scenario);
-        const std::uint64_t expected = static_cast<std::uint64_t>((t.end + t.record - 1) / t.record -
-                                                                  (join + t.record - 1) / t.record);
+        const std::uint64_t expected = static_cast<std::uint64_t>((timing.end + timing.record - 1) / timing.record -
+                                                                  (join + timing.record - 1) / timing.record);
         const auto drain_all = [&] { drain(run_now()); };
         if (!op::record_until(io, drain_all, timeout, [&] { return recorder.robot_rows() >= expected; })) {
           spdlog::warn("operator: recorded {} of {} robot telemetry rows", recorder.robot_rows(), expected);
         }
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-        op::record_until(io, drain_all, timeout, [&] { return recorder.has_final_stats(t.end); });
+        op::record_until(io, drain_all, timeout, [&] { return recorder.has_final_stats(timing.end); });
         recorder.close();
         if (tap) tap->close();
-        op::write_summary(scenario, recorder, op::summary(node, io, timing), wall);
+        op::write_summary(scenario, recorder, op::summary(node, io, loop_timing), wall);
         io.flush(timeout);
         return app::stop_requested() ? 130 : 0;
       });
