@@ -36,6 +36,7 @@ add_subdirectory(operator)
 add_subdirectory(tools/sim)
 add_subdirectory(tools/design)
 add_subdirectory(tools/study)
+add_subdirectory(tools/robust)
 add_subdirectory(bench)
 
 include(CTest)

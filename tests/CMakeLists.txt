@@ -27,6 +27,7 @@ ddmr_unit_test(test_delay_history unit/test_delay_history.cpp)
 ddmr_unit_test(test_scenario unit/test_scenario.cpp)
 target_compile_definitions(test_scenario PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ddmr_unit_test(test_growth_fit unit/test_growth_fit.cpp)
+ddmr_unit_test(test_linearised_loop unit/test_linearised_loop.cpp)
 ddmr_unit_test(test_netem unit/test_netem.cpp)
 ddmr_unit_test(test_loop_timing unit/test_loop_timing.cpp)
 ddmr_unit_test(test_sample_screen unit/test_sample_screen.cpp)
@@ -71,7 +72,9 @@ add_test(NAME ddmr_sim_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools
 add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_plots.sh)
 add_test(NAME ddmr_design_end_to_end
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_design.sh $<TARGET_FILE:ddmr-design> $<TARGET_FILE:ddmr-sim>)
-set_tests_properties(ddmr_sim_end_to_end plot_scripts ddmr_design_end_to_end PROPERTIES LABELS tool TIMEOUT 300)
+add_test(NAME ddmr_robust_end_to_end
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_robust.sh $<TARGET_FILE:ddmr-robust>)
+set_tests_properties(ddmr_sim_end_to_end plot_scripts ddmr_design_end_to_end ddmr_robust_end_to_end PROPERTIES LABELS tool TIMEOUT 300)
 add_test(NAME ddmr_study_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_study.sh $<TARGET_FILE:ddmr-study>)
 set_tests_properties(ddmr_study_end_to_end PROPERTIES LABELS tool TIMEOUT 120)
 

@@ -43,7 +43,8 @@ target_link_libraries(ddmr_design PUBLIC ddmr_math)
 ddmr_core_library(ddmr_synthesis design/synthesis.cpp)
 target_link_libraries(ddmr_synthesis PUBLIC ddmr_design)
 
-ddmr_core_library(ddmr_control control/onboard_controller.cpp control/outer_layer.cpp control/signals.cpp)
+ddmr_core_library(ddmr_control control/onboard_controller.cpp control/outer_layer.cpp control/signals.cpp
+                  control/linearised_loop.cpp)
 target_link_libraries(ddmr_control PUBLIC ddmr_model ddmr_design)
 
 ddmr_core_library(ddmr_safety safety/watchdog.cpp safety/safe_mode.cpp safety/sample_screen.cpp)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/config/scenario_yaml.hpp"
+#include "core/control/linearised_loop.hpp"
 #include "core/nodes/simulation.hpp"
 #include "closed_loop_runs.hpp"
 #include "core/nodes/stations.hpp"
@@ -205,6 +206,55 @@ TEST(Robustness, a_fit_whose_two_rightmost_modes_are_too_close_is_flagged) {
   const GrowthMeasurement apart = measure_growth(stability_run(close), 0.3, 2.0, 1e-9);
   EXPECT_FALSE(apart.roots_too_close(0.2)) << apart.rightmost_root << " " << apart.second_root;
   EXPECT_NEAR(apart.fit.rate, apart.rightmost_root.real(), 0.03 * std::abs(apart.rightmost_root.real()));
+}
+
+// ----- robust stability: predicted by the linearised true loop, measured ----------
+
+std::size_t parameter_index(const char* name) {
+  const auto& f = robot_param_fields();
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (std::string(f[i].name) == name) return i;
+  }
+  throw std::invalid_argument(name);
+}
+
+Scenario with_error(Scenario s, const char* parameter, double error) {
+  s.plant_error.relative[parameter_index(parameter)] = error;
+  s.validate();
+  return s;
+}
+
+// Two perturbed plants, one that decays and one that grows at tau = 0.3 s: the fitted
+// rate of y2 - y_m agrees with the linearised true loop's root, and not with the
+// design's p_a (which the exact model would have).
+TEST(Robustness, the_linearised_true_loop_predicts_the_fitted_rate_of_perturbed_plants) {
+  const Complex nominal = analyse_stability(DesignParams{}, 0.3).rightmost_root;
+  for (const auto& [parameter, error] : {std::pair{"torque_constant", 0.2}, std::pair{"chassis_inertia", -0.8}}) {
+    const Scenario s = with_error(stability_run(DesignParams{}), parameter, error);
+    const GrowthMeasurement m = measure_growth(s, 0.3, 2.0, 1e-9);
+    ASSERT_TRUE(m.fit.ok) << parameter;
+    EXPECT_EQ(m.saturated_steps, 0) << parameter;
+    EXPECT_FALSE(m.roots_too_close(0.2)) << parameter;
+    const double predicted = m.rightmost_root.real();
+    EXPECT_NEAR(m.fit.rate, predicted, 0.05 * std::abs(predicted)) << parameter << " " << error;
+    EXPECT_GT(std::abs(m.fit.rate - nominal.real()), 0.2 * std::abs(nominal.real())) << parameter;
+  }
+}
+
+// The tolerated error is where the simulated loop turns: a plant 5 points inside it
+// decays, one 5 points beyond grows.
+TEST(Robustness, a_plant_inside_the_tolerated_error_decays_and_one_beyond_it_grows) {
+  const Scenario base = stability_run(DesignParams{});
+  const ParameterTolerance t = tolerated_error(loop_model(base), parameter_index("chassis_inertia"), 0.3, 0.9);
+  ASSERT_FALSE(t.below_capped);
+  ASSERT_GT(t.below, 0.1);
+  const GrowthMeasurement inside = measure_growth(with_error(base, "chassis_inertia", -(t.below - 0.05)), 0.3, 2.0, 1e-9);
+  const GrowthMeasurement beyond = measure_growth(with_error(base, "chassis_inertia", -(t.below + 0.05)), 0.3, 2.0, 1e-9);
+  ASSERT_TRUE(inside.fit.ok);
+  ASSERT_TRUE(beyond.fit.ok);
+  EXPECT_LT(inside.fit.rate, 0.0);
+  EXPECT_GT(beyond.fit.rate, 0.0);
+  EXPECT_EQ(beyond.saturated_steps, 0);
 }
 
 }  // namespace

@@ -35,28 +35,17 @@ check "... with one line naming tau_max >= tau_req (1 + margin)" \
   test "$(wc -l < "$tmp/none.err")" -eq 1 -a -n "$(grep 'no design in the searched region: tau_max >= tau_req (1 + margin)' "$tmp/none.err")"
 
 # 4. Bad input: exit 2 and one line naming the problem.
-expect_error() {  # expect_error NAME PATTERN ARGS...
-  local name="$1" pattern="$2"
-  shift 2
-  "$design" "$@" > /dev/null 2> "$tmp/err.txt"
-  local rc=$?
-  if [ $rc -eq 2 ] && [ "$(wc -l < "$tmp/err.txt")" -eq 1 ] && grep -q -- "$pattern" "$tmp/err.txt"; then
-    passed=$((passed + 1)); echo "PASS: $name"
-  else
-    failed=$((failed + 1)); echo "FAIL: $name (exit $rc)"; cat "$tmp/err.txt"
-  fi
-}
 printf 'time,link,fate,network_delay\n0.001,0,0,abc\n' > "$tmp/garbage.csv"
 printf 'time,link,fate,network_delay\n0.001,0,0,0.1\n0.002,0,0,0.2\n0.001,2,0,0.05\n0.001,2,1,0\n' > "$tmp/good.csv"
-expect_error "an unknown option" "--frobnicate" --scenario "$paper" --tau 0.3 --frobnicate
-expect_error "tau 0 is refused" "--tau" --scenario "$paper" --tau 0
-expect_error "a negative tau is refused" "--tau" --scenario "$paper" --tau -0.1
-expect_error "a quantile of 1 is refused" "--tau-quantile: must lie in (0, 1)" --scenario "$paper" --tau-quantile 1 --netem-samples "$tmp/good.csv"
-expect_error "a quantile of 0 is refused" "--tau-quantile: must lie in (0, 1)" --scenario "$paper" --tau-quantile 0 --netem-samples "$tmp/good.csv"
-expect_error "a missing samples file is named" "missing.csv" --scenario "$paper" --tau-quantile 0.99 --netem-samples "$tmp/missing.csv"
-expect_error "a garbage samples row is named by its line" "garbage.csv line 2" --scenario "$paper" --tau-quantile 0.99 --netem-samples "$tmp/garbage.csv"
-expect_error "an unknown gain is named" "unknown gain 'lambda99'" --scenario "$paper" --tau 0.3 --max-gain lambda99=3
-expect_error "a bad range is explained" "--chi2: expected LO:HI" --scenario "$paper" --tau 0.3 --chi2 10-20
+expect_config_error "an unknown option" "--frobnicate" "$design" --scenario "$paper" --tau 0.3 --frobnicate
+expect_config_error "tau 0 is refused" "--tau" "$design" --scenario "$paper" --tau 0
+expect_config_error "a negative tau is refused" "--tau" "$design" --scenario "$paper" --tau -0.1
+expect_config_error "a quantile of 1 is refused" "--tau-quantile: must lie in (0, 1)" "$design" --scenario "$paper" --tau-quantile 1 --netem-samples "$tmp/good.csv"
+expect_config_error "a quantile of 0 is refused" "--tau-quantile: must lie in (0, 1)" "$design" --scenario "$paper" --tau-quantile 0 --netem-samples "$tmp/good.csv"
+expect_config_error "a missing samples file is named" "missing.csv" "$design" --scenario "$paper" --tau-quantile 0.99 --netem-samples "$tmp/missing.csv"
+expect_config_error "a garbage samples row is named by its line" "garbage.csv line 2" "$design" --scenario "$paper" --tau-quantile 0.99 --netem-samples "$tmp/garbage.csv"
+expect_config_error "an unknown gain is named" "unknown gain 'lambda99'" "$design" --scenario "$paper" --tau 0.3 --max-gain lambda99=3
+expect_config_error "a bad range is explained" "--chi2: expected LO:HI" "$design" --scenario "$paper" --tau 0.3 --chi2 10-20
 
 # 5. The quantile route: 0.99 quantiles 0.2 s (uplink) + 0.05 s (downlink) = 0.25 s.
 "$design" --scenario "$paper" --tau-quantile 0.99 --netem-samples "$tmp/good.csv" "${small[@]}" > "$tmp/q.txt" 2>&1

@@ -74,10 +74,17 @@ check "roots.csv is written" test -s "$tmp/stab/sweep/roots.csv"
 check "tau 0.45 decays, tau 0.55 grows" awk -F, 'NR==2 { d = ($2 < 0) } NR==3 { g = ($2 > 0) } END { exit !(d && g) }' \
   "$tmp/stab/sweep/sweep.csv"
 check "sweep.csv has the trust flags' columns" grep -q \
-  '^tau,fitted_rate,rightmost_root_real,rightmost_root_imag,tau_max,second_root_real,second_root_imag,saturated_steps,flag_saturated,flag_roots_close,safe_mode_rows,flag_safe_mode$' \
+  '^tau,fitted_rate,rightmost_root_real,rightmost_root_imag,tau_max,second_root_real,second_root_imag,saturated_steps,flag_saturated,flag_roots_close,safe_mode_rows,flag_safe_mode,velocity_root_real,flag_velocity_unstable$' \
   "$tmp/stab/sweep/sweep.csv"
 check "the paper design's fits at 0.45 and 0.55 s are not flagged" \
-  awk -F, 'NR > 1 && ($9 != 0 || $10 != 0 || $12 != 0) { bad = 1 } END { exit bad }' "$tmp/stab/sweep/sweep.csv"
+  awk -F, 'NR > 1 && ($9 != 0 || $10 != 0 || $12 != 0 || $14 != 0) { bad = 1 } END { exit bad }' "$tmp/stab/sweep/sweep.csv"
+# With model error the roots are the linearised true loop's; a velocity loop that runs
+# away (back-EMF constant 3 % below the nominal) is flagged with a warning.
+"$sim" --scenario "$root/deploy/scenarios/stability.yaml" --set plant_error.back_emf_constant=-0.03 \
+  --output "$tmp/emf" --sweep-tau 0.3:0.3:0.1 --quiet > "$tmp/emf.out" 2>&1
+check "a model-error sweep says whose roots it reports" grep -q "linearised true loop" "$tmp/emf.out"
+check "a runaway velocity loop is flagged" awk -F, 'NR == 2 { exit !($14 == 1 && $13 > 0) }' "$tmp/emf/sweep/sweep.csv"
+check "... with a warning" grep -q "warning: tau 0.3000 s: the velocity loop is unstable" "$tmp/emf.out"
 check "... and no warning is printed" bash -c "! grep -q '^warning' '$tmp/sweep.out'"
 
 # 5. Fits that cannot be trusted are flagged (docs/robustness.md): a design that grows

@@ -40,8 +40,19 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
   core::CsvWriter table(dir + "/sweep.csv",
                         {"tau", "fitted_rate", "rightmost_root_real", "rightmost_root_imag", "tau_max",
                          "second_root_real", "second_root_imag", "saturated_steps", "flag_saturated",
-                         "flag_roots_close", "safe_mode_rows", "flag_safe_mode"});
+                         "flag_roots_close", "safe_mode_rows", "flag_safe_mode", "velocity_root_real",
+                         "flag_velocity_unstable"});
   int flagged = 0;
+  const bool model_error = scenario.plant_error.any();
+  if (model_error) {
+    fmt::print("the scenario has model error (plant_error): its roots are the linearised true loop's heading "
+               "channel (docs/robustness.md, \"Robust stability\"); tau_max is the nominal design's\n");
+  }
+  // The heading channel's quasi-polynomial at any tau: the linearised true loop's with
+  // model error, else the design's p_a.
+  const core::LinearisedLoop loop = core::linearise_loop(core::loop_model(scenario));
+  const core::Polynomial p0 = model_error ? loop.heading_p0 : core::characteristic_p0(scenario.design);
+  const core::Polynomial p1 = model_error ? loop.heading_p1 : core::characteristic_p1(scenario.design);
   fmt::print("{:>8} {:>12} {:>12} {:>10} {:>8}\n", "tau [s]", "fitted [1/s]", "root [1/s]", "rel. diff", "points");
   for (std::size_t i = 0; i < taus.size(); ++i) {
     const double tau = taus[i];
@@ -51,10 +62,12 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
     const bool saturated = m.saturated_steps > 0;
     const bool close = m.roots_too_close(options.root_separation);
     const bool safe_mode = m.safe_mode_rows > 0;
+    const bool velocity_unstable = m.velocity_root.real() >= 0.0;
     table.row(std::vector<double>{tau, fitted, m.rightmost_root.real(), m.rightmost_root.imag(), m.tau_max,
                                   m.second_root.real(), m.second_root.imag(),
                                   static_cast<double>(m.saturated_steps), saturated ? 1.0 : 0.0, close ? 1.0 : 0.0,
-                                  static_cast<double>(m.safe_mode_rows), safe_mode ? 1.0 : 0.0});
+                                  static_cast<double>(m.safe_mode_rows), safe_mode ? 1.0 : 0.0,
+                                  m.velocity_root.real(), velocity_unstable ? 1.0 : 0.0});
 
     core::CsvWriter errors(dir + fmt::format("/errors_tau_{:.4f}.csv", tau), {"time", "err_y2"});
     for (std::size_t j = 0; j < m.time.size(); ++j) errors.row(std::vector<double>{m.time[j], m.err_y2[j]});
@@ -81,7 +94,12 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
                  "window; the fitted rate is not the loop's (run the delay alone to see why)\n",
                  tau, m.safe_mode_rows);
     }
-    flagged += (saturated || close || safe_mode) ? 1 : 0;
+    if (velocity_unstable) {
+      fmt::print("warning: tau {:.4f} s: the velocity loop is unstable (root {:.5f} 1/s): y2 - y_m does not show "
+                 "it at first, but the robot's speed runs away\n",
+                 tau, m.velocity_root.real());
+    }
+    flagged += (saturated || close || safe_mode || velocity_unstable) ? 1 : 0;
     if (options.progress) {
       fmt::print(stderr, "sweep: {}/{} delays done\n", i + 1, taus.size());
     }
@@ -95,9 +113,7 @@ void run_sweep(const core::Scenario& scenario, const SweepRange& range, const Sw
   const auto n = static_cast<long>(std::floor((range.last - range.first) / fine_step + 1e-9));
   for (long i = 0; i <= n; ++i) {
     const double tau = range.first + static_cast<double>(i) * fine_step;
-    const core::Complex root =
-        core::QuasiPolynomial(core::characteristic_p0(scenario.design), core::characteristic_p1(scenario.design), tau)
-            .rightmost_root();
+    const core::Complex root = core::QuasiPolynomial(p0, p1, tau).rightmost_root();
     roots.row(std::vector<double>{tau, root.real(), root.imag()});
   }
   roots.close();

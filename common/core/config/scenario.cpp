@@ -117,12 +117,7 @@ bool PlantError::any() const {
 }
 
 RobotParams PlantError::true_robot(const RobotParams& nominal) const {
-  RobotParams actual = nominal;
-  const auto& fields = robot_param_fields();
-  for (std::size_t i = 0; i < fields.size(); ++i) {
-    if (relative[i] != 0.0) actual.*fields[i].member = nominal.*fields[i].member * (1.0 + relative[i]);
-  }
-  return actual;
+  return with_relative_errors(nominal, relative);
 }
 
 void PlantError::validate(const RobotParams& nominal) const {
@@ -233,6 +228,16 @@ void Scenario::validate() const {
           "must keep operating_point.heading + bias at most safety.screen.max_abs_heading = " +
               show(screen.max_abs_heading) + " rad in magnitude (the screens reject sensed headings beyond it)",
           heading_sensor.bias);
+}
+
+LoopModel loop_model(const Scenario& s) {
+  LoopModel m;
+  m.nominal = s.robot;
+  m.truth = s.true_robot();
+  m.inner = s.inner;
+  m.design = s.design;
+  m.velocity_command = s.commands.linear_velocity.value_at(s.duration, s.operating_point.linear_velocity);
+  return m;
 }
 
 void refuse_tau_beyond_tau_max(const Scenario& s, const std::string& whose, const std::string& remedy) {

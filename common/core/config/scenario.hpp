@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/control/delay_history.hpp"
+#include "core/control/linearised_loop.hpp"
 #include "core/design/design.hpp"
 #include "core/link/netem.hpp"
 #include "core/control/onboard_controller.hpp"
@@ -166,6 +167,11 @@ struct Scenario {
   void validate() const;
   RobotParams true_robot() const { return plant_error.true_robot(robot); }  // what the plant integrates
 };
+
+// The scenario's loop as core::linearise_loop takes it: the nominal and the true robot,
+// linearised at the velocity command in force at the end of the run (where a decay or
+// growth rate is fitted).
+LoopModel loop_model(const Scenario& scenario);
 
 // The extra rules of a real-time run, checked by the processes (not by validate(): the
 // in-process simulator runs any scenario). A sample cannot arrive before it is sent, so

@@ -50,6 +50,16 @@ const std::array<RobotParamField, kRobotParamCount>& robot_param_fields() {
   return fields;
 }
 
+RobotParams with_relative_errors(const RobotParams& nominal, const std::array<double, kRobotParamCount>& relative) {
+  RobotParams actual = nominal;
+  const auto& fields = robot_param_fields();
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    // An error of 0 leaves the value untouched (not even the sign of a zero changes).
+    if (relative[i] != 0.0) actual.*fields[i].member = nominal.*fields[i].member * (1.0 + relative[i]);
+  }
+  return actual;
+}
+
 DerivedInertia derive_inertia(const RobotParams& p) {
   const double rw2 = p.wheel_radius * p.wheel_radius;
   const double bw2 = p.half_track * p.half_track;

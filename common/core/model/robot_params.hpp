@@ -35,6 +35,11 @@ struct RobotParamField {
 constexpr std::size_t kRobotParamCount = 13;
 const std::array<RobotParamField, kRobotParamCount>& robot_param_fields();
 
+// The robot with each parameter off by its relative error (robot_param_fields() order):
+// value = nominal * (1 + error). Not validated: the caller decides what an unphysical
+// result means.
+RobotParams with_relative_errors(const RobotParams& nominal, const std::array<double, kRobotParamCount>& relative);
+
 // The lumped masses and inertias m, I, M, J of the equations of motion.
 struct DerivedInertia {
   double total_mass;        // m = m_c + 2 m_w [kg]

@@ -217,10 +217,18 @@ GrowthMeasurement measure_growth(Scenario scenario, double tau, double fit_start
   };
   const SimulationSummary s = simulate(scenario, hooks);
   m.fit = fit_growth_rate(m.time, m.err_y2, fit_start, floor);
-  m.rightmost_root = s.stability.rightmost_root;
-  const std::vector<Complex> modes =
-      QuasiPolynomial(characteristic_p0(scenario.design), characteristic_p1(scenario.design), tau).rightmost_modes(2);
-  m.second_root = modes.size() > 1 ? modes[1] : Complex(-std::numeric_limits<double>::infinity(), 0.0);
+  const LoopRoots linearised = loop_roots(linearise_loop(loop_model(scenario)), tau);
+  m.velocity_root = linearised.velocity;
+  if (scenario.plant_error.any()) {
+    // Layer 1 no longer decouples exactly: the root is the linearised true loop's.
+    m.rightmost_root = linearised.heading;
+    m.second_root = linearised.heading_second;
+  } else {
+    m.rightmost_root = s.stability.rightmost_root;
+    const std::vector<Complex> modes =
+        QuasiPolynomial(characteristic_p0(scenario.design), characteristic_p1(scenario.design), tau).rightmost_modes(2);
+    m.second_root = modes.size() > 1 ? modes[1] : Complex(-std::numeric_limits<double>::infinity(), 0.0);
+  }
   m.tau_max = s.stability.tau_max;
   // The fit's window; without a fit, the window it was asked for.
   const double first = m.fit.ok ? m.fit.t_first : fit_start;

@@ -42,11 +42,15 @@ SimulationSummary simulate(const Scenario& scenario, const SimulationHooks& hook
 //    rejected headings beyond their bounds, say), so the loop was not the designed one;
 //  - roots_too_close(): the two rightmost modes decay or grow at nearly the same rate, so
 //    the fitted rate may be either's or a mixture of both.
+// With model error (plant_error), the roots are the linearised true loop's heading
+// channel (core::linearise_loop), since layer 1 no longer decouples exactly; without, the
+// design's p_a.
 struct GrowthMeasurement {
   double tau;
   GrowthFit fit;
-  Complex rightmost_root;
-  Complex second_root;  // the next mode (Im >= 0) by decreasing real part
+  Complex rightmost_root;  // of the heading channel: the mode y2 - y_m shows
+  Complex second_root;     // the next mode (Im >= 0) by decreasing real part
+  Complex velocity_root;   // the velocity channel's rightmost (y2 - y_m does not show it)
   double tau_max;
   // Within the fit's window [fit.t_first, fit.t_last] (without a fit: [fit_start, end]):
   std::int64_t saturated_steps = 0;  // inner steps clipped at safety.voltage_limit
