@@ -65,11 +65,13 @@ check "delayed commands: ddmr-sim's run.csv r, g are the operator's values at th
 check "delayed commands: run.csv r, g are the operator's values at the same tick (exact)" \
   tool same_tick_values "$tmp/down/run.csv" "$tmp/down/operator.csv" r g
 
-# 5. A 100 Hz link with the fourth-order holds: the extra derivatives the samples carry
-#    (a heading's phi'', a command's third and fourth derivatives) cross DDS and the
-#    netem as they cross the simulator's in-memory transport; the rate's bound holds.
+# 5. A 100 Hz link with the fourth-order holds and the model-based loop-back: the extra
+#    derivatives the samples carry (a heading's phi'', a command's third and fourth
+#    derivatives) cross DDS and the netem as they cross the simulator's in-memory
+#    transport; the rate's bound holds.
 low=(--set rates.sensor=100 --set rates.operator=100 --set rates.record=100
-  --set schemes.heading_hold=fourth_order --set schemes.command_hold=fourth_order)
+  --set schemes.heading_hold=fourth_order --set schemes.command_hold=fourth_order
+  --set schemes.loopback_hold=model)
 launch "$tmp/low" "$paper" lockstep "${low[@]}"
 check "100 Hz, fourth-order holds, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
 simulate "$tmp/simlow" "$paper" "${low[@]}"

@@ -14,12 +14,14 @@ using testing_runs::paper;
 
 // max |y2 - y_m| of the paper scenario with heading samples and commands at `rate` [Hz]
 // and both holds of `order`; `loss`: Bernoulli loss on each of the three links.
-double max_error(double rate, HoldOrder order, double loss = 0.0) {
+double max_error(double rate, HoldOrder order, double loss = 0.0,
+                 LoopbackHold loopback = LoopbackHold::kHeadingHold, bool loopback_loss_only = false) {
   Scenario s = paper();
   s.rates.sensor = s.rates.outer = s.rates.record = rate;
   s.schemes.heading_hold = s.schemes.command_hold = order;
+  s.schemes.loopback_hold = loopback;
   for (ImpairmentParams* link : {&s.links.uplink, &s.links.loopback, &s.links.downlink}) {
-    if (loss > 0.0) {
+    if (loss > 0.0 && (!loopback_loss_only || link == &s.links.loopback)) {
       link->loss_model = LossModel::kBernoulli;
       link->loss = loss;
     }
@@ -55,6 +57,22 @@ TEST(FourthOrderHolds, are_no_worse_than_the_second_order_ones_at_1_khz) {
 
 TEST(FourthOrderHolds, keep_the_250_hz_bound_with_10_percent_loss_on_each_link) {
   EXPECT_LE(max_error(250.0, HoldOrder::kFourth, 0.1), 1e-5);
+}
+
+// The model-based loop-back (schemes.loopback_hold: model): the robot moves the newest
+// loop-back sample forward with its own w2, so a lost loop-back sample costs nothing,
+// where the polynomial hold loses the 100 Hz bound tenfold.
+TEST(ModelLoopback, makes_loop_back_loss_cost_nothing_at_100_hz) {
+  const double exact = max_error(100.0, HoldOrder::kFourth, 0.0, LoopbackHold::kModel);
+  const double lossy = max_error(100.0, HoldOrder::kFourth, 0.1, LoopbackHold::kModel, true);
+  EXPECT_LE(exact, 3e-5);
+  EXPECT_LE(lossy, 1.2 * exact);
+  EXPECT_GT(max_error(100.0, HoldOrder::kFourth, 0.1, LoopbackHold::kHeadingHold, true), 1e-3);
+}
+
+TEST(ModelLoopback, is_no_worse_than_the_polynomial_hold_at_1_khz) {
+  EXPECT_LE(max_error(1000.0, HoldOrder::kSecond, 0.0, LoopbackHold::kModel),
+            max_error(1000.0, HoldOrder::kSecond, 0.0, LoopbackHold::kHeadingHold));
 }
 
 }  // namespace

@@ -193,6 +193,11 @@ void Scenario::validate() const {
           "must give an even number of nanoseconds per period for schemes.inner_loop midpoint_prediction (it "
           "evaluates at half a period)",
           rates.inner);
+  require(schemes.loopback_hold != LoopbackHold::kModel ||
+              seconds_to_ns(links.tau_up + links.tau_down, "links") >= inner_ns,
+          "schemes.loopback_hold", "model needs a loop delay tau_up + tau_down of at least one inner period (" +
+                                       show(to_seconds(inner_ns)) + " s)",
+          "model");
   require(!output.empty(), "output", "must not be empty", "\"\"");
   hold_gains(safety, derive_gains(design).layer2);  // the safe mode's heading loop exists for this design
 

@@ -43,10 +43,17 @@ struct Rates {
   void validate() const;
 };
 
+// How the robot's layer 2 gets phi(t - tau) between loop-back samples.
+enum class LoopbackHold {
+  kHeadingHold,  // extrapolates the newest sample as schemes.heading_hold says
+  kModel,        // propagates the newest sample with the robot's own w2 (LoopbackRebuild)
+};
+
 struct Schemes {
   InnerLoopScheme inner_loop = InnerLoopScheme::kMidpointPrediction;  // sample_instant | midpoint_prediction
   HoldOrder command_hold = HoldOrder::kSecond;  // zero_order | first_order | second_order | fourth_order (docs/holds.md)
   HoldOrder heading_hold = HoldOrder::kSecond;  // zero_order | first_order | second_order | fourth_order
+  LoopbackHold loopback_hold = LoopbackHold::kHeadingHold;  // heading_hold | model (docs/holds.md)
 };
 
 struct OperatingPoint {

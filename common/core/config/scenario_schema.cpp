@@ -161,6 +161,8 @@ const Table<Schemes>& schemes_table() {
             {"midpoint_prediction", InnerLoopScheme::kMidpointPrediction}}),
       word("command_hold", &Schemes::command_hold, hold_words()),
       word("heading_hold", &Schemes::heading_hold, hold_words()),
+      word("loopback_hold", &Schemes::loopback_hold,
+           {{"heading_hold", LoopbackHold::kHeadingHold}, {"model", LoopbackHold::kModel}}),
   };
   return t;
 }

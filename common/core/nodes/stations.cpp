@@ -85,7 +85,9 @@ RobotStation::RobotStation(const Scenario& scenario, TimeNs join)
       downlink_(timing_.tau_down, resting_command(scenario, gains_)),
       tau_up_(timing_.tau_up),
       join_(join),
-      safe_mode_(scenario.safety, gains_.layer2, join > 0 ? RobotMode::kStopping : RobotMode::kClosedLoop, join) {}
+      safe_mode_(scenario.safety, gains_.layer2, join > 0 ? RobotMode::kStopping : RobotMode::kClosedLoop, join) {
+  if (schemes_.loopback_hold == LoopbackHold::kModel) rebuild_.emplace(gains_.layer2, timing_.tau, timing_.inner);
+}
 
 void RobotStation::receive_heading(TimeNs stamp, const HeadingSample& sample) {
   if (stamp < join_) {
@@ -108,7 +110,10 @@ void RobotStation::receive_command(TimeNs stamp, const CommandSample& command) {
 RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured) {
   const TimeNs at = inner_.evaluation_time(t);
   Control c{};
-  c.psi = delayed_heading(loopback_, at, schemes_.heading_hold);
+  const HeadingHistory::Entry* newest_heading = rebuild_ ? loopback_.latest_usable(at) : nullptr;
+  // Before the first usable sample both schemes give the resting heading.
+  c.psi = newest_heading ? rebuild_->at(at, newest_heading->stamp, newest_heading->payload)
+                         : delayed_heading(loopback_, at, schemes_.heading_hold);
   const HeldCommand command = held_command(downlink_, at, schemes_.command_hold);
   c.w1 = command.w1;
   c.w2_tilde = command.w2_tilde;
@@ -135,6 +140,7 @@ RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured
   c.mode = safe_mode_.mode();
   c.transition = safe.transition;
   c.voltages = inner_.step(measured, c.w1, c.w2);
+  if (rebuild_) rebuild_->record(t, c.w2);
   loopback_.forget_before(at, 2);  // the fourth-order hold looks two samples back
   downlink_.forget_before(at);
   return c;

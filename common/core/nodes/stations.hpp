@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "core/control/loopback_rebuild.hpp"
 #include "core/control/onboard_controller.hpp"
 #include "core/control/outer_layer.hpp"
 #include "core/model/plant.hpp"
@@ -69,6 +70,7 @@ class RobotStation {
   OnboardController controller_;
   InnerLoop inner_;
   HeadingHistory loopback_;
+  std::optional<LoopbackRebuild> rebuild_;  // schemes.loopback_hold: model
   CommandHistory downlink_;
   TimeNs tau_up_;
   TimeNs join_;

@@ -1,0 +1,63 @@
+#pragma once
+// The loop-back heading rebuilt by the robot from its own layer-2 output
+// (schemes.loopback_hold: model; docs/holds.md, "Model-based loop-back").
+//
+// Layer 1 makes the heading channel y2''' + lambda12 y2'' + lambda02 y2' = lambda02 w2,
+// and the robot knows every w2 it applied. So from the newest usable loop-back sample
+// (phi, phi', phi'' at its stamp s) it can propagate that model exactly to any later
+// instant with the recorded w2, instead of extrapolating a polynomial. The error no
+// longer grows with the span bridged: a lost sample costs nothing while the model holds
+// (exact robot, no disturbance). The sample stays the anchor: every value layer 2 uses
+// comes from the looped-back heading, moved forward by the robot's own inputs.
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/base/time.hpp"
+#include "core/control/signals.hpp"
+#include "core/design/design.hpp"
+
+namespace ddmr::core {
+
+class LoopbackRebuild {
+ public:
+  // delay: the loop-back hold tau [ns] (>= inner); inner: the inner period [ns], the
+  // grid on which w2 is held. Throws std::invalid_argument otherwise.
+  LoopbackRebuild(const HeadingLayerGains& gains, TimeNs delay, TimeNs inner);
+
+  // The w2 held over [t, t + inner). Once per inner step, t advancing by `inner`.
+  void record(TimeNs t, double w2);
+
+  // phi, phi', phi'' at now - delay, from the sample stamped `stamp` (usable at now:
+  // stamp + delay <= now) moved forward with the recorded w2. A sample older than the
+  // current anchor is not used (the newest wins); the result's stamp is the anchor's.
+  // No allocation.
+  DelayedHeading at(TimeNs now, TimeNs stamp, const HeadingSample& sample);
+
+ private:
+  using State = Eigen::Vector3d;  // phi, phi', phi''
+  State advance(State z, TimeNs from, TimeNs to) const;  // over the recorded steps
+  State step(const State& z, TimeNs dt, double w2) const;
+  double w2_at(TimeNs t) const;  // the w2 held at t (a recorded step)
+
+  Eigen::Matrix3d A_;
+  Eigen::Vector3d B_;
+  TimeNs delay_, inner_;
+  // Exact ZOH steps for the two spans that recur (a whole and a half inner period).
+  Eigen::Matrix3d phi_full_, phi_half_;
+  Eigen::Vector3d gamma_full_, gamma_half_;
+
+  // Recorded w2, a ring over the steps [first_, first_ + count_ inner periods).
+  std::vector<double> ring_;
+  TimeNs origin_ = 0;      // the first recorded step's t (the grid's origin)
+  std::int64_t first_ = 0; // step index of the oldest kept
+  std::int64_t count_ = 0;
+  bool started_ = false;
+
+  // The propagation so far: the anchor's stamp and the state at cursor_ (on the grid).
+  bool anchored_ = false;
+  TimeNs anchor_stamp_ = 0;
+  TimeNs cursor_ = 0;
+  State z_cursor_ = State::Zero();
+};
+
+}  // namespace ddmr::core
