@@ -1,7 +1,8 @@
 # Test tiers (ctest labels), each in the folder of its name: unit (pure core), sim (the
 # in-process closed loop), tool (the ddmr-sim binary and the plot scripts end to end,
 # tests/tools), dds (the DDS layer in one process), integration (the three processes),
-# engine (the compose demo on a Docker engine). tests/inject, tests/intruder and
+# engine (the compose demo on a Docker engine), docs (links and the README's commands,
+# tests/docs). tests/inject, tests/intruder and
 # tests/security hold helpers of the integration tests. Every test has a timeout.
 include(GoogleTest)
 # NO_PRETTY_VALUES: a parameterised test is named by its suite's name generator
@@ -87,3 +88,5 @@ add_subdirectory(inject)
 add_subdirectory(intruder)
 # The compose demo on a Docker engine (label engine), run alone: tests/engine/.
 add_subdirectory(engine)
+# The docs' links and the README's executables (label docs): tests/docs/.
+add_subdirectory(docs)
