@@ -2,7 +2,7 @@
 # heading over a link with tau = tau_up + tau_down = 0.3 s, excited by the paper's
 # steps of +10 % in w1 and +20 % in r.
 # "paper": the paper's value. "default": the project's default (a Pioneer-class robot,
-# or a sampled-data remedy of README.md, "The loop, as simulated"), where the paper
+# or a sampled-data remedy of docs/theory.md §9), where the paper
 # gives no value.
 name: paper
 
@@ -44,9 +44,9 @@ rates:
   sensor: 1000                      # [Hz] heading samples, default
   operator: 1000                    # [Hz] operator commands, default
   record: 1000                      # [Hz] CSV rows, default
-  plant_substeps: 2                 # [-] RK4 substeps per inner period (tracking as with 16; see README)
+  plant_substeps: 2                 # [-] RK4 substeps per inner period (tracking as with 16; docs/performance.md)
 
-schemes:                            # sampled-data remedies (README.md, "The loop, as simulated")
+schemes:                            # sampled-data remedies (docs/theory.md §9)
   inner_loop: midpoint_prediction   # layer 1 at the state predicted half a period ahead
   command_hold: second_order        # w~2 extrapolated with its rate and acceleration
   heading_hold: second_order        # delayed heading likewise

@@ -1,4 +1,4 @@
-# Stability chart (README.md, "Stability: the τ sweep"): the paper's loop at rest, its
+# Stability chart (docs/theory.md §7, docs/performance.md "The τ sweep"): the paper's loop at rest, its
 # delayed-heading history perturbed by 0.01 rad, run for 30 s. Beyond tau_max the
 # unstable mode is hidden from r, so only such a disturbance reveals it. Sweep the delay with
 #   ddmr-sim --scenario deploy/scenarios/stability.yaml --sweep-tau 0:0.8:0.01

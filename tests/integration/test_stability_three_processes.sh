@@ -17,7 +17,7 @@ for tau in 0.1 0.3 0.45; do
 done
 
 # 2. The perturbed loop at rest, 30 s: fitted rate vs the rightmost root, within 10 %.
-for case in 0.45:-0.1630 0.55:0.1215; do  # tau_up : the rightmost root of control-spec section 10
+for case in 0.45:-0.1630 0.55:0.1215; do  # tau_up : the rightmost root (docs/performance.md, "The τ sweep")
   tau=${case%%:*} spec_root=${case#*:}
   force=()
   [ "$tau" = 0.55 ] && force=(--force)  # beyond tau_max ddmr-sim runs and the operator engages only when forced

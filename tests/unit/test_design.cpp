@@ -1,4 +1,4 @@
-// The model-matching design and its stability bound tau_max.
+// The model-matching design and its stability bound tau_max (docs/theory.md §6, §7).
 #include <gtest/gtest.h>
 
 #include <cmath>

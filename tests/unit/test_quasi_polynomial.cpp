@@ -1,7 +1,7 @@
 // Tests of the polynomial / quasi-polynomial root tools. Expected
 // values come from closed forms derived in the comments, from the Lambert W function
-// (computed here by its own iteration), or from an independent reference table (README.md,
-// "Stability: the τ sweep").
+// (computed here by its own iteration), or from an independent reference table (docs/performance.md,
+// "The τ sweep").
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -372,7 +372,7 @@ TEST(QuasiPolynomial, FirstOrderChainsMatchAllLambertBranches) {
 
 // ---------------------------------------------------------------- paper quasi-polynomial
 
-// Reference table of an independent simulation (README.md, "Stability: the τ sweep"):
+// Reference table of an independent simulation (docs/performance.md, "The τ sweep"):
 // rightmost root of (s + chi1)(s^2 + chi2 s + chi3 e^{-s tau}); each tolerance is half
 // a unit in the last printed digit (0.000 at tau = 0.5 is stated to ~1e-4).
 TEST(PaperQuasiPolynomial, RightmostRootMatchesReferenceTable) {

@@ -1,4 +1,4 @@
-// The plant, its I/O relation and the robot's inner layers.
+// The plant, its I/O relation and the robot's inner layers (docs/theory.md §2-§4).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -151,7 +151,7 @@ TEST(DecouplingLayer, places_both_linear_closed_loops_exactly_in_continuous_time
   }
 }
 
-// Documents the correction of the paper's u2: its printed u2 lacks
+// Documents the correction of the paper's u2 (docs/theory.md §4.2): its printed u2 lacks
 // -(a21 - lambda12) y2''/(2 a26), and then the loops are neither placed nor decoupled.
 TEST(DecouplingLayer, the_papers_printed_u2_does_not_decouple) {
   const RobotParams robot;

@@ -18,7 +18,7 @@
 
 namespace ddmr::core {
 
-// The three links (README.md, "The three processes"): each an emulated network
+// The three links (docs/theory.md §5): each an emulated network
 // (impairment) followed by a constant-delay playout that holds every sample until
 // stamp + its tau.
 struct LinkDelays {
@@ -178,10 +178,10 @@ void validate_for_realtime(const Scenario& scenario);
 constexpr std::size_t kMaxScenarioBytes = 1024 * 1024;  // a scenario file, and a --set value
 constexpr std::size_t kMaxListItems = 10000;            // every list: steps, pulses, episodes, coefficients
 
-// tau = tau_up + tau_down >= tau_max: the loop is unstable (README.md, "Stability: the τ
-// sweep"). Throws ConfigError("links") naming `whose` delay ("the scenario's", "the
-// netem's"), tau and tau_max with enough digits to tell them apart, and `remedy` (e.g.
-// "use --force to engage anyway").
+// tau = tau_up + tau_down >= tau_max: the loop is unstable (docs/theory.md §7). Throws
+// ConfigError("links") naming `whose` delay ("the scenario's", "the netem's"), tau and
+// tau_max with enough digits to tell them apart, and `remedy` (e.g. "use --force to engage
+// anyway").
 void refuse_tau_beyond_tau_max(const Scenario& scenario, const std::string& whose, const std::string& remedy);
 
 }  // namespace ddmr::core

@@ -1,5 +1,5 @@
 #pragma once
-// The consumer side of the constant-delay links: timestamped
+// The consumer side of the constant-delay links (docs/theory.md §5): timestamped
 // samples, each usable from stamp + delay on and never before; before the first
 // usable sample the history answers with a defined value (the operating point).
 // Samples may arrive out of order (they are kept sorted by stamp); a second sample

@@ -35,7 +35,7 @@ Voltages OnboardController::decoupling_layer(const WheelMeasurement& m, double w
   const double l01 = inner_.lambda01, l11 = inner_.lambda11;
   const double l02 = layer2_.lambda02, l12 = layer2_.lambda12;
 
-  // S = u1 + u2 and D = u1 - u2 cancel the nonlinear terms of the I/O relation (a_ij)
+  // S = u1 + u2 and D = u1 - u2 cancel the nonlinear terms of the I/O relation (a_ij, docs/theory.md §3)
   // and place y1'' + l11 y1' + l01 y1 = l01 w1, y2''' + l12 y2'' + l02 y2' = l02 w2.
   const double S = (l01 * w1 + a_.a13 * y2_dot * y2_ddot + (a_.a11 - l11) * y1_dot +
                     a_.a14 * y2_dot * y2_dot + (a_.a12 - l01) * y1) /

@@ -1,5 +1,6 @@
 #pragma once
-// The robot's pre-installed two-layer controller and its timing:
+// The robot's pre-installed two-layer controller (docs/theory.md §4.1-§4.3) and its timing
+// (§9.1):
 // voltages computed at the inner rate and held constant over each inner period.
 #include <cstdint>
 
@@ -28,7 +29,8 @@ class OnboardController {
   // Layer 2: w2 = -rho1 (psi6 + n6) - rho0 (psi5 + n5) + kappa w2_tilde.
   double heading_layer(const DelayedHeading& psi, const HeadingNoise& noise, double w2_tilde) const;
 
-  // Layer 1 (with the paper's u2 corrected, see DecouplingLayer in test_robot_model.cpp):
+  // Layer 1 (with the paper's u2 corrected, docs/theory.md §4.2; see DecouplingLayer in
+  // test_robot_model.cpp):
   // exact I/O decoupling in continuous time.
   Voltages decoupling_layer(const WheelMeasurement& m, double w1, double w2) const;
 

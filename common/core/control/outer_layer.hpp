@@ -1,5 +1,5 @@
 #pragma once
-// The operator's outer layer: w2_tilde = k1 psi5 + k2 psi6 + g, with
+// The operator's outer layer (docs/theory.md §4.4, §6.3): w2_tilde = k1 psi5 + k2 psi6 + g, with
 // the precompensator g = c [p0(d/dt) y_m(t) + p1(d/dt) y_m(t - tau)] realised exactly from
 // the reference model's state, for an orientation command r held between ticks.
 #include "core/design/design.hpp"

@@ -17,7 +17,7 @@ struct HeadingSample {
 
 // The operator's command, stamped at the operator tick that computed it. w2_tilde is
 // carried with its first two time derivatives so the robot can hold it to second
-// order between commands (README.md, "The loop, as simulated", schemes.command_hold).
+// order between commands (docs/theory.md §9.2, schemes.command_hold).
 struct CommandSample {
   double w1 = 0.0;             // [m/s] linear-velocity command
   double w2_tilde = 0.0;       // [rad] heading command of the outer layer

@@ -1,5 +1,5 @@
 #pragma once
-// The operator's delay-dependent model-matching design:
+// The operator's delay-dependent model-matching design (docs/theory.md §6):
 // from (chi1, chi2, chi3, k2) to every gain both sides of the network need.
 #include "core/math/quasi_polynomial.hpp"
 
@@ -11,7 +11,7 @@ struct DesignParams {
   double chi3 = 676.2171;  // [1/s^2]
   double k2 = 0.1;         // [s] outer-layer gain on psi6 (phi' delayed)
 
-  // Throws ConfigError naming the field and the constraint it violates.
+  // Throws ConfigError naming the field and the constraint it violates (docs/theory.md §6.2).
   void validate() const;
 };
 
@@ -39,8 +39,8 @@ DesignGains derive_gains(const DesignParams& d);
 Polynomial characteristic_p0(const DesignParams& d);
 Polynomial characteristic_p1(const DesignParams& d);
 
-// tau_max in closed form: the largest stable delay (README.md, "Stability: the τ sweep",
-// compares it with the exact delay margin).
+// tau_max in closed form: the largest stable delay (docs/theory.md §7, which compares it
+// with the exact delay margin).
 double tau_max(const DesignParams& d);
 
 // How far a delay is from instability: the exact delay margin of p_a and the rightmost

@@ -1,5 +1,5 @@
 #pragma once
-// The network emulator of one link (README.md, "The three processes"): an
+// The network emulator of one link (docs/theory.md §5): an
 // impairment model in the manner of Linux tc-netem (delay with jitter and correlation,
 // loss, duplication, reordering), followed by a constant-delay playout buffer
 // (timestamp-and-hold): a sample stamped at its source is released to its consumer

@@ -1,6 +1,6 @@
 #pragma once
 // Retarded quasi-polynomials q(s) = p0(s) + exp(-s tau) p1(s), deg p0 > deg p1:
-// the characteristic functions of delayed feedback loops.
+// the characteristic functions of delayed feedback loops (docs/theory.md §7).
 // Roots are found by our own method: a bounded search region, Newton from a seed
 // grid, and an argument-principle count that proves no root was missed.
 #include <complex>

@@ -1,5 +1,5 @@
 #pragma once
-// The nonlinear robot: wheel speeds, heading, motor currents,
+// The nonlinear robot (docs/theory.md §2): wheel speeds, heading, motor currents,
 // plus the planar position for trajectory plots. Pure: no clock; inputs are held
 // constant over each integration step (the drives apply zero-order-hold voltages).
 #include <Eigen/Core>

@@ -1,6 +1,7 @@
 #pragma once
-// The reference model H_m = N_m/D_m that the heading is made to match: given by coefficients or by
-// time constants, checked (stable, deg D_m >= deg N_m + 3), realised in state space.
+// The reference model H_m = N_m/D_m that the heading is made to match (docs/theory.md §6.3):
+// given by coefficients or by time constants, checked (stable, deg D_m >= deg N_m + 3),
+// realised in state space.
 #include <string>
 #include <vector>
 

@@ -1,6 +1,7 @@
 #pragma once
 // Physical parameters of the differential-drive robot (with the default robot's values)
-// and the coefficients a_ij of its input/output relation, always derived here.
+// and the coefficients a_ij of its input/output relation, always derived here
+// (docs/theory.md §2.1, §3).
 #include <array>
 #include <cstddef>
 

@@ -39,7 +39,7 @@ struct SafetyParams {
   void validate() const;
 };
 
-// The stop's heading law for layer-2 gains `layer2`; throws
+// The stop's heading law for layer-2 gains `layer2` (docs/theory.md §10); throws
 // ConfigError("safety.heading_hold_rate") unless 0 < p < lambda12 / 2.
 struct HoldGains {
   double r0, r1;  // w2 = held - r1 phi' - r0 phi

@@ -4,7 +4,7 @@
 // (downlink, hold tau_down), and the heading the operator computed those commands from
 // (uplink, hold tau_up; each command carries the stamp of the heading it used). A sample
 // stamped s is due at s + hold; while the next one is not there, the consumer
-// extrapolates. The watchdog decides how long that may go on:
+// extrapolates (docs/theory.md §5, §9.3). The watchdog decides how long that may go on:
 //
 //   closed_loop --(late > overdue_after)--> grace --(still late after grace)--> stopping
 //   grace --(on time again)--> closed_loop        stopping --(speed ramped to 0)--> stopped
