@@ -25,6 +25,7 @@ tests=(
   openssl                                # DDS-Security credentials (deploy/security/make-credentials.sh)
   tcpdump                                # the eavesdropper of the DDS-Security capture test
   python3-numpy python3-matplotlib       # plots (used through /usr/bin/python3)
+  python3                                # the docs test (tests/docs/check_docs.py, standard library only)
   iproute2 procps                        # network namespaces in multi-host tests; pkill/pgrep
   docker.io docker-compose debootstrap   # the compose demo on a Docker engine (tests label engine)
 )

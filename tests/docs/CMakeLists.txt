@@ -6,5 +6,6 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME docs_links
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 add_test(NAME docs_checker_reports_each_breakage
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_check_docs.sh ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_check_docs.sh ${Python3_EXECUTABLE}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/check_docs.py)
 set_tests_properties(docs_links docs_checker_reports_each_breakage PROPERTIES LABELS docs TIMEOUT 60)

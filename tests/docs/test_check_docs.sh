@@ -2,9 +2,9 @@
 # The docs checker can fail: on a small repository made here, a broken link, a missing
 # anchor, a missing image, an absolute path, a link out of the repository, a pointer to
 # ../shared and an executable without --help are each reported, and the fixed repository
-# passes.   test_check_docs.sh CHECKER
+# passes.   test_check_docs.sh PYTHON CHECKER
 set -uo pipefail
-checker="$1"
+python="$1" checker="$2"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 passed=0 failed=0
@@ -36,12 +36,12 @@ MD
 }
 
 good_readme > "$repo/README.md"
-out=$(python3 "$checker" "$repo" "$build"); rc=$?
+out=$("$python" "$checker" "$repo" "$build"); rc=$?
 check "a repository whose links all resolve passes (got $rc: $out)" [ "$rc" -eq 0 ]
 
 expect_problem() {  # expect_problem DESCRIPTION EXTRA_README_TEXT PATTERN
   { good_readme; printf '%s\n' "$2"; } > "$repo/README.md"
-  out=$(python3 "$checker" "$repo" "$build"); rc=$?
+  out=$("$python" "$checker" "$repo" "$build"); rc=$?
   check "$1: exit 1 (got $rc)" [ "$rc" -eq 1 ]
   check "$1: reported ($out)" grep -q -- "$3" <<< "$out"
 }
