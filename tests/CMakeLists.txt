@@ -14,6 +14,14 @@ function(ddmr_unit_test name)
   gtest_discover_tests(${name} NO_PRETTY_VALUES PROPERTIES LABELS unit TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 endfunction()
 
+# A unit test whose cases search (tens of seconds alone): a timeout that holds with the
+# two cores shared by a parallel run.
+function(ddmr_slow_unit_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE ddmr_core GTest::gtest_main)
+  gtest_discover_tests(${name} NO_PRETTY_VALUES PROPERTIES LABELS unit TIMEOUT 300 DISCOVERY_TIMEOUT 30)
+endfunction()
+
 function(ddmr_sim_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ddmr_core GTest::gtest_main)
@@ -45,7 +53,7 @@ foreach(t test_lockstep_promises test_agreement test_node_cores)
 endforeach()
 ddmr_unit_test(test_summary_json unit/test_summary_json.cpp)
 target_link_libraries(test_summary_json PRIVATE ddmr_report)
-ddmr_unit_test(test_synthesis unit/test_synthesis.cpp)
+ddmr_slow_unit_test(test_synthesis unit/test_synthesis.cpp)
 target_link_libraries(test_synthesis PRIVATE ddmr_synthesis)
 target_compile_definitions(test_synthesis PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The DDS-Security credential check, on files the openssl command line makes.
