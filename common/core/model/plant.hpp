@@ -78,4 +78,28 @@ class Plant {
   double inv_M_, inv_J_, inv_rw_, inv_La_, heading_scale_;
 };
 
+// Defined here, not in plant.cpp: the RK4 stages and the on-board controller's midpoint
+// passes call these 14 times per inner step (plant_substeps 2), and a call costs as much
+// as the arithmetic. The same expressions, so the same results bit for bit.
+inline double Plant::linear_velocity(const PlantState& x) const {
+  return params_.wheel_radius * (x[kOmegaL] + x[kOmegaR]) / 2.0;
+}
+
+inline double Plant::heading_rate(const PlantState& x) const {
+  return heading_scale_ * (x[kOmegaR] - x[kOmegaL]);
+}
+
+inline WheelMeasurement Plant::measure_wheels(const PlantState& x, const WheelTorques& d) const {
+  const RobotParams& p = params_;
+  const double v = linear_velocity(x);
+  const double phi_dot = heading_rate(x);
+  const double mcd = p.chassis_mass * p.com_offset;
+  const double torque_l = p.torque_constant * x[kCurrentL] - p.viscous_friction * x[kOmegaL] + d.left;
+  const double torque_r = p.torque_constant * x[kCurrentR] - p.viscous_friction * x[kOmegaR] + d.right;
+  const double v_dot = (mcd * phi_dot * phi_dot + (torque_r + torque_l) * inv_rw_) * inv_M_;
+  const double phi_ddot = (-mcd * phi_dot * v + p.half_track * (torque_r - torque_l) * inv_rw_) * inv_J_;
+  return WheelMeasurement{x[kOmegaL], x[kOmegaR], (v_dot - p.half_track * phi_ddot) * inv_rw_,
+                          (v_dot + p.half_track * phi_ddot) * inv_rw_};
+}
+
 }  // namespace ddmr::core
