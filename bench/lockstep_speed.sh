@@ -2,13 +2,19 @@
 # Benchmark: the paper scenario through the three processes in lockstep, N times; prints
 # each run's ratio to real time (the operator's, excluding discovery) and the median.
 # Target: >= 10x. Needs a quiet machine: the three processes share its cores.
+# DDMR_BENCH_OUTPUT=DIR keeps each run's files in DIR/run<i> (bench/run.sh reads them).
 #   bench/lockstep_speed.sh [runs] [duration_s]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 runs="${1:-5}"
 duration="${2:-12}"
-tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
+if [ -n "${DDMR_BENCH_OUTPUT:-}" ]; then
+  tmp="$DDMR_BENCH_OUTPUT"
+  mkdir -p "$tmp"
+else
+  tmp="$(mktemp -d)"
+  trap 'rm -rf "$tmp"' EXIT
+fi
 ratios=()
 for i in $(seq "$runs"); do
   line=$("$root/deploy/launch.sh" --scenario "$root/deploy/scenarios/paper.yaml" --clock lockstep \

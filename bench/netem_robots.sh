@@ -4,12 +4,20 @@
 # links (20-250 ms jitter, 1 % loss), fed by bench_netem_load (N synthetic robots and
 # operators in one process, so that the robots' own simulation does not compete for the
 # cores). Prints, per N, the worst and the median p99 over every robot and link, and the
-# largest N whose worst p99 stays within the bound.
-#   bench/netem_robots.sh [max_robots] [duration_s] [bound_us]     (defaults 32 5 100)
+# largest N whose worst p99 stays within the bound. With K processes, K netem processes
+# share the robots (deploy/netem-pool.sh). ROBOTS: the largest N (then N = 1, 2, 4, ...
+# up to it), or the list of N to try, comma-separated (e.g. 1,4,16).
+#   bench/netem_robots.sh [ROBOTS] [duration_s] [bound_us] [K]     (defaults 32 5 100 1)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${DDMR_BUILD_DIR:-$root/build}"
-max="${1:-32}" duration="${2:-5}" bound="${3:-100}"
+robots="${1:-32}" duration="${2:-5}" bound="${3:-100}" processes="${4:-1}"
+if [[ "$robots" == *,* ]]; then
+  IFS=, read -r -a counts <<< "$robots"
+else
+  counts=()
+  for ((n = 1; n <= robots; n *= 2)); do counts+=("$n"); done
+fi
 domain=70
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
@@ -19,17 +27,17 @@ scenario() {  # K FILE
     "$root/deploy/scenarios/paper-network.yaml" > "$2"
 }
 
-printf "%8s %14s %15s %10s\n" robots "worst p99 [us]" "median p99 [us]" "late"
+printf "%8s %14s %15s %10s %10s\n" robots "worst p99 [us]" "median p99 [us]" "late" "received"
 best=0
-n=1
-# best: the largest N of an unbroken run of N within the bound from N = 1 on.
-while [ "$n" -le "$max" ]; do
-  serve=()
+previous_ok=1
+# best: the largest N of an unbroken run of N within the bound from the first N on.
+for n in "${counts[@]}"; do
+  files=()
   for k in $(seq 1 "$n"); do
     scenario "$k" "$tmp/r$k.yaml"
-    [ "$k" -gt 1 ] && serve+=(--serve "$tmp/r$k.yaml")
+    files+=("$tmp/r$k.yaml")
   done
-  "$build/netem/ddmr-netem" --scenario "$tmp/r1.yaml" "${serve[@]}" --domain "$domain" --duration "$duration" \
+  "$root/deploy/netem-pool.sh" "$processes" "${files[@]}" -- --domain "$domain" --duration "$duration" \
     --quiet > "$tmp/netem.log" 2>&1 &
   netem=$!
   "$build/bench/bench_netem_load" --scenario "$tmp/r1.yaml" --robots "$n" --domain "$domain" --duration "$duration" \
@@ -44,15 +52,19 @@ while [ "$n" -le "$max" ]; do
   for k in $(seq 1 "$n"); do
     for link in uplink loopback downlink; do
       /usr/bin/python3 "$root/tests/integration/csvtools.py" json "$tmp/r$k/netem_summary.json" \
-        "$link.release_error_p99_ns" "$link.late"
+        "$link.release_error_p99_ns" "$link.late" "$link.received"
     done
   done > "$tmp/links"
   awk '{ printf "%.1f\n", $1 / 1e3 }' "$tmp/links" | sort -g > "$tmp/p99"
   worst=$(tail -n 1 "$tmp/p99")
   median=$(awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }' "$tmp/p99")
   late=$(awk '{ s += $2 } END { print s + 0 }' "$tmp/links")
-  printf "%8d %14s %15s %10s\n" "$n" "$worst" "$median" "$late"
-  if awk -v w="$worst" -v b="$bound" 'BEGIN { exit !(w <= b) }'; then [ "$best" -eq $((n / 2)) ] && best=$n; fi
-  n=$((n * 2))
+  received=$(awk '{ s += $3 } END { print s + 0 }' "$tmp/links")
+  printf "%8d %14s %15s %10s %10s\n" "$n" "$worst" "$median" "$late" "$received"
+  if awk -v w="$worst" -v b="$bound" 'BEGIN { exit !(w <= b) }'; then
+    [ "$previous_ok" -eq 1 ] && best=$n
+  else
+    previous_ok=0
+  fi
 done
-echo "largest N (of 1, 2, 4, ...) up to which every worst release-error p99 <= $bound us: $best"
+echo "largest N (of ${counts[*]}) up to which every worst release-error p99 <= $bound us ($processes netem processes): $best"

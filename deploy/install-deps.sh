@@ -27,6 +27,7 @@ tests=(
   python3-numpy python3-matplotlib       # plots (used through /usr/bin/python3)
   iproute2 procps                        # network namespaces in multi-host tests; pkill/pgrep
   docker.io docker-compose debootstrap   # the compose demo on a Docker engine (tests label engine)
+  rt-tests time                          # bench/run.sh only: cyclictest (the host's floor), /usr/bin/time (CPU, peak RSS)
 )
 case "${1:-}" in
   --build) packages=("${build[@]}") ;;

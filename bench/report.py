@@ -1,0 +1,531 @@
+"""bench/run.sh's report: reads the files a run left in OUT, writes OUT/results.json, the
+plots (OUT/bench_*.png) and the Markdown block; with --docs DIR, also copies the plots to
+DIR/img and replaces the block between <!-- bench:begin --> and <!-- bench:end --> of
+DIR/performance.md (appended when the file has none), leaving the rest of the file alone.
+
+  /usr/bin/python3 bench/report.py report OUT [--docs DIR]
+  /usr/bin/python3 bench/report.py cyclictest-p99 FILE     (prints the p99 [us])
+"""
+import glob
+import json
+import os
+import re
+import shutil
+import statistics
+import sys
+
+BEGIN, END = "<!-- bench:begin -->", "<!-- bench:end -->"
+LEAD_US = 2000.0  # run.release_lead's default (core::RunSettings), the netem's lead
+TARGETS = {"netem_p99_to_cyclictest": 1.2, "hop_to_raw": 1.5, "lockstep_x": 10.0, "inprocess_x": 200.0,
+           "robots": 16}
+
+
+def fail(message):
+    sys.stderr.write("report.py: " + message + "\n")
+    sys.exit(1)
+
+
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError) as e:
+        fail("cannot read %s: %s" % (path, e))
+
+
+def cyclictest(path):
+    """min, mean, p99 and max [us] and the sample count of a `cyclictest -q -h` output."""
+    hist, fields = [], {}
+    with open(path) as f:
+        for line in f:
+            m = re.match(r"^(\d+)\s+(\d+)\s*$", line)
+            if m:
+                hist.append((int(m.group(1)), int(m.group(2))))
+                continue
+            m = re.match(r"^# (Total|Min Latencies|Avg Latencies|Max Latencies|Histogram Overflows):\s+(\d+)", line)
+            if m:
+                fields[m.group(1)] = int(m.group(2))
+    if "Total" not in fields or not hist:
+        fail("%s holds no cyclictest histogram" % path)
+    total, count, p99 = fields["Total"], 0, None
+    for us, n in hist:
+        count += n
+        if count >= 0.99 * total:
+            p99 = us
+            break
+    if p99 is None:  # in the overflow bin
+        p99 = fields["Max Latencies"]
+    return {"min_us": fields["Min Latencies"], "mean_us": fields["Avg Latencies"], "p99_us": p99,
+            "max_us": fields["Max Latencies"], "samples": total, "overflows": fields.get("Histogram Overflows", 0)}
+
+
+def time_file(path):
+    """user + system CPU [s] and peak RSS [MB] of a /usr/bin/time -f "%U %S %M" file."""
+    with open(path) as f:
+        parts = f.read().split()
+    if len(parts) < 3:
+        fail("%s: expected 'user system maxrss'" % path)
+    return {"cpu_s": float(parts[0]) + float(parts[1]), "rss_mb": int(parts[2]) / 1024.0}
+
+
+def rss_of(folder, name):
+    """The largest peak RSS [MB] and the summed CPU [s] of the processes called `name`."""
+    files = glob.glob(os.path.join(folder, name + ".*"))
+    if not files:
+        return None
+    runs = [time_file(p) for p in files]
+    return {"rss_mb": max(r["rss_mb"] for r in runs), "cpu_s": sum(r["cpu_s"] for r in runs), "processes": len(runs)}
+
+
+def netem_table(path):
+    rows, best = [], None
+    with open(path) as f:
+        for line in f:
+            parts = line.split()
+            if len(parts) == 5 and parts[0].isdigit():
+                rows.append({"robots": int(parts[0]), "worst_p99_us": float(parts[1]),
+                             "median_p99_us": float(parts[2]), "late": int(parts[3]), "received": int(parts[4])})
+            m = re.search(r"bound (?:<=|≤)? ?.*: (\d+)$", line)
+            if line.startswith("largest N") and m:
+                best = int(m.group(1))
+    if not rows:
+        fail("%s: no result rows (netem_robots.sh: %s)" % (path, open(path).read().strip()[-300:]))
+    return rows, best
+
+
+def loop(report):
+    return {"min_us": report["min_ns"] / 1e3, "mean_us": report["mean_ns"] / 1e3, "sd_us": report["stddev_ns"] / 1e3,
+            "p99_us": report["p99_ns"] / 1e3, "max_us": report["max_ns"] / 1e3, "missed": report["missed"],
+            "samples": report["samples"]}
+
+
+def link(stats):
+    return {"min_us": stats["release_error_min_ns"] / 1e3, "mean_us": stats["release_error_mean_ns"] / 1e3,
+            "p99_us": stats["release_error_p99_ns"] / 1e3, "max_us": stats["release_error_max_ns"] / 1e3,
+            "late": stats["late"], "received": stats["received"]}
+
+
+def ratios(line):
+    return [float(x) for x in re.findall(r"\(([0-9.]+)x real time\)", line)]
+
+
+def collect(out):
+    r = {"host": {}}
+    with open(os.path.join(out, "host.txt")) as f:
+        for line in f:
+            key, _, value = line.partition(": ")
+            r["host"][key] = value.strip()
+    r["cyclictest"] = {"other": cyclictest(os.path.join(out, "cyclictest_other.txt"))}
+    fifo = os.path.join(out, "cyclictest_fifo.txt")
+    if os.path.exists(fifo):
+        r["cyclictest"]["fifo"] = cyclictest(fifo)
+
+    r["hop"] = {}
+    for path in sorted(glob.glob(os.path.join(out, "probe_*.json"))):
+        with open(path) as f:
+            lines = [l for l in f if l.startswith("{")]
+        if not lines:
+            fail("%s: the probe printed no result" % path)
+        h = json.loads(lines[-1])
+        key = "%s_%s_%s" % (h["layer"], h["type"], h["transport"])
+        w = time_file(os.path.join(out, "rss", "probe_writer.%s.%s.%s" % (h["layer"], h["type"], h["transport"])))
+        rd = time_file(os.path.join(out, "rss", "probe_reader.%s.%s.%s" % (h["layer"], h["type"], h["transport"])))
+        h["cpu_per_sample_us"] = (w["cpu_s"] + rd["cpu_s"]) / max(1, h["received"]) * 1e6
+        h["rss_mb"] = max(w["rss_mb"], rd["rss_mb"])
+        r["hop"][key] = h
+
+    r["netem"] = {}
+    for path in sorted(glob.glob(os.path.join(out, "netem_robots_k*.txt"))):
+        k = int(re.search(r"_k(\d+)\.txt$", path).group(1))
+        rows, best = netem_table(path)
+        r["netem"][k] = {"rows": rows, "largest_within_bound": best,
+                         "rss": rss_of(os.path.join(out, "rss", "netem_k%d" % k), "netem")}
+
+    rt = os.path.join(out, "realtime")
+    summary = read_json(os.path.join(rt, "summary.json"))
+    robot = read_json(os.path.join(rt, "robot_summary.json"))
+    netem = read_json(os.path.join(rt, "netem_summary.json"))
+    r["realtime"] = {"robot_loop": loop(robot["loop_timing"]),
+                     "operator_loop": loop(summary["loop_timing"]["operator"]),
+                     "links": {name: link(netem[name]) for name in ("uplink", "loopback", "downlink")},
+                     "max_abs_err_y2": summary["max_abs_err_y2"], "max_abs_err_y1": summary["max_abs_err_y1"],
+                     "rss": {p: rss_of(os.path.join(out, "rss", "realtime"), p) for p in ("robot", "netem", "operator")}}
+    inproc = read_json(os.path.join(out, "tau", "paper-inprocess", "summary.json"))
+    r["realtime"]["inprocess_max_abs_err_y2"] = inproc["max_abs_err_y2"]
+
+    with open(os.path.join(out, "lockstep_speed.txt")) as f:
+        text = f.read()
+    runs = [x for line in text.splitlines() if line.startswith("run ") for x in ratios(line)]
+    if not runs:
+        fail("lockstep_speed.txt: no run finished: %s" % text.strip()[-300:])
+    waits, periods = [], []
+    for rs in sorted(glob.glob(os.path.join(out, "lockstep", "run*", "robot_summary.json"))):
+        s = read_json(rs)
+        waits.append(s["lockstep_waits"])
+        periods.append(s["heading_samples_sent"])
+    scen = os.path.join(out, "lockstep", "run1", "scenario.yaml")
+    r["lockstep"] = {"runs_x": runs, "median_x": statistics.median(runs), "robot_waits": waits,
+                     "periods": periods, "rss": {p: rss_of(os.path.join(out, "rss", "lockstep"), p)
+                                                 for p in ("robot", "netem", "operator")},
+                     "rates": scenario_rates(scen)}
+    with open(os.path.join(out, "sim_speed.txt")) as f:
+        text = f.read()
+    runs = [x for line in text.splitlines() if line.startswith("run ") for x in ratios(line)]
+    if not runs:
+        fail("sim_speed.txt: %s" % text.strip()[-300:])
+    r["inprocess"] = {"runs_x": runs, "median_x": statistics.median(runs),
+                      "rss": time_file(os.path.join(out, "rss", "bench_sim_speed"))}
+
+    with open(os.path.join(out, "accuracy_vs_rate.md")) as f:
+        r["accuracy_vs_rate_md"] = f.read().strip()
+    r["accuracy_vs_tau"] = []
+    for path in glob.glob(os.path.join(out, "tau", "[0-9]*", "summary.json")):
+        s = read_json(path)
+        r["accuracy_vs_tau"].append({"tau_up": float(os.path.basename(os.path.dirname(path))), "tau": s["tau"],
+                                     "tau_max": s["tau_max"], "max_abs_err_y2": s["max_abs_err_y2"],
+                                     "max_abs_err_y1": s["max_abs_err_y1"]})
+    r["accuracy_vs_tau"].sort(key=lambda e: e["tau_up"])
+    return r
+
+
+def scenario_rates(path):
+    """rates.sensor, rates.operator, rates.record [Hz] of a resolved scenario.yaml."""
+    rates, inside = {}, False
+    with open(path) as f:
+        for line in f:
+            if re.match(r"^rates:", line):
+                inside = True
+                continue
+            if inside and not line.startswith(" "):
+                break
+            m = re.match(r"^\s+(sensor|operator|record):\s*([0-9.eE+-]+)", line)
+            if inside and m:
+                rates[m.group(1)] = float(m.group(2))
+    if len(rates) != 3:
+        fail("%s: rates.sensor, rates.operator and rates.record not all found" % path)
+    return rates
+
+
+def derive(r):
+    """Ratios to the floors and the targets, from the measured figures only."""
+    floor = r["cyclictest"]["other"]
+    d = {"cyclictest_p99_us": floor["p99_us"], "cyclictest_max_us": floor["max_us"]}
+    raw, ours = r["hop"]["raw_heading_udp"], r["hop"]["ddmr_heading_udp"]
+    d["hop_mean_to_raw"] = {t: r["hop"]["ddmr_%s_udp" % t]["mean_us"] / r["hop"]["raw_%s_udp" % t]["mean_us"]
+                            for t in ("heading", "command")}
+    d["hop_p99_to_raw"] = {t: r["hop"]["ddmr_%s_udp" % t]["p99_us"] / r["hop"]["raw_%s_udp" % t]["p99_us"]
+                           for t in ("heading", "command")}
+    d["hop_target_met"] = all(v <= TARGETS["hop_to_raw"] for v in d["hop_mean_to_raw"].values())
+    # The netem: within the bound means worst p99 <= 1.2x cyclictest p99, and no late sample.
+    bound = TARGETS["netem_p99_to_cyclictest"] * floor["p99_us"]
+    d["netem_bound_us"] = bound
+    served = 0
+    for k, n in r["netem"].items():
+        for row in n["rows"]:
+            row["ratio_to_cyclictest"] = row["worst_p99_us"] / floor["p99_us"]
+            row["late_fraction"] = row["late"] / row["received"] if row["received"] else None
+            row["within"] = row["worst_p99_us"] <= bound and row["late"] == 0
+            if row["within"]:
+                served = max(served, row["robots"])
+    d["robots_within_bound"] = served
+    d["robots_target_met"] = served >= TARGETS["robots"]
+    links = r["realtime"]["links"]
+    d["realtime_link_ratio"] = {name: l["p99_us"] / floor["p99_us"] for name, l in links.items()}
+    d["realtime_late"] = sum(l["late"] for l in links.values())
+    d["lead_condition"] = floor["max_us"] < LEAD_US
+    one = r["netem"][min(r["netem"])]["rows"][0]
+    d["late_at_lead"] = d["realtime_late"] + one["late"]
+    d["late_target_met"] = (not d["lead_condition"]) or d["late_at_lead"] == 0
+    d["netem_1robot_ratio"] = one["ratio_to_cyclictest"]
+    d["netem_target_met"] = one["worst_p99_us"] <= bound
+    # Lockstep's floors: the compute (the in-process simulator runs the same cores without
+    # DDS), and the DDS samples each simulated period carries times their CPU cost each
+    # (writer + reader, the lockstep transport), spread over the host's cores.
+    rates = r["lockstep"]["rates"]
+    per_second = 3 * rates["sensor"] + 2 * rates["operator"] + 2 * rates["record"]
+    per_period = per_second / rates["sensor"]
+    cpu = r["hop"]["ddmr_heading_shm"]["cpu_per_sample_us"]
+    cores = int(r["host"]["cpus"])
+    d["lockstep_samples_per_period"] = per_period
+    d["lockstep_dds_floor_x"] = 1e6 / (per_second * cpu / cores)
+    d["lockstep_compute_floor_x"] = r["inprocess"]["median_x"]
+    d["lockstep_to_dds_floor"] = r["lockstep"]["median_x"] / d["lockstep_dds_floor_x"]
+    hop_shm = r["hop"]["ddmr_heading_shm"]["mean_us"]
+    # A chain of 2 hops per period (operator -> netem -> robot), were each period to wait for it.
+    d["lockstep_serial_floor_x"] = 1e6 / rates["sensor"] / (2 * hop_shm)
+    d["lockstep_waits_per_period"] = [w / p for w, p in zip(r["lockstep"]["robot_waits"], r["lockstep"]["periods"]) if p]
+    d["lockstep_target_met"] = r["lockstep"]["median_x"] >= TARGETS["lockstep_x"]
+    d["inprocess_target_met"] = r["inprocess"]["median_x"] >= TARGETS["inprocess_x"]
+    d["rss_floor_mb"] = r["hop"]["raw_heading_udp"]["rss_mb"]
+    return d
+
+
+def yes(flag):
+    return "**met**" if flag else "**not met**"
+
+
+def f1(x):
+    return "%.1f" % x
+
+
+def markdown(r, d, plots):
+    h, c = r["host"], r["cyclictest"]["other"]
+    lines = [BEGIN,
+             "<!-- Generated by bench/run.sh (bench/report.py): edits between these markers are overwritten. -->",
+             "## Benchmark against the host's floor (bench/run.sh)", "",
+             "`bench/run.sh%s` on %s, commit %s, %s cores (%s), kernel %s, Fast DDS %s; %s s wall." %
+             (" --quick" if h.get("mode") == "quick" else "", h["date"], h["commit"], h["cpus"], h["cpu"], h["kernel"],
+              h["fastdds"], h.get("wall_s", "?")),
+             "Load at start: `%s`; at end: `%s`. Every figure below comes from this one run; the ratios compare "
+             "figures of the same run, so they travel between machines better than the figures do." %
+             (h["uptime_start"].split("load average: ")[-1], h.get("uptime_end", "").split("load average: ")[-1]), ""]
+
+    lines += ["### Targets", "", "| target | measured | |", "|---|---|---|"]
+    one = r["netem"][min(r["netem"])]["rows"][0]
+    lines.append("| netem release error p99 ≤ 1.2× cyclictest p99 (1 robot) | %.1f µs = %.2f× of %d µs | %s |" %
+                 (one["worst_p99_us"], d["netem_1robot_ratio"], c["p99_us"], yes(d["netem_target_met"])))
+    lines.append("| one DDS hop ≤ 1.5× raw Fast DDS (mean) | HeadingSample %.2f×, Command %.2f× | %s |" %
+                 (d["hop_mean_to_raw"]["heading"], d["hop_mean_to_raw"]["command"], yes(d["hop_target_met"])))
+    lines.append("| no late sample at the default lead (2 ms) when cyclictest max < lead | cyclictest max %d µs (%s); "
+                 "late: %d in the main job, %d in the 1-robot netem run | %s |" %
+                 (c["max_us"], "below the lead" if d["lead_condition"] else "above the lead: the condition does not hold",
+                  d["realtime_late"], one["late"], yes(d["late_target_met"])))
+    lines.append("| lockstep ≥ 10× real time | %.1f× (DDS floor %.1f×, compute floor %.0f×) | %s |" %
+                 (r["lockstep"]["median_x"], d["lockstep_dds_floor_x"], d["lockstep_compute_floor_x"],
+                  yes(d["lockstep_target_met"])))
+    lines.append("| in process ≥ 200× real time | %.0f× | %s |" % (r["inprocess"]["median_x"],
+                                                                   yes(d["inprocess_target_met"])))
+    lines.append("| ≥ 16 robots within the release bound (p99 ≤ %.0f µs, none late) | %d | %s |" %
+                 (d["netem_bound_us"], d["robots_within_bound"], yes(d["robots_target_met"])))
+    lines.append("")
+
+    lines += ["### Latency against the floors", "",
+              "Wake-up lateness and one-way latency [µs]; the ratio is p99 over the floor's p99 (cyclictest for "
+              "wake-ups and releases; the raw Fast DDS hop of the same type for our hop, with the mean's ratio "
+              "in brackets).", "",
+              "| figure | min | mean | p99 | max | ratio (p99) | note |", "|---|---|---|---|---|---|---|"]
+    lines.append("| cyclictest 1 kHz, SCHED_OTHER (floor) | %d | %d | %d | %d | 1.00 | %d wake-ups, `-m` |" %
+                 (c["min_us"], c["mean_us"], c["p99_us"], c["max_us"], c["samples"]))
+    if "fifo" in r["cyclictest"]:
+        ff = r["cyclictest"]["fifo"]
+        lines.append("| cyclictest 1 kHz, SCHED_FIFO 80 | %d | %d | %d | %d | %.2f | |" %
+                     (ff["min_us"], ff["mean_us"], ff["p99_us"], ff["max_us"], ff["p99_us"] / c["p99_us"]))
+    for t in ("heading", "command"):
+        for tr in ("udp", "shm"):
+            raw, ours = r["hop"].get("raw_%s_%s" % (t, tr)), r["hop"].get("ddmr_%s_%s" % (t, tr))
+            if not raw:
+                continue
+            kind = "HeadingSample" if t == "heading" else "Command"
+            lines.append("| raw Fast DDS hop, %s, %s (floor) | %s | %s | %s | %s | 1.00 | %d of %d, CPU %.0f µs/sample |" %
+                         (kind, tr.upper(), f1(raw["min_us"]), f1(raw["mean_us"]), f1(raw["p99_us"]), f1(raw["max_us"]),
+                          raw["received"], raw["expected"], raw["cpu_per_sample_us"]))
+            lines.append("| common/dds hop, %s, %s | %s | %s | %s | %s | %.2f (%.2f) | %d of %d, CPU %.0f µs/sample |" %
+                         (kind, tr.upper(), f1(ours["min_us"]), f1(ours["mean_us"]), f1(ours["p99_us"]),
+                          f1(ours["max_us"]), ours["p99_us"] / raw["p99_us"], ours["mean_us"] / raw["mean_us"],
+                          ours["received"], ours["expected"], ours["cpu_per_sample_us"]))
+    rt = r["realtime"]
+    for name in ("robot", "operator"):
+        l = rt[name + "_loop"]
+        lines.append("| %s loop wake-up, main job | %s | %s | %s | %s | %.2f | σ %s, missed %d of %d |" %
+                     (name, f1(l["min_us"]), f1(l["mean_us"]), f1(l["p99_us"]), f1(l["max_us"]),
+                      l["p99_us"] / c["p99_us"], f1(l["sd_us"]), l["missed"], l["samples"]))
+    for name, l in rt["links"].items():
+        lines.append("| netem release, %s, main job | %s | %s | %s | %s | %.2f | late %d of %d |" %
+                     (name, f1(l["min_us"]), f1(l["mean_us"]), f1(l["p99_us"]), f1(l["max_us"]),
+                      d["realtime_link_ratio"][name], l["late"], l["received"]))
+    lines += ["", "The main job: `deploy/launch.sh --scenario deploy/scenarios/paper-network.yaml` in real time "
+              "(τ split 0.295 / 0.005 s); max |y2 − y_m| = %.3g rad (in process, same split: %.3g rad, ratio %.2f)." %
+              (rt["max_abs_err_y2"], rt["inprocess_max_abs_err_y2"],
+               rt["max_abs_err_y2"] / rt["inprocess_max_abs_err_y2"]), ""]
+
+    lines += ["### Robots per netem", "",
+              "`bench/netem_robots.sh 1,4,16 D BOUND K`: K netem processes share N robots "
+              "(`deploy/netem-pool.sh`), fed by `bench_netem_load`; paper-network links. Worst and median "
+              "release-error p99 over every robot and link [µs], ratio of the worst to cyclictest p99, late "
+              "samples at the default lead.", "",
+              "| robots | netem processes | worst p99 | median p99 | ratio | late | late fraction | within bound | peak RSS per netem [MB] |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for k in sorted(r["netem"]):
+        n = r["netem"][k]
+        rss = n["rss"]["rss_mb"] if n["rss"] else float("nan")
+        for row in n["rows"]:
+            lines.append("| %d | %d | %s | %s | %.2f | %d | %s | %s | %s |" %
+                         (row["robots"], k, f1(row["worst_p99_us"]), f1(row["median_p99_us"]),
+                          row["ratio_to_cyclictest"], row["late"],
+                          "%.2g" % row["late_fraction"] if row["late_fraction"] is not None else "-",
+                          "yes" if row["within"] else "no", "%.0f (largest)" % rss))
+    lines.append("")
+
+    ls = r["lockstep"]
+    lines += ["### Speed", "",
+              "| figure | measured | floor | ratio to floor | target |", "|---|---|---|---|---|",
+              "| in process (`bench_sim_speed`, paper scenario) | %.0f× (runs %s) | — | — | ≥ 200× |" %
+              (r["inprocess"]["median_x"], ", ".join("%.0f" % x for x in r["inprocess"]["runs_x"])),
+              "| lockstep (`bench/lockstep_speed.sh`), three processes | %.1f× (runs %s) | DDS %.1f× | %.2f | ≥ 10× |" %
+              (ls["median_x"], ", ".join("%.1f" % x for x in ls["runs_x"]), d["lockstep_dds_floor_x"],
+               d["lockstep_to_dds_floor"]), "",
+              "Lockstep's floors: (1) compute, the in-process speed (%.0f×): the same cores without DDS; "
+              "(2) DDS: each simulated period carries %.0f reliable samples (3 heading links + 2 command links at "
+              "the sensor and operator rates, and 2 telemetry rows at the record rate), at %.0f µs of CPU each "
+              "(writer + reader, common/dds over shared memory with data sharing, as in lockstep: the probe), over "
+              "%s cores: %.1f×. τ_down = 0 makes the robot need the command of its own period, but the operator "
+              "runs up to τ_up ahead (its uplink is held τ_up), so no hop is serial per period: were the 2 hops "
+              "operator → netem → robot serial each period, the floor would be %.1f× (one hop %.0f µs). "
+              "The robot waited on its inputs %s times per period." %
+              (d["lockstep_compute_floor_x"], d["lockstep_samples_per_period"],
+               r["hop"]["ddmr_heading_shm"]["cpu_per_sample_us"], h["cpus"], d["lockstep_dds_floor_x"],
+               d["lockstep_serial_floor_x"], r["hop"]["ddmr_heading_shm"]["mean_us"],
+               ", ".join("%.3f" % w for w in d["lockstep_waits_per_period"]) or "?"), ""]
+
+    lines += ["### Peak RSS per process", "",
+              "Peak resident set [MB] (`/usr/bin/time`), and its ratio to a minimal Fast DDS process "
+              "(the raw probe's, %.1f MB)." % d["rss_floor_mb"], "",
+              "| process | real time | ratio | lockstep | ratio |", "|---|---|---|---|---|"]
+    for p in ("robot", "netem", "operator"):
+        a, b = rt["rss"][p], ls["rss"][p]
+        lines.append("| %s | %s | %s | %s | %s |" % (
+            p, "%.1f" % a["rss_mb"] if a else "-", "%.2f" % (a["rss_mb"] / d["rss_floor_mb"]) if a else "-",
+            "%.1f" % b["rss_mb"] if b else "-", "%.2f" % (b["rss_mb"] / d["rss_floor_mb"]) if b else "-"))
+    for k in sorted(r["netem"]):
+        n = r["netem"][k]["rss"]
+        if n:
+            lines.append("| netem serving 16 robots / %d process(es) (largest) | %.1f | %.2f | | |" %
+                         (k, n["rss_mb"], n["rss_mb"] / d["rss_floor_mb"]))
+    lines.append("| bench_sim_speed (in process) | %.1f | %.2f | | |" %
+                 (r["inprocess"]["rss"]["rss_mb"], r["inprocess"]["rss"]["rss_mb"] / d["rss_floor_mb"]))
+    lines.append("")
+
+    lines += ["### Accuracy against the network rate and τ", "",
+              "In process (`ddmr-sim`), paper scenario; max |y2 − y_m| [rad]. Against the rate "
+              "(`bench/accuracy_vs_rate.sh`):", "", r["accuracy_vs_rate_md"], "",
+              "Against τ (1 kHz, τ_down = 0; the floor is the default τ's error):", "",
+              "| τ_up [s] | τ_max [s] | max \\|y2 − y_m\\| [rad] | ratio to τ = 0.3 s | max \\|y1 − y1_model\\| [m/s] |",
+              "|---|---|---|---|---|"]
+    ref = next((e["max_abs_err_y2"] for e in r["accuracy_vs_tau"] if abs(e["tau_up"] - 0.3) < 1e-9), None)
+    for e in r["accuracy_vs_tau"]:
+        lines.append("| %g | %.3g | %.3g | %s | %.3g |" % (e["tau_up"], e["tau_max"], e["max_abs_err_y2"],
+                                                          "%.2f" % (e["max_abs_err_y2"] / ref) if ref else "-",
+                                                          e["max_abs_err_y1"]))
+    lines += [""] + ["![%s](img/%s)" % (title, name) for name, title in plots] + ["", END]
+    return "\n".join(lines) + "\n"
+
+
+def plot(r, d, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    made = []
+    c = r["cyclictest"]["other"]
+
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    rows = [("cyclictest (floor)", c["p99_us"], c["max_us"])]
+    if "fifo" in r["cyclictest"]:
+        rows.append(("cyclictest SCHED_FIFO", r["cyclictest"]["fifo"]["p99_us"], r["cyclictest"]["fifo"]["max_us"]))
+    for key, label in (("raw_heading_udp", "raw Fast DDS hop (floor)"), ("ddmr_heading_udp", "common/dds hop"),
+                       ("raw_heading_shm", "raw hop, SHM"), ("ddmr_heading_shm", "common/dds hop, SHM")):
+        if key in r["hop"]:
+            rows.append((label, r["hop"][key]["p99_us"], r["hop"][key]["max_us"]))
+    for name in ("robot", "operator"):
+        l = r["realtime"][name + "_loop"]
+        rows.append(("%s loop wake-up" % name, l["p99_us"], l["max_us"]))
+    for name, l in r["realtime"]["links"].items():
+        rows.append(("netem release, %s" % name, l["p99_us"], l["max_us"]))
+    y = list(range(len(rows)))[::-1]
+    ax.barh(y, [x[1] for x in rows], color="tab:blue", label="p99")
+    ax.scatter([x[2] for x in rows], y, color="tab:red", marker="|", s=200, label="max", zorder=3)
+    ax.axvline(d["netem_bound_us"], color="gray", ls="--", label="1.2× cyclictest p99")
+    ax.axvline(LEAD_US, color="tab:orange", ls=":", label="release lead 2 ms")
+    ax.set_yticks(y)
+    ax.set_yticklabels([x[0] for x in rows])
+    ax.set_xscale("log")
+    ax.set_xlabel("µs")
+    ax.set_title("Latency against the host's floor (p99 bars, max ticks)")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "bench_latency.png"), dpi=110)
+    plt.close(fig)
+    made.append(("bench_latency.png", "latency against the floors"))
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for k in sorted(r["netem"]):
+        rows = r["netem"][k]["rows"]
+        ax.plot([x["robots"] for x in rows], [x["worst_p99_us"] for x in rows], "o-",
+                label="%d netem process%s, worst p99" % (k, "" if k == 1 else "es"))
+    ax.axhline(d["netem_bound_us"], color="gray", ls="--", label="bound: 1.2× cyclictest p99")
+    ax.axhline(LEAD_US, color="tab:orange", ls=":", label="release lead 2 ms")
+    ax.set_xscale("log", base=2)
+    ax.set_yscale("log")
+    ax.set_xlabel("robots")
+    ax.set_ylabel("release error p99 [µs]")
+    ax.set_title("Robots per netem (paper-network links, 1 kHz)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "bench_netem_robots.png"), dpi=110)
+    plt.close(fig)
+    made.append(("bench_netem_robots.png", "robots per netem"))
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    table = [l for l in r["accuracy_vs_rate_md"].splitlines() if l.startswith("|")]
+    if len(table) > 2:
+        rates = [float(x.split()[0]) for x in table[0].strip("|").split("|")[2:]]
+        for line in table[2:]:
+            cells = [x.strip() for x in line.strip("|").split("|")]
+            a1.plot(rates, [float(v) for v in cells[2:]], "o-", label="%s, loss %s" % (cells[0], cells[1]))
+        a1.set_xscale("log")
+        a1.set_yscale("log")
+        a1.set_xlabel("network rate [Hz]")
+        a1.set_ylabel("max |y2 − y_m| [rad]")
+        a1.legend(fontsize=7)
+        a1.set_title("against the rate")
+    t = r["accuracy_vs_tau"]
+    a2.plot([e["tau_up"] for e in t], [e["max_abs_err_y2"] for e in t], "o-")
+    a2.set_yscale("log")
+    a2.set_xlabel("τ_up [s] (τ_down = 0)")
+    a2.set_ylabel("max |y2 − y_m| [rad]")
+    a2.set_title("against τ (1 kHz)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "bench_accuracy.png"), dpi=110)
+    plt.close(fig)
+    made.append(("bench_accuracy.png", "accuracy against rate and tau"))
+    return made
+
+
+def replace_block(path, block):
+    text = open(path).read() if os.path.exists(path) else "# Performance: measured figures\n"
+    if BEGIN in text and END in text:
+        head, rest = text.split(BEGIN, 1)
+        tail = rest.split(END, 1)[1]
+        text = head + block.rstrip("\n") + tail
+    else:
+        text = text.rstrip("\n") + "\n\n" + block
+    with open(path, "w") as f:
+        f.write(text)
+
+
+def main(argv):
+    if len(argv) >= 2 and argv[0] == "cyclictest-p99":
+        print(cyclictest(argv[1])["p99_us"])
+        return 0
+    if len(argv) < 2 or argv[0] != "report":
+        fail("usage: report.py report OUT [--docs DIR] | cyclictest-p99 FILE")
+    out = argv[1]
+    docs = argv[argv.index("--docs") + 1] if "--docs" in argv else None
+    r = collect(out)
+    d = derive(r)
+    plots = plot(r, d, out)
+    block = markdown(r, d, plots)
+    with open(os.path.join(out, "results.json"), "w") as f:
+        json.dump({"measured": r, "derived": d}, f, indent=1, default=str)
+    with open(os.path.join(out, "performance_block.md"), "w") as f:
+        f.write(block)
+    if docs:
+        os.makedirs(os.path.join(docs, "img"), exist_ok=True)
+        for name, _ in plots:
+            shutil.copy(os.path.join(out, name), os.path.join(docs, "img", name))
+        replace_block(os.path.join(docs, "performance.md"), block)
+    sys.stdout.write(block)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
