@@ -29,6 +29,8 @@
 #include <thread>
 #include <vector>
 
+#include <sys/resource.h>
+
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -68,6 +70,14 @@ struct ProbeOptions {
   std::chrono::seconds match_timeout{15};
 };
 
+// This process's CPU time so far (user + system, every thread) [us].
+double cpu_us() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const auto us = [](const timeval& t) { return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_usec); };
+  return us(u.ru_utime) + us(u.ru_stime);
+}
+
 std::string topic_name(const ProbeOptions& o) { return "bench/probe/" + o.type; }
 bool shm(const ProbeOptions& o) { return o.transport == "shm"; }
 const char* participant_profile(const ProbeOptions& o) {
@@ -75,7 +85,8 @@ const char* participant_profile(const ProbeOptions& o) {
 }
 
 // The latencies a reader collected, as one JSON line.
-void report(const ProbeOptions& o, std::vector<double> us, std::uint32_t expected) {
+// `cpu`: the CPU this process spent from the first sample to the last [us].
+void report(const ProbeOptions& o, std::vector<double> us, std::uint32_t expected, double cpu) {
   if (us.empty()) throw std::runtime_error("no sample received");
   std::sort(us.begin(), us.end());
   const double n = static_cast<double>(us.size());
@@ -86,14 +97,16 @@ void report(const ProbeOptions& o, std::vector<double> us, std::uint32_t expecte
   const auto at = [&](double q) { return us[std::min(us.size() - 1, static_cast<std::size_t>(q * n))]; };
   fmt::print(
       "{{\"layer\": \"{}\", \"transport\": \"{}\", \"type\": \"{}\", \"received\": {}, \"expected\": {}, \"min_us\": {:.1f}, "
-      "\"mean_us\": {:.1f}, \"sd_us\": {:.1f}, \"p50_us\": {:.1f}, \"p99_us\": {:.1f}, \"max_us\": {:.1f}}}\n",
+      "\"mean_us\": {:.1f}, \"sd_us\": {:.1f}, \"p50_us\": {:.1f}, \"p99_us\": {:.1f}, \"max_us\": {:.1f}, \"reader_cpu_us\": {:.0f}}}\n",
       o.layer, o.transport, o.type, us.size(), expected, us.front(), mean, std::sqrt(sq / n), at(0.5), at(0.99),
-      us.back());
+      us.back(), cpu);
 }
 
 // Writes the samples at the period; `write(stamp, seq)` writes one.
+// Prints the CPU the writing took as {"writer_cpu_us": ...}.
 template <class Write>
 void write_paced(const ProbeOptions& o, Write write) {
+  const double cpu_start = cpu_us();
   const auto period = std::chrono::microseconds(o.period_us);
   auto next = std::chrono::steady_clock::now();
   for (std::uint32_t seq = 1; seq <= o.samples; ++seq) {
@@ -101,6 +114,7 @@ void write_paced(const ProbeOptions& o, Write write) {
     write(steady_ns(), seq);
     next += period;
   }
+  fmt::print("{{\"writer_cpu_us\": {:.0f}, \"written\": {}}}\n", cpu_us() - cpu_start, o.samples);
 }
 
 template <class Sample>
@@ -123,8 +137,12 @@ class RawReaderListener : public fdds::DataReaderListener {
       const std::int64_t now = steady_ns();
       if (!info.valid_data) continue;
       std::lock_guard<std::mutex> lock(mutex_);
+      if (latencies_.empty()) cpu_at_first_ = cpu_us();
       latencies_.push_back(static_cast<double>(now - sample.stamp_ns()) / 1e3);
-      if (latencies_.size() >= expected_) done_.notify_all();
+      if (latencies_.size() >= expected_) {
+        cpu_at_last_ = cpu_us();
+        done_.notify_all();
+      }
     }
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
@@ -136,6 +154,7 @@ class RawReaderListener : public fdds::DataReaderListener {
     return latencies_;
   }
   std::atomic<int> matched_{0};
+  double cpu_at_first_ = 0.0, cpu_at_last_ = 0.0;  // [us], under the mutex
 
  private:
   std::uint32_t expected_;
@@ -195,7 +214,7 @@ int run_raw(const ProbeOptions& o) {
     const auto run_time = std::chrono::microseconds(std::uint64_t{o.samples} * o.period_us);
     std::vector<double> us = listener.wait(o.match_timeout + run_time + std::chrono::seconds(5));
     sub->delete_datareader(reader);  // no callback runs after this
-    report(o, us, o.samples);
+    report(o, us, o.samples, listener.cpu_at_last_ - listener.cpu_at_first_);
   }
   participant->delete_contained_entities();
   factory->delete_participant(participant);
@@ -230,15 +249,17 @@ int run_ddmr(const ProbeOptions& o) {
     std::vector<double> us;
     us.reserve(o.samples);
     std::vector<typename PubSubType::type> batch;
+    double cpu_at_first = 0.0;
     const auto run_time = std::chrono::microseconds(std::uint64_t{o.samples} * o.period_us);
     const auto deadline = ddmr::dds::Inbox::Clock::now() + o.match_timeout + run_time + std::chrono::seconds(5);
     while (us.size() < o.samples) {
       if (!inbox.wait_until(deadline, [&] { return reader.available() > 0; })) break;
       reader.take(batch);
       const std::int64_t now = steady_ns();
+      if (us.empty()) cpu_at_first = cpu_us();
       for (const auto& s : batch) us.push_back(static_cast<double>(now - s.stamp_ns()) / 1e3);
     }
-    report(o, us, o.samples);
+    report(o, us, o.samples, cpu_us() - cpu_at_first);
   }
   return 0;
 }

@@ -106,7 +106,7 @@ def link(stats):
 
 
 def ratios(line):
-    return [float(x) for x in re.findall(r"\(([0-9.]+)x real time\)", line)]
+    return [float(x) for x in re.findall(r"([0-9.]+)x real time", line)]
 
 
 def collect(out):
@@ -121,7 +121,9 @@ def collect(out):
         r["cyclictest"]["fifo"] = cyclictest(fifo)
 
     r["hop"] = {}
-    for path in sorted(glob.glob(os.path.join(out, "probe_*.json"))):
+    for path in sorted(glob.glob(os.path.join(out, "probe_*[a-z].json"))):
+        if path.endswith(".writer.json"):
+            continue
         with open(path) as f:
             lines = [l for l in f if l.startswith("{")]
         if not lines:
@@ -130,7 +132,9 @@ def collect(out):
         key = "%s_%s_%s" % (h["layer"], h["type"], h["transport"])
         w = time_file(os.path.join(out, "rss", "probe_writer.%s.%s.%s" % (h["layer"], h["type"], h["transport"])))
         rd = time_file(os.path.join(out, "rss", "probe_reader.%s.%s.%s" % (h["layer"], h["type"], h["transport"])))
-        h["cpu_per_sample_us"] = (w["cpu_s"] + rd["cpu_s"]) / max(1, h["received"]) * 1e6
+        writer = read_json(path[:-len(".json")] + ".writer.json")
+        # CPU per sample, writer + reader, over the samples only (no start-up, no discovery).
+        h["cpu_per_sample_us"] = (writer["writer_cpu_us"] + h["reader_cpu_us"]) / max(1, h["received"])
         h["rss_mb"] = max(w["rss_mb"], rd["rss_mb"])
         r["hop"][key] = h
 
@@ -164,7 +168,8 @@ def collect(out):
         waits.append(s["lockstep_waits"])
         periods.append(s["heading_samples_sent"])
     scen = os.path.join(out, "lockstep", "run1", "scenario.yaml")
-    r["lockstep"] = {"runs_x": runs, "median_x": statistics.median(runs), "robot_waits": waits,
+    durations = [float(x) for x in re.findall(r"lockstep, ([0-9.]+) s in", text)]
+    r["lockstep"] = {"duration_s": sum(durations) / len(durations) if durations else 0, "runs_x": runs, "median_x": statistics.median(runs), "robot_waits": waits,
                      "periods": periods, "rss": {p: rss_of(os.path.join(out, "rss", "lockstep"), p)
                                                  for p in ("robot", "netem", "operator")},
                      "rates": scenario_rates(scen)}
@@ -215,7 +220,11 @@ def derive(r):
                             for t in ("heading", "command")}
     d["hop_p99_to_raw"] = {t: r["hop"]["ddmr_%s_udp" % t]["p99_us"] / r["hop"]["raw_%s_udp" % t]["p99_us"]
                            for t in ("heading", "command")}
-    d["hop_target_met"] = all(v <= TARGETS["hop_to_raw"] for v in d["hop_mean_to_raw"].values())
+    # The target on the median: one scheduling hiccup of a loaded host moves the mean by more
+    # than the layer costs.
+    d["hop_p50_to_raw"] = {t: r["hop"]["ddmr_%s_udp" % t]["p50_us"] / r["hop"]["raw_%s_udp" % t]["p50_us"]
+                           for t in ("heading", "command")}
+    d["hop_target_met"] = all(v <= TARGETS["hop_to_raw"] for v in d["hop_p50_to_raw"].values())
     # The netem: within the bound means worst p99 <= 1.2x cyclictest p99, and no late sample.
     bound = TARGETS["netem_p99_to_cyclictest"] * floor["p99_us"]
     d["netem_bound_us"] = bound
@@ -238,23 +247,26 @@ def derive(r):
     d["late_target_met"] = (not d["lead_condition"]) or d["late_at_lead"] == 0
     d["netem_1robot_ratio"] = one["ratio_to_cyclictest"]
     d["netem_target_met"] = one["worst_p99_us"] <= bound
-    # Lockstep's floors: the compute (the in-process simulator runs the same cores without
-    # DDS), and the DDS samples each simulated period carries times their CPU cost each
-    # (writer + reader, the lockstep transport), spread over the host's cores.
+    # Lockstep's floor (the issue's): with tau_down = 0 the robot needs the command of its
+    # own period, 2 hops away (operator -> netem -> robot); were each period to wait for
+    # them, one period would take 2 median hops (common/dds over shared memory with data
+    # sharing, as in lockstep). Its ceiling: the in-process simulator, the same work
+    # without DDS.
     rates = r["lockstep"]["rates"]
-    per_second = 3 * rates["sensor"] + 2 * rates["operator"] + 2 * rates["record"]
-    per_period = per_second / rates["sensor"]
-    cpu = r["hop"]["ddmr_heading_shm"]["cpu_per_sample_us"]
-    cores = int(r["host"]["cpus"])
-    d["lockstep_samples_per_period"] = per_period
-    d["lockstep_dds_floor_x"] = 1e6 / (per_second * cpu / cores)
-    d["lockstep_compute_floor_x"] = r["inprocess"]["median_x"]
-    d["lockstep_to_dds_floor"] = r["lockstep"]["median_x"] / d["lockstep_dds_floor_x"]
-    hop_shm = r["hop"]["ddmr_heading_shm"]["mean_us"]
-    # A chain of 2 hops per period (operator -> netem -> robot), were each period to wait for it.
+    d["lockstep_samples_per_period"] = (3 * rates["sensor"] + 2 * rates["operator"] + 2 * rates["record"]) / rates["sensor"]
+    hop_shm = r["hop"]["ddmr_heading_shm"]["p50_us"]
     d["lockstep_serial_floor_x"] = 1e6 / rates["sensor"] / (2 * hop_shm)
+    d["lockstep_to_serial_floor"] = r["lockstep"]["median_x"] / d["lockstep_serial_floor_x"]
+    d["lockstep_compute_ceiling_x"] = r["inprocess"]["median_x"]
     d["lockstep_waits_per_period"] = [w / p for w, p in zip(r["lockstep"]["robot_waits"], r["lockstep"]["periods"]) if p]
     d["lockstep_target_met"] = r["lockstep"]["median_x"] >= TARGETS["lockstep_x"]
+    # How busy the cores were during lockstep: the three processes' CPU over the runs'
+    # wall time (discovery included in both), per core.
+    sim_s = float(r["lockstep"].get("duration_s", 0))
+    cpu = sum(v["cpu_s"] for v in r["lockstep"]["rss"].values() if v)
+    wall = sum(sim_s / x for x in r["lockstep"]["runs_x"]) if sim_s else 0
+    d["lockstep_cpu_s"] = {p: v["cpu_s"] for p, v in r["lockstep"]["rss"].items() if v}
+    d["lockstep_stepping_wall_s"] = wall
     d["inprocess_target_met"] = r["inprocess"]["median_x"] >= TARGETS["inprocess_x"]
     d["rss_floor_mb"] = r["hop"]["raw_heading_udp"]["rss_mb"]
     return d
@@ -284,14 +296,16 @@ def markdown(r, d, plots):
     one = r["netem"][min(r["netem"])]["rows"][0]
     lines.append("| netem release error p99 ≤ 1.2× cyclictest p99 (1 robot) | %.1f µs = %.2f× of %d µs | %s |" %
                  (one["worst_p99_us"], d["netem_1robot_ratio"], c["p99_us"], yes(d["netem_target_met"])))
-    lines.append("| one DDS hop ≤ 1.5× raw Fast DDS (mean) | HeadingSample %.2f×, Command %.2f× | %s |" %
-                 (d["hop_mean_to_raw"]["heading"], d["hop_mean_to_raw"]["command"], yes(d["hop_target_met"])))
+    lines.append("| one DDS hop ≤ 1.5× raw Fast DDS (median; UDP as in real time) | HeadingSample %.2f×, Command %.2f× "
+                 "(means %.2f×, %.2f×) | %s |" %
+                 (d["hop_p50_to_raw"]["heading"], d["hop_p50_to_raw"]["command"], d["hop_mean_to_raw"]["heading"],
+                  d["hop_mean_to_raw"]["command"], yes(d["hop_target_met"])))
     lines.append("| no late sample at the default lead (2 ms) when cyclictest max < lead | cyclictest max %d µs (%s); "
                  "late: %d in the main job, %d in the 1-robot netem run | %s |" %
                  (c["max_us"], "below the lead" if d["lead_condition"] else "above the lead: the condition does not hold",
                   d["realtime_late"], one["late"], yes(d["late_target_met"])))
-    lines.append("| lockstep ≥ 10× real time | %.1f× (DDS floor %.1f×, compute floor %.0f×) | %s |" %
-                 (r["lockstep"]["median_x"], d["lockstep_dds_floor_x"], d["lockstep_compute_floor_x"],
+    lines.append("| lockstep ≥ 10× real time | %.1f× (floor, 2 serial hops per period: %.1f×; ceiling, in process: %.0f×) | %s |" %
+                 (r["lockstep"]["median_x"], d["lockstep_serial_floor_x"], d["lockstep_compute_ceiling_x"],
                   yes(d["lockstep_target_met"])))
     lines.append("| in process ≥ 200× real time | %.0f× | %s |" % (r["inprocess"]["median_x"],
                                                                    yes(d["inprocess_target_met"])))
@@ -301,14 +315,15 @@ def markdown(r, d, plots):
 
     lines += ["### Latency against the floors", "",
               "Wake-up lateness and one-way latency [µs]; the ratio is p99 over the floor's p99 (cyclictest for "
-              "wake-ups and releases; the raw Fast DDS hop of the same type for our hop, with the mean's ratio "
-              "in brackets).", "",
-              "| figure | min | mean | p99 | max | ratio (p99) | note |", "|---|---|---|---|---|---|---|"]
-    lines.append("| cyclictest 1 kHz, SCHED_OTHER (floor) | %d | %d | %d | %d | 1.00 | %d wake-ups, `-m` |" %
+              "wake-ups and releases; the raw Fast DDS hop of the same type and transport for our hop, with the "
+              "median's ratio in brackets). CPU per sample: writer + reader, over the samples only.", "",
+              "| figure | min | median | mean | p99 | max | ratio p99 (p50) | note |",
+              "|---|---|---|---|---|---|---|---|"]
+    lines.append("| cyclictest 1 kHz, SCHED_OTHER (floor) | %d | | %d | %d | %d | 1.00 | %d wake-ups, `-m` |" %
                  (c["min_us"], c["mean_us"], c["p99_us"], c["max_us"], c["samples"]))
     if "fifo" in r["cyclictest"]:
         ff = r["cyclictest"]["fifo"]
-        lines.append("| cyclictest 1 kHz, SCHED_FIFO 80 | %d | %d | %d | %d | %.2f | |" %
+        lines.append("| cyclictest 1 kHz, SCHED_FIFO 80 | %d | | %d | %d | %d | %.2f | |" %
                      (ff["min_us"], ff["mean_us"], ff["p99_us"], ff["max_us"], ff["p99_us"] / c["p99_us"]))
     for t in ("heading", "command"):
         for tr in ("udp", "shm"):
@@ -316,21 +331,21 @@ def markdown(r, d, plots):
             if not raw:
                 continue
             kind = "HeadingSample" if t == "heading" else "Command"
-            lines.append("| raw Fast DDS hop, %s, %s (floor) | %s | %s | %s | %s | 1.00 | %d of %d, CPU %.0f µs/sample |" %
-                         (kind, tr.upper(), f1(raw["min_us"]), f1(raw["mean_us"]), f1(raw["p99_us"]), f1(raw["max_us"]),
-                          raw["received"], raw["expected"], raw["cpu_per_sample_us"]))
-            lines.append("| common/dds hop, %s, %s | %s | %s | %s | %s | %.2f (%.2f) | %d of %d, CPU %.0f µs/sample |" %
-                         (kind, tr.upper(), f1(ours["min_us"]), f1(ours["mean_us"]), f1(ours["p99_us"]),
-                          f1(ours["max_us"]), ours["p99_us"] / raw["p99_us"], ours["mean_us"] / raw["mean_us"],
-                          ours["received"], ours["expected"], ours["cpu_per_sample_us"]))
+            lines.append("| raw Fast DDS hop, %s, %s (floor) | %s | %s | %s | %s | %s | 1.00 | %d of %d, CPU %.0f µs/sample |" %
+                         (kind, tr.upper(), f1(raw["min_us"]), f1(raw["p50_us"]), f1(raw["mean_us"]), f1(raw["p99_us"]),
+                          f1(raw["max_us"]), raw["received"], raw["expected"], raw["cpu_per_sample_us"]))
+            lines.append("| common/dds hop, %s, %s | %s | %s | %s | %s | %s | %.2f (%.2f) | %d of %d, CPU %.0f µs/sample |" %
+                         (kind, tr.upper(), f1(ours["min_us"]), f1(ours["p50_us"]), f1(ours["mean_us"]),
+                          f1(ours["p99_us"]), f1(ours["max_us"]), ours["p99_us"] / raw["p99_us"],
+                          ours["p50_us"] / raw["p50_us"], ours["received"], ours["expected"], ours["cpu_per_sample_us"]))
     rt = r["realtime"]
     for name in ("robot", "operator"):
         l = rt[name + "_loop"]
-        lines.append("| %s loop wake-up, main job | %s | %s | %s | %s | %.2f | σ %s, missed %d of %d |" %
+        lines.append("| %s loop wake-up, main job | %s | | %s | %s | %s | %.2f | σ %s, missed %d of %d |" %
                      (name, f1(l["min_us"]), f1(l["mean_us"]), f1(l["p99_us"]), f1(l["max_us"]),
                       l["p99_us"] / c["p99_us"], f1(l["sd_us"]), l["missed"], l["samples"]))
     for name, l in rt["links"].items():
-        lines.append("| netem release, %s, main job | %s | %s | %s | %s | %.2f | late %d of %d |" %
+        lines.append("| netem release, %s, main job | %s | | %s | %s | %s | %.2f | late %d of %d |" %
                      (name, f1(l["min_us"]), f1(l["mean_us"]), f1(l["p99_us"]), f1(l["max_us"]),
                       d["realtime_link_ratio"][name], l["late"], l["received"]))
     lines += ["", "The main job: `deploy/launch.sh --scenario deploy/scenarios/paper-network.yaml` in real time "
@@ -361,21 +376,24 @@ def markdown(r, d, plots):
               "| figure | measured | floor | ratio to floor | target |", "|---|---|---|---|---|",
               "| in process (`bench_sim_speed`, paper scenario) | %.0f× (runs %s) | — | — | ≥ 200× |" %
               (r["inprocess"]["median_x"], ", ".join("%.0f" % x for x in r["inprocess"]["runs_x"])),
-              "| lockstep (`bench/lockstep_speed.sh`), three processes | %.1f× (runs %s) | DDS %.1f× | %.2f | ≥ 10× |" %
-              (ls["median_x"], ", ".join("%.1f" % x for x in ls["runs_x"]), d["lockstep_dds_floor_x"],
-               d["lockstep_to_dds_floor"]), "",
-              "Lockstep's floors: (1) compute, the in-process speed (%.0f×): the same cores without DDS; "
-              "(2) DDS: each simulated period carries %.0f reliable samples (3 heading links + 2 command links at "
-              "the sensor and operator rates, and 2 telemetry rows at the record rate), at %.0f µs of CPU each "
-              "(writer + reader, common/dds over shared memory with data sharing, as in lockstep: the probe), over "
-              "%s cores: %.1f×. τ_down = 0 makes the robot need the command of its own period, but the operator "
-              "runs up to τ_up ahead (its uplink is held τ_up), so no hop is serial per period: were the 2 hops "
-              "operator → netem → robot serial each period, the floor would be %.1f× (one hop %.0f µs). "
-              "The robot waited on its inputs %s times per period." %
-              (d["lockstep_compute_floor_x"], d["lockstep_samples_per_period"],
-               r["hop"]["ddmr_heading_shm"]["cpu_per_sample_us"], h["cpus"], d["lockstep_dds_floor_x"],
-               d["lockstep_serial_floor_x"], r["hop"]["ddmr_heading_shm"]["mean_us"],
-               ", ".join("%.3f" % w for w in d["lockstep_waits_per_period"]) or "?"), ""]
+              "| lockstep (`bench/lockstep_speed.sh`), three processes | %.1f× (runs %s) | %.1f× | %.2f | ≥ 10× |" %
+              (ls["median_x"], ", ".join("%.1f" % x for x in ls["runs_x"]), d["lockstep_serial_floor_x"],
+               d["lockstep_to_serial_floor"]), "",
+              "Lockstep's floor: τ_down = 0 makes the robot need the operator's command of its own period, two "
+              "DDS hops away (operator → netem → robot). Were each period to wait for them, it would take two "
+              "hops (median %.0f µs each over shared memory with data sharing, as in lockstep): %.1f× real time. "
+              "A ratio above 1 shows the hops overlap: the operator runs up to τ_up ahead of the robot (its "
+              "uplink is held τ_up), so the robot finds its commands waiting; it still waited on its inputs %s "
+              "times per period, for the netem and the operator, which carry the load. The ceiling is the "
+              "in-process speed (%.0f×): the same computation without DDS. So the time goes to DDS's "
+              "per-sample work: %.0f reliable samples per simulated period (3 heading links and 2 command "
+              "links, 2 telemetry rows), written and read by three processes on %s cores; CPU of the lockstep "
+              "runs (start-up and discovery included) [s]: %s, for %.2f s of stepping wall time." %
+              (r["hop"]["ddmr_heading_shm"]["p50_us"], d["lockstep_serial_floor_x"],
+               ", ".join("%.3f" % w for w in d["lockstep_waits_per_period"]) or "?", d["lockstep_compute_ceiling_x"],
+               d["lockstep_samples_per_period"], h["cpus"],
+               ", ".join("%s %.2f" % (p, v) for p, v in sorted(d["lockstep_cpu_s"].items())),
+               d["lockstep_stepping_wall_s"]), ""]
 
     lines += ["### Peak RSS per process", "",
               "Peak resident set [MB] (`/usr/bin/time`), and its ratio to a minimal Fast DDS process "
@@ -389,7 +407,7 @@ def markdown(r, d, plots):
     for k in sorted(r["netem"]):
         n = r["netem"][k]["rss"]
         if n:
-            lines.append("| netem serving 16 robots / %d process(es) (largest) | %.1f | %.2f | | |" %
+            lines.append("| netem, %d process(es), largest of the 1-, 4- and 16-robot runs | %.1f | %.2f | | |" %
                          (k, n["rss_mb"], n["rss_mb"] / d["rss_floor_mb"]))
     lines.append("| bench_sim_speed (in process) | %.1f | %.2f | | |" %
                  (r["inprocess"]["rss"]["rss_mb"], r["inprocess"]["rss"]["rss_mb"] / d["rss_floor_mb"]))

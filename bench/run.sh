@@ -68,8 +68,8 @@ mkdir -p "$fake/tools"
 for entry in "$build"/tools/*; do [ "$(basename "$entry")" = sim ] || ln -s "$entry" "$fake/tools/"; done
 for exe in robot/ddmr-robot netem/ddmr-netem operator/ddmr-operator tools/sim/ddmr-sim; do
   mkdir -p "$fake/$(dirname "$exe")"
-  printf '#!/bin/sh\nexec /usr/bin/time -f "%%U %%S %%M" -o "${DDMR_BENCH_RSS:-/dev/null}/%s.$$" %s "$@"\n' \
-    "$(basename "$exe" | sed 's/^ddmr-//')" "$build/$exe" > "$fake/$exe"
+  printf '#!/bin/sh\n[ -n "${DDMR_BENCH_RSS:-}" ] || exec %s "$@"\nexec /usr/bin/time -f "%%U %%S %%M" -o "$DDMR_BENCH_RSS/%s.$$" %s "$@"\n' \
+    "$build/$exe" "$(basename "$exe" | sed 's/^ddmr-//')" "$build/$exe" > "$fake/$exe"
   chmod +x "$fake/$exe"
 done
 export DDMR_BUILD_DIR="$fake"
@@ -98,7 +98,8 @@ else
 fi
 
 # 2. One DDS hop, raw and through common/dds, for both sample types; the lockstep
-# transport (shared memory, data sharing) for the heading. CPU of writer and reader.
+# transport (shared memory, data sharing) for the heading. Each prints its CPU over the
+# samples (writer: the writing; reader: first sample to last).
 probe() {  # LAYER TYPE TRANSPORT
   local name="probe_$1_$2_$3"
   /usr/bin/time -f "%U %S %M" -o "$out/rss/probe_reader.$1.$2.$3" "$build/bench/bench_dds_probe" --layer "$1" \
@@ -106,7 +107,8 @@ probe() {  # LAYER TYPE TRANSPORT
     2> "$out/$name.log" &
   local reader=$!
   /usr/bin/time -f "%U %S %M" -o "$out/rss/probe_writer.$1.$2.$3" "$build/bench/bench_dds_probe" --layer "$1" \
-    --role writer --type "$2" --transport "$3" --domain "$domain" --samples "$probe_n" >> "$out/$name.log" 2>&1 ||
+    --role writer --type "$2" --transport "$3" --domain "$domain" --samples "$probe_n" > "$out/$name.writer.json" \
+    2>> "$out/$name.log" ||
     { echo "run.sh: probe writer $1 $2 $3 failed: $(tail -n 1 "$out/$name.log")" >&2; exit 1; }
   wait "$reader" || { echo "run.sh: probe reader $1 $2 $3 failed: $(tail -n 1 "$out/$name.log")" >&2; exit 1; }
 }
