@@ -1,6 +1,9 @@
 // The consumer side of a constant-delay link: usable from stamp + tau on, never before.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <vector>
+
 #include "core/control/delay_history.hpp"
 #include "core/control/signals.hpp"
 
@@ -53,6 +56,45 @@ TEST(DelayHistory, forgetting_keeps_what_later_queries_need) {
   EXPECT_EQ(previous->payload, 49);
   EXPECT_EQ(h.size(), 51u);  // 49..99
   EXPECT_EQ(h.latest_usable(200)->payload, 99);
+}
+
+// count_usable starts from its previous answer: queries back and forth in time, between
+// inserts (in and out of order) and forgets, must answer as a linear count does.
+TEST(DelayHistory, queries_in_any_order_between_inserts_and_forgets_find_the_latest_usable_sample) {
+  DelayHistory<int> h(10, -1);
+  std::vector<TimeNs> stamps;
+  const auto expected = [&](TimeNs now) {  // the latest stamp <= now - delay, by a linear scan
+    TimeNs best = -1;
+    for (TimeNs s : stamps) {
+      if (s <= now - 10 && s > best) best = s;
+    }
+    return best;
+  };
+  const auto check = [&](TimeNs now) {
+    const auto* e = h.latest_usable(now);
+    EXPECT_EQ(e ? e->stamp : -1, expected(now)) << "now = " << now;
+  };
+  std::uint64_t state = 12345;  // a fixed LCG: the same sequence every run
+  const auto next = [&state](std::uint64_t n) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<TimeNs>((state >> 33) % n);
+  };
+  TimeNs now = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const TimeNs stamp = now + next(40) - 5;  // mostly ahead of now - delay, sometimes out of order
+    if (h.insert(stamp, i)) stamps.push_back(stamp);
+    check(now);
+    check(now + next(60) - 30);  // a jump either way
+    check(now);
+    now += next(3);
+    if (i % 7 == 0) {
+      h.forget_before(now, 2);
+      std::vector<TimeNs> kept;
+      for (std::size_t k = 0; k < h.size(); ++k) kept.push_back(h.usable(now + 1'000'000, h.size() - 1 - k)->stamp);
+      stamps = kept;  // what is left, for the linear scan
+      check(now);
+    }
+  }
 }
 
 TEST(Extrapolation, holds_to_zero_first_and_second_order) {

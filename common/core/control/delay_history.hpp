@@ -57,20 +57,40 @@ class DelayHistory {
   // Drops samples older than the latest usable one at `now` and `keep` before it:
   // a consumer whose queries never go back in time needs nothing older. O(1) amortised.
   void forget_before(TimeNs now, std::size_t keep = 1) {
-    while (entries_.size() > keep + 1 && entries_[keep + 1].stamp <= now - delay_) entries_.pop_front();
+    while (entries_.size() > keep + 1 && entries_[keep + 1].stamp <= now - delay_) {
+      entries_.pop_front();
+      if (hint_ > 0) --hint_;
+    }
   }
 
  private:
+  // How many entries have stamp <= now - delay. Entries are sorted by stamp, and a long
+  // delay holds many not-yet-usable ones (in process: every sample of the last tau). The
+  // count is unique, so where the search starts changes nothing but its cost: from the
+  // previous answer (the robot asks three times per inner step for nearly the same time),
+  // a step or two; a binary search over a deque costs ten times more.
   std::size_t count_usable(TimeNs now) const {
-    // Entries are sorted by stamp, and a long delay holds many not-yet-usable ones.
     const TimeNs newest_usable_stamp = now - delay_;
+    const std::size_t size = entries_.size();
+    std::size_t n = std::min(hint_, size);
+    for (int step = 0; step < kHintSteps; ++step) {
+      if (n < size && entries_[n].stamp <= newest_usable_stamp) {
+        ++n;
+      } else if (n > 0 && entries_[n - 1].stamp > newest_usable_stamp) {
+        --n;
+      } else {
+        return hint_ = n;
+      }
+    }
     const auto end = std::upper_bound(entries_.begin(), entries_.end(), newest_usable_stamp,
                                       [](TimeNs s, const Entry& e) { return s < e.stamp; });
-    return static_cast<std::size_t>(end - entries_.begin());
+    return hint_ = static_cast<std::size_t>(end - entries_.begin());
   }
+  static constexpr int kHintSteps = 4;
   TimeNs delay_;
   Payload before_first_;
   std::deque<Entry> entries_;
+  mutable std::size_t hint_ = 0;  // the last count_usable(), shifted with pop_front
 };
 
 // How a consumer fills the time between samples. Zero to second order use what a sample
