@@ -87,3 +87,12 @@ add_subdirectory(inject)
 add_subdirectory(intruder)
 # The compose demo on a Docker engine (label engine), run alone: tests/engine/.
 add_subdirectory(engine)
+
+# The whole benchmark (bench/run.sh), quick, outside the default test run (label bench: deploy/run-tests.sh
+# runs -LE 'engine|bench'). Run it alone: ctest -L bench. Its results stay in the build
+# folder (docs/performance.md is rewritten only by bench/run.sh without --no-docs); it fails
+# only when a measurement cannot run: speed targets are reported, not asserted.
+add_test(NAME bench_run_quick
+         COMMAND bash ${PROJECT_SOURCE_DIR}/bench/run.sh --quick --no-docs --out ${CMAKE_BINARY_DIR}/bench-out)
+set_tests_properties(bench_run_quick PROPERTIES LABELS bench TIMEOUT 900 RUN_SERIAL TRUE
+                     ENVIRONMENT DDMR_BUILD_DIR=${CMAKE_BINARY_DIR})
