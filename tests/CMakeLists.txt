@@ -40,6 +40,11 @@ ddmr_unit_test(test_node_cores unit/test_node_refusals.cpp unit/test_node_timing
 foreach(t test_lockstep_promises test_agreement test_node_cores)
   target_compile_definitions(${t} PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# The real-time path allocates nothing per cycle (a counting global operator new;
+# exported symbols so that a failure's call stacks name the functions).
+ddmr_unit_test(test_no_allocation unit/test_no_allocation.cpp)
+target_compile_definitions(test_no_allocation PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(test_no_allocation PROPERTIES ENABLE_EXPORTS ON)
 ddmr_unit_test(test_summary_json unit/test_summary_json.cpp)
 target_link_libraries(test_summary_json PRIVATE ddmr_report)
 ddmr_unit_test(test_synthesis unit/test_synthesis.cpp)

@@ -4,13 +4,11 @@
 // usable sample the history answers with a defined value (the operating point).
 // Samples may arrive out of order (they are kept sorted by stamp); a second sample
 // with a stamp already held is a duplicate and is ignored.
-#include <algorithm>
 #include <cstddef>
-#include <deque>
-#include <iterator>
 #include <stdexcept>
 #include <utility>
 
+#include "core/base/ring_deque.hpp"
 #include "core/base/time.hpp"
 
 namespace ddmr::core {
@@ -33,9 +31,9 @@ class DelayHistory {
 
   // Returns false (and keeps the held one) for a duplicate stamp.
   bool insert(TimeNs stamp, Payload payload) {
-    auto pos = entries_.end();
-    while (pos != entries_.begin() && std::prev(pos)->stamp > stamp) --pos;  // usually already at the end
-    if (pos != entries_.begin() && std::prev(pos)->stamp == stamp) return false;
+    std::size_t pos = entries_.size();
+    while (pos > 0 && entries_[pos - 1].stamp > stamp) --pos;  // usually already at the end
+    if (pos > 0 && entries_[pos - 1].stamp == stamp) return false;
     entries_.insert(pos, Entry{stamp, std::move(payload)});
     return true;
   }
@@ -64,13 +62,11 @@ class DelayHistory {
   std::size_t count_usable(TimeNs now) const {
     // Entries are sorted by stamp, and a long delay holds many not-yet-usable ones.
     const TimeNs newest_usable_stamp = now - delay_;
-    const auto end = std::upper_bound(entries_.begin(), entries_.end(), newest_usable_stamp,
-                                      [](TimeNs s, const Entry& e) { return s < e.stamp; });
-    return static_cast<std::size_t>(end - entries_.begin());
+    return entries_.partition_point([&](const Entry& e) { return e.stamp <= newest_usable_stamp; });
   }
   TimeNs delay_;
   Payload before_first_;
-  std::deque<Entry> entries_;
+  RingDeque<Entry> entries_;  // a loop's history allocates nothing once at its steady length
 };
 
 // How a consumer fills the time between samples. Zero to second order use what a sample

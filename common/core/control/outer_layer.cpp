@@ -35,8 +35,10 @@ OuterLayerOutput OuterLayer::step(TimeNs t, double r, double w1, const DelayedHe
   ticked_ = true;
   last_tick_ = t;
   trajectory_.advance(t, r);
-  const SampledTrajectory::Point now = trajectory_.at(t);
-  const SampledTrajectory::Point delayed = trajectory_.at(t - tau_total_);
+  trajectory_.at(t, now_);
+  trajectory_.at(t - tau_total_, delayed_);
+  const SampledTrajectory::Point& now = now_;
+  const SampledTrajectory::Point& delayed = delayed_;
   // Keep what the next ticks (t - tau onwards) and model_output_at(t - tau_down) need.
   trajectory_.forget_before(t - tau_total_);
 

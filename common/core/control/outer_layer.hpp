@@ -44,6 +44,7 @@ class OuterLayer {
   Polynomial p0_, p1_;
   TimeNs tau_total_;
   SampledTrajectory trajectory_;
+  SampledTrajectory::Point now_, delayed_;  // each tick's model states, reused (no allocation per tick)
   TimeNs last_tick_ = 0;
   bool ticked_ = false;
 };

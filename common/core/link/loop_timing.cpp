@@ -6,9 +6,13 @@
 
 namespace ddmr::core {
 
-void LatencyStats::add(TimeNs value) {
-  // Allocated on first use: lockstep runs and the simulator never report latencies.
+void LatencyStats::prepare() {
   if (bins_.empty()) bins_.assign(kBins + 1, 0);
+}
+
+void LatencyStats::add(TimeNs value) {
+  // Allocated on first use unless prepared: lockstep runs and the simulator never report latencies.
+  prepare();
   if (count_ == 0) {
     min_ = max_ = value;
   } else {
@@ -41,6 +45,7 @@ TimeNs LatencyStats::p99() const {
 
 LoopTiming::LoopTiming(TimeNs period) : period_(period) {
   if (period <= 0) throw std::invalid_argument("LoopTiming: period must be > 0");
+  lateness_.prepare();
 }
 
 void LoopTiming::record(TimeNs lateness) {

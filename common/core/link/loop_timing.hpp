@@ -16,6 +16,9 @@ namespace ddmr::core {
 
 class LatencyStats {
  public:
+  // Allocates the histogram now rather than at the first add(): a real-time loop's
+  // first cycle then neither allocates nor faults in its 800 kB.
+  void prepare();
   void add(TimeNs value);  // [ns]
   std::uint64_t count() const { return count_; }
   TimeNs min() const { return count_ > 0 ? min_ : 0; }  // [ns], 0 before the first
@@ -38,7 +41,7 @@ class LatencyStats {
 // how many deadlines it missed (woke when the next one had already passed).
 class LoopTiming {
  public:
-  explicit LoopTiming(TimeNs period);
+  explicit LoopTiming(TimeNs period);  // prepared (LatencyStats::prepare): used in real time only
 
   // `lateness` = actual wake-up time - deadline [ns] (negative if early).
   void record(TimeNs lateness);

@@ -13,7 +13,6 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <iterator>
 #include <limits>
 #include <map>
@@ -22,8 +21,9 @@
 #include <utility>
 #include <vector>
 
-#include "core/link/loop_timing.hpp"
+#include "core/base/ring_deque.hpp"
 #include "core/base/time.hpp"
+#include "core/link/loop_timing.hpp"
 
 namespace ddmr::core {
 
@@ -267,9 +267,9 @@ class PlayoutBuffer {
       return {Fate::kLate, received_at - stamp};
     }
     // Position in the stamp-sorted window (offers come nearly in stamp order).
-    auto pos = seen_.end();
-    while (pos != seen_.begin() && std::prev(pos)->stamp > stamp) --pos;
-    if (pos != seen_.begin() && std::prev(pos)->stamp == stamp) {
+    std::size_t pos = seen_.size();
+    while (pos > 0 && seen_[pos - 1].stamp > stamp) --pos;
+    if (pos > 0 && seen_[pos - 1].stamp == stamp) {
       ++stats_.duplicate_offers;  // already decided: lost, late, pending or delivered
       return {Fate::kDuplicateOffer, 0};
     }
@@ -296,7 +296,15 @@ class PlayoutBuffer {
       return {Fate::kLate, first_arrival - stamp};
     }
     const TimeNs release_at = std::max(first_arrival, deadline - params_.release_lead);
-    pending_.emplace(Key{release_at, stamp}, std::move(payload));
+    if (spare_.empty()) {
+      pending_.emplace(Key{release_at, stamp}, std::move(payload));
+    } else {  // a node of a released sample: no allocation
+      auto node = std::move(spare_.back());
+      spare_.pop_back();
+      node.key() = Key{release_at, stamp};
+      node.mapped() = std::move(payload);
+      pending_.insert(std::move(node));
+    }
     return {Fate::kScheduled, first_arrival - stamp};
   }
 
@@ -313,6 +321,7 @@ class PlayoutBuffer {
     while (!pending_.empty() && pending_.begin()->first.release_at <= now) {
       auto node = pending_.extract(pending_.begin());
       out.push_back(Released{node.key().stamp, std::move(node.mapped()), node.key().release_at});
+      spare_.push_back(std::move(node));  // kept for a later offer
     }
     std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
               [](const Released& a, const Released& b) { return a.stamp < b.stamp; });
@@ -321,6 +330,17 @@ class PlayoutBuffer {
 
   // The caller's actual minus scheduled release time of a released sample [ns].
   void record_release_error(TimeNs error) { release_errors_.add(error); }
+  // Real time, before the first offer: the release-error histogram, and the nodes of
+  // `samples` pending samples (a link holds at most hold / period + 1 at once), so that
+  // neither the first release nor a new high of pending samples allocates.
+  void prepare_realtime(std::size_t samples) {
+    release_errors_.prepare();
+    spare_.reserve(samples);
+    for (std::size_t i = spare_.size(); i < samples; ++i) {
+      const TimeNs unique = std::numeric_limits<TimeNs>::min() + static_cast<TimeNs>(i);
+      spare_.push_back(pending_.extract(pending_.emplace(Key{unique, unique}, Payload{}).first));
+    }
+  }
 
   LinkStats stats() const {
     LinkStats s = stats_;
@@ -367,16 +387,17 @@ class PlayoutBuffer {
     }
   }
 
-  // Inserts at `pos` (stamp order) and counts the sample as reordered if its arrival
-  // is out of stamp order with one offered before it.
-  void record_seen(typename std::deque<Seen>::iterator pos, TimeNs stamp, TimeNs arrival) {
-    const TimeNs before = pos == seen_.begin() ? forgotten_max_arrival_ : std::prev(pos)->max_arrival;
+  // Inserts at index `pos` (stamp order) and counts the sample as reordered if its
+  // arrival is out of stamp order with one offered before it.
+  void record_seen(std::size_t pos, TimeNs stamp, TimeNs arrival) {
+    const TimeNs before = pos == 0 ? forgotten_max_arrival_ : seen_[pos - 1].max_arrival;
     bool reordered = arrival != kNoArrival && before > arrival;
     // Rare (out-of-order offer): later-stamped samples are already in; update their
     // running max and check whether one of them arrived earlier than this one.
-    for (auto it = pos; it != seen_.end(); ++it) {
-      if (it->arrival != kNoArrival && arrival != kNoArrival && it->arrival < arrival) reordered = true;
-      it->max_arrival = std::max(it->max_arrival, arrival);
+    for (std::size_t i = pos; i < seen_.size(); ++i) {
+      Seen& later = seen_[i];
+      if (later.arrival != kNoArrival && arrival != kNoArrival && later.arrival < arrival) reordered = true;
+      later.max_arrival = std::max(later.max_arrival, arrival);
     }
     seen_.insert(pos, Seen{stamp, arrival, std::max(before, arrival)});
     if (reordered) ++stats_.reordered;
@@ -384,8 +405,11 @@ class PlayoutBuffer {
 
   LinkParams params_;
   Impairment impairment_;
-  std::map<Key, Payload> pending_;  // by scheduled release, then stamp
-  std::deque<Seen> seen_;           // offered stamps in the window, sorted
+  // By scheduled release, then stamp. A released sample's node goes to spare_ and is
+  // reused by a later offer, so that a link in steady state allocates nothing.
+  std::map<Key, Payload> pending_;
+  std::vector<typename std::map<Key, Payload>::node_type> spare_;
+  RingDeque<Seen> seen_;  // offered stamps in the window, sorted
   TimeNs horizon_ = std::numeric_limits<TimeNs>::min();  // stamps below it are forgotten
   TimeNs forgotten_max_arrival_ = kNoArrival;
   LinkStats stats_;

@@ -55,33 +55,50 @@ void SampledTrajectory::advance(TimeNs t, double input) {
     started_ = true;
     return;
   }
-  const Entry& last = entries_.back();
-  if (t < last.t) throw std::invalid_argument("SampledTrajectory::advance: time went backwards");
-  if (t == last.t) {
+  if (t < entries_.back().t) throw std::invalid_argument("SampledTrajectory::advance: time went backwards");
+  if (t == entries_.back().t) {
     entries_.back().input = input;
     return;
   }
+  Entry& next = entries_.push_back_slot();  // first: it may move the entries
+  const Entry& last = entries_[entries_.size() - 2];
   const ZohDiscretization& d = discretization(t - last.t).zoh;
-  Eigen::VectorXd x = d.Phi * last.x + d.Gamma * last.input;
-  entries_.push_back(Entry{t, std::move(x), input});
+  // Phi x + Gamma u into the slot's own vector (the same sums, in the same order, as
+  // evaluating the expression into a new vector).
+  next.x.noalias() = d.Phi * last.x;
+  next.x += d.Gamma * last.input;
+  next.t = t;
+  next.input = input;
 }
 
 const SampledTrajectory::Entry& SampledTrajectory::entry_at_or_before(TimeNs t) const {
   if (entries_.back().t <= t) return entries_.back();  // the common case: after the latest sample
-  const auto after = std::upper_bound(entries_.begin(), entries_.end(), t,
-                                      [](TimeNs q, const Entry& e) { return q < e.t; });
-  return *std::prev(after);
+  const std::size_t after = entries_.partition_point([t](const Entry& e) { return e.t <= t; });
+  return entries_[after - 1];
 }
 
 SampledTrajectory::Point SampledTrajectory::at(TimeNs t) const {
+  Point p;
+  at(t, p);
+  return p;
+}
+
+void SampledTrajectory::at(TimeNs t, Point& out) const {
   if (!started_ || t < entries_.front().t) {
     if (forgotten_) throw std::logic_error("SampledTrajectory::at: queried before the entries it kept");
-    return Point{rest_, initial_input_};
+    out.x = rest_;
+    out.input = initial_input_;
+    return;
   }
   const Entry& e = entry_at_or_before(t);
-  if (e.t == t) return Point{e.x, e.input};
+  out.input = e.input;
+  if (e.t == t) {
+    out.x = e.x;
+    return;
+  }
   const ZohDiscretization& d = discretization(t - e.t).zoh;
-  return Point{d.Phi * e.x + d.Gamma * e.input, e.input};
+  out.x.noalias() = d.Phi * e.x;
+  out.x += d.Gamma * e.input;
 }
 
 double SampledTrajectory::output_at(TimeNs t) const {

@@ -3,9 +3,9 @@
 // and a sampled trajectory that can be evaluated exactly at any past instant
 // (the input being piecewise constant between samples).
 #include <Eigen/Core>
-#include <deque>
 #include <map>
 
+#include "core/base/ring_deque.hpp"
 #include "core/base/time.hpp"
 
 namespace ddmr::core {
@@ -49,6 +49,8 @@ class SampledTrajectory {
     double input;  // the input in force at that instant
   };
   Point at(TimeNs t) const;
+  // The same into `out`, whose vector is reused: no allocation once it has the model's order.
+  void at(TimeNs t, Point& out) const;
   double output_at(TimeNs t) const;
 
   // Forgets entries no query at or after `t` needs.
@@ -72,7 +74,9 @@ class SampledTrajectory {
   StateSpace model_;
   Eigen::VectorXd rest_;        // the state at rest under initial_input_, before any sample
   double initial_input_;
-  std::deque<Entry> entries_;  // never empty; sorted by t
+  // Never empty; sorted by t. A ring whose slots keep their vectors: advancing and
+  // forgetting allocate nothing once it is at its steady length (the operator's loop).
+  RingDeque<Entry> entries_;
   bool started_ = false;
   bool forgotten_ = false;
   mutable std::map<TimeNs, Step> cache_;  // dt -> discretisation (few distinct dt)

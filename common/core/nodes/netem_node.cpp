@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "core/config/run_timing.hpp"
 #include "core/nodes/agreement.hpp"
 
 namespace ddmr::core {
@@ -94,6 +95,18 @@ bool NetemNode::on_run_start(const RunStart& start, TimeNs now) {
   config_.run_duration = start.duration;
   config_.version = 2;
   ports_.link_config(config_);
+  // Memory for the run, now rather than on the release path: each link holds at most
+  // hold / period + 1 samples (each is released by stamp + hold), and a release hands
+  // over at most that many at once.
+  const RunTiming timing = resolve_timing(scenario_);
+  const auto most = [](TimeNs hold, TimeNs period) { return static_cast<std::size_t>(hold / period) + 2; };
+  const std::size_t headings = most(links_.loopback_hold(), timing.sensor);
+  const std::size_t commands = most(links_.downlink_hold(), timing.outer);
+  links_.uplink().prepare_realtime(most(links_.uplink_hold(), timing.sensor));
+  links_.loopback().prepare_realtime(headings);
+  links_.downlink().prepare_realtime(commands);
+  released_headings_.reserve(headings);
+  released_commands_.reserve(commands);
   schedule_.emplace(start.duration,
                     start.duration + std::max(links_.loopback_hold(), links_.downlink_hold()) + kServeMargin,
                     kNsPerSecond);
