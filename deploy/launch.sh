@@ -5,6 +5,7 @@
 #   deploy/launch.sh --scenario FILE [--output DIR] [--domain N] [--clock realtime|lockstep]
 #                    [--set KEY=VALUE ...] [--force] [--record-all] [--timeout SECONDS]
 #                    [--security CREDENTIALS_DIR [--security-level auth|sign|encrypt]]
+#                    [--rt-priority N] [--spin-us US] [--no-mlock]   (docs/realtime.md)
 #
 # Every option but --timeout goes to all three processes (--force and --record-all to the
 # operator only). --security: DDS-Security with the credentials that
@@ -23,13 +24,13 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) scenario="$2"; common+=("$1" "$2"); shift 2 ;;
     --output) output="$2"; common+=("$1" "$2"); shift 2 ;;
-    --domain|--clock|--set|--duration|--dds-profiles|--security-level) common+=("$1" "$2"); shift 2 ;;
+    --domain|--clock|--set|--duration|--dds-profiles|--security-level|--rt-priority|--spin-us) common+=("$1" "$2"); shift 2 ;;
     --robot-id) robot_id="$2"; common+=("$1" "$2"); shift 2 ;;
     --security) credentials="$2"; shift 2 ;;
-    --quiet) common+=("$1"); shift ;;
+    --quiet|--no-mlock) common+=("$1"); shift ;;
     --force|--record-all) operator_only+=("$1"); shift ;;
     --timeout) timeout="$2"; shift 2 ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
     *) echo "launch.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -43,6 +43,8 @@ int netem_main(int argc, char** argv) {
           core::require_writable_folder(s.output, "output");
         }
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
+        if (!lockstep) app::check_spin(options.realtime, core::resolve_timing(scenarios.front()).sensor);
+        app::enter_realtime(options.realtime, !lockstep, "netem");  // before DDS starts its threads
         const auto timeout = app::discovery_timeout(scenarios.front());
 
         dds::Participant participant(dds::node_participant(options, scenarios.front(), "netem"));
@@ -59,7 +61,7 @@ int netem_main(int argc, char** argv) {
         if (lockstep) {
           netem::serve_lockstep(robots, inbox, timeout);
         } else {
-          netem::serve_realtime(robots, inbox, timeout);
+          netem::serve_realtime(robots, inbox, timeout, options.realtime.spin());
         }
 
         // The final statistics (stamped at or after the end), the reports, then the flush.

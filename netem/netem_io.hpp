@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "app/background_csv.hpp"
 #include "app/steady_clock.hpp"
 #include "core/nodes/netem_node.hpp"
-#include "core/record/csv_writer.hpp"
 #include "dds/conversions.hpp"
 #include "dds/node_support.hpp"
 #include "dds/participant.hpp"
@@ -81,18 +81,25 @@ class Ports final : public core::NetemPorts {
     samples_->row(std::array<double, 4>{core::to_seconds(stamp), static_cast<double>(link), static_cast<double>(fate),
                                         core::to_seconds(delay)});
   }
+  // netem_samples.csv, written by a thread of its own (app::BackgroundCsv): the drain
+  // that offers the samples, on the release path's thread, only queues the rows.
   void open_samples(const std::string& path) {
-    samples_ = std::make_unique<core::CsvWriter>(path,
-                                                 std::vector<std::string>{"time", "link", "fate", "network_delay"});
+    samples_ = std::make_unique<app::BackgroundCsv<4>>(
+        path, std::vector<std::string>{"time", "link", "fate", "network_delay"});
   }
   void close() {
-    if (samples_) samples_->close();
+    if (!samples_) return;
+    samples_->close();
+    if (samples_->full_waits() > 0) {
+      spdlog::warn("netem: the loop waited {} times for the writer of {} (its queue was full)",
+                   samples_->full_waits(), samples_->path());
+    }
   }
 
  private:
   Endpoints& io_;
   std::uint32_t id_;
-  std::unique_ptr<core::CsvWriter> samples_;
+  std::unique_ptr<app::BackgroundCsv<4>> samples_;
 };
 
 // One served robot: its endpoints, ports and core.

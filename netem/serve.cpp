@@ -66,7 +66,7 @@ void serve_lockstep(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds 
   }
 }
 
-void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall) {
+void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall, core::TimeNs spin) {
   const auto started_by = std::chrono::steady_clock::now() + stall;
   while (!app::stop_requested()) {
     bool all_started = true, all_done = true;
@@ -89,8 +89,14 @@ void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds 
                                " within run.discovery_timeout");
     }
     if (!all_started) wake = std::min(wake, app::steady_now() + 10'000'000);  // look for announcements
-    const auto sleep = std::chrono::nanoseconds(std::max<core::TimeNs>(0, wake - app::steady_now()));
-    inbox.wait_until(dds::Inbox::Clock::now() + sleep, [&] { return anything_received(robots) || app::stop_requested(); });
+    // Asleep until `spin` before the release (or until a sample comes), then a spin to
+    // it that any arrival ends: the release does not wait for the timer's wake-up latency.
+    const auto ready = [&] { return anything_received(robots) || app::stop_requested(); };
+    const auto sleep = std::chrono::nanoseconds(std::max<core::TimeNs>(0, wake - spin - app::steady_now()));
+    if (!inbox.wait_until(dds::Inbox::Clock::now() + sleep, ready)) {
+      while (app::steady_now() < wake && !ready()) {
+      }
+    }
     for (auto& [id, r] : robots) {
       r->drain(/*lockstep=*/false);
       if (!r->node.started()) continue;

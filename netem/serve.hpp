@@ -18,7 +18,7 @@ void wait_for_peers(Robots& robots, std::chrono::nanoseconds timeout, bool locks
 // when nothing came within `stall`.
 void serve_lockstep(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall);
 // Until every robot is served to its run's end; throws when a robot announced no run
-// within `stall`.
-void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall);
+// within `stall`. Each release is slept to `spin` before it, then spun to.
+void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall, core::TimeNs spin);
 
 }  // namespace ddmr::netem

@@ -42,6 +42,8 @@ int operator_main(int argc, char** argv) {
         if (!force) core::refuse_tau_beyond_tau_max(scenario, "the scenario's", "use --force to engage anyway");
         core::require_writable_folder(scenario.output, "output");
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
+        if (realtime) app::check_spin(options.realtime, core::resolve_timing(scenario).outer);
+        app::enter_realtime(options.realtime, realtime, "operator");  // before DDS starts its threads
         const std::uint32_t id = scenario.run.robot_id;
         const auto timeout = app::discovery_timeout(scenario);
 
@@ -114,7 +116,13 @@ int operator_main(int argc, char** argv) {
         std::optional<core::LoopTiming::Report> loop_timing;
         if (realtime) {
           node.catch_up();
-          loop_timing = app::run_realtime(node, start->epoch, transport);
+          op::RecordThread records(recorder, tap.get(), [&] { drain.records(); });
+          ports.record_through(&records);
+          drain.record_through(&records);
+          loop_timing = app::run_realtime(node, start->epoch, transport, options.realtime.spin());
+          ports.record_through(nullptr);
+          drain.record_through(nullptr);
+          records.stop();  // the recorder is this thread's again
         } else {
           app::run_lockstep(node, transport, timeout);
         }

@@ -14,6 +14,7 @@
 #include "dds/conversions.hpp"
 #include "dds/node_support.hpp"
 #include "dds/participant.hpp"
+#include "record_thread.hpp"
 #include "recorder.hpp"
 #include "sample_tap.hpp"
 
@@ -66,11 +67,18 @@ class Ports final : public core::OperatorPorts {
  public:
   Ports(Endpoints& io, Recorder& recorder, std::uint32_t robot_id) : io_(io), recorder_(recorder), id_(robot_id) {}
 
+  // Real time: the records go through `thread` (null: recorded here, as lockstep does).
+  void record_through(RecordThread* thread) { thread_ = thread; }
+
   void command(const core::CommandMessage& m) override { io_.command.write(dds::to_wire(m)); }
   void telemetry(core::TimeNs t, const core::OuterLayerOutput& out, const core::DelayedHeading& psi) override {
     const ::ddmr::OperatorTelemetry w = dds::to_wire(id_, t, out, psi);
     io_.telemetry.write(w);
-    recorder_.on_operator(w);
+    if (thread_ != nullptr) {
+      thread_->operator_row(w);
+    } else {
+      recorder_.on_operator(w);
+    }
   }
   void model_tick(core::TimeNs t, const core::OuterLayerOutput& out) override { recorder_.on_operator_model(out, t); }
   void marker(const core::StepPromise& p) override {
@@ -82,6 +90,7 @@ class Ports final : public core::OperatorPorts {
   Endpoints& io_;
   Recorder& recorder_;
   std::uint32_t id_;
+  RecordThread* thread_ = nullptr;
 };
 
 // Everything received so far: the netem's state and samples into the core, what the
@@ -91,12 +100,21 @@ class Drain {
   Drain(Endpoints& io, core::OperatorNode& node, Recorder& recorder, SampleTap* tap, std::uint32_t robot_id)
       : io_(io), node_(node), recorder_(recorder), tap_(tap), id_(robot_id) {}
 
+  // Real time: the records go through `thread`, which also calls records() (null: all
+  // here, as lockstep does).
+  void record_through(RecordThread* thread) { thread_ = thread; }
+
   void operator()(std::optional<core::TimeNs> now) {
     const core::TimeNs t = now ? *now : 0;
     dds::report_unexpected_writers(io_.uplink, io_.events, id_, t, "operator");
     dds::feed(io_.link_config, configs_, [&](const core::LinkConfig& c) { node_.on_link_config(c, t); });
     dds::feed(io_.uplink, headings_, [&](const core::HeadingMessage& m) { node_.on_uplink_heading(m, now); });
     dds::feed(io_.markers, markers_, [&](const core::MarkerMessage& m) { node_.on_marker(m); });
+    if (thread_ != nullptr) {
+      thread_->uplink(headings_);
+      thread_->markers(markers_);
+      return;
+    }
     if (tap_ != nullptr) {
       tap_->record_uplink(headings_);
       tap_->record_markers(markers_);
@@ -131,6 +149,7 @@ class Drain {
   Recorder& recorder_;
   SampleTap* tap_;  // --record-all, else null
   std::uint32_t id_;
+  RecordThread* thread_ = nullptr;
   std::vector<::ddmr::LinkConfig> configs_;
   std::vector<::ddmr::HeadingSample> headings_;
   std::vector<::ddmr::StepMarker> markers_;

@@ -63,14 +63,21 @@ void SampleTap::drain() {
 }
 
 void SampleTap::record_uplink(const std::vector<::ddmr::HeadingSample>& batch) {
-  write_mine(batch, heading_uplink_csv_, heading_row);
+  for (const auto& h : batch) record_uplink(h);
+}
+
+void SampleTap::record_uplink(const ::ddmr::HeadingSample& h) {
+  if (h.robot_id() == robot_id_) heading_uplink_csv_.row(heading_row(h));
 }
 
 void SampleTap::record_markers(const std::vector<::ddmr::StepMarker>& batch) {
-  write_mine(batch, markers_csv_, [](const ::ddmr::StepMarker& m) {
-    return std::vector<double>{core::to_seconds(m.time_ns()), static_cast<double>(m.source()),
-                               static_cast<double>(m.sent()), m.final() ? 1.0 : 0.0};
-  });
+  for (const auto& m : batch) record_marker(m);
+}
+
+void SampleTap::record_marker(const ::ddmr::StepMarker& m) {
+  if (m.robot_id() != robot_id_) return;
+  markers_csv_.row(std::vector<double>{core::to_seconds(m.time_ns()), static_cast<double>(m.source()),
+                                       static_cast<double>(m.sent()), m.final() ? 1.0 : 0.0});
 }
 
 void SampleTap::record(const ::ddmr::LinkConfig& c) {

@@ -23,7 +23,9 @@ class SampleTap {
   void drain();
   // What the operator received itself.
   void record_uplink(const std::vector<::ddmr::HeadingSample>& batch);
+  void record_uplink(const ::ddmr::HeadingSample& h);
   void record_markers(const std::vector<::ddmr::StepMarker>& batch);
+  void record_marker(const ::ddmr::StepMarker& m);
   void record(const ::ddmr::LinkConfig& c);
   void record(const ::ddmr::RunStart& r);
   void close();

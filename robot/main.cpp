@@ -30,6 +30,8 @@ int robot_main(int argc, char** argv) {
         const bool realtime = scenario.run.clock == core::ClockMode::kRealTime;
         if (realtime) core::validate_for_realtime(scenario);
         if (options.quiet) spdlog::set_level(spdlog::level::warn);
+        if (realtime) app::check_spin(options.realtime, core::resolve_timing(scenario).sensor);
+        app::enter_realtime(options.realtime, realtime, "robot");  // before DDS starts its threads
         const std::uint32_t id = scenario.run.robot_id;
         const auto timeout = app::discovery_timeout(scenario);
         core::require_writable_folder(scenario.output, "output");
@@ -81,7 +83,7 @@ int robot_main(int argc, char** argv) {
         std::optional<core::LoopTiming::Report> timing;
         if (realtime) {
           io.run_start.write(dds::to_wire(core::RunStart{id, start.epoch, node.end(), config.tau_up, config.tau_down}));
-          timing = app::run_realtime(node, start.epoch, transport);
+          timing = app::run_realtime(node, start.epoch, transport, options.realtime.spin());
           if (timing->samples > 0) io.timing.write(dds::to_wire(id, dds::TimingNode::kRobot, *timing));
         } else {
           waits = app::run_lockstep(node, transport, timeout);

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "app/background_csv.hpp"
 #include "core/nodes/robot_node.hpp"
-#include "core/record/csv_writer.hpp"
 #include "dds/conversions.hpp"
 #include "dds/node_support.hpp"
 #include "dds/participant.hpp"
@@ -56,7 +56,8 @@ struct Endpoints {
 };
 
 // The robot's own record, written whatever happens to the network or the operator (the
-// operator's recorder only has what reached it): the signals of a fault.
+// operator's recorder only has what reached it): the signals of a fault. A thread of its
+// own writes it (app::BackgroundCsv): no formatting or I/O in the loop.
 inline std::string log_path(const std::string& output, core::TimeNs join) {
   if (join == 0) return output + "/robot_log.csv";
   return output + "/robot_log.joined-" + std::to_string(join / 1'000'000) + "ms.csv";  // a restart keeps the first
@@ -81,12 +82,18 @@ class Ports final : public core::RobotPorts {
     io_.step_markers.write(dds::to_wire(core::MarkerMessage{id_, core::MarkerSource::kRobot, p}));
   }
   void event(const core::Event& e) override { dds::publish_event(io_.events, id_, "robot", e); }
-  void close() { log_.close(); }
+  void close() {
+    log_.close();
+    if (log_.full_waits() > 0) {
+      spdlog::warn("robot: the loop waited {} times for the writer of {} (its queue was full)", log_.full_waits(),
+                   log_.path());
+    }
+  }
 
  private:
   Endpoints& io_;
   std::uint32_t id_;
-  core::CsvWriter log_;
+  app::BackgroundCsv<13> log_;
 };
 
 // Everything received so far into the core: the peers' state first (a refusal acts on

@@ -85,6 +85,12 @@ add_executable(test_dds_layer dds/test_dds_layer.cpp)
 target_link_libraries(test_dds_layer PRIVATE ddmr_dds ddmr_app GTest::gtest_main)
 target_compile_definitions(test_dds_layer PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_dds_layer NO_PRETTY_VALUES PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+# What a DDS write allocates on the writing thread (a counting global operator new).
+add_executable(test_dds_write_allocations dds/test_dds_write_allocations.cpp)
+target_link_libraries(test_dds_write_allocations PRIVATE ddmr_dds ddmr_app GTest::gtest_main)
+target_compile_definitions(test_dds_write_allocations PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(test_dds_write_allocations PROPERTIES ENABLE_EXPORTS ON)
+gtest_discover_tests(test_dds_write_allocations NO_PRETTY_VALUES PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 
 # The three processes together (label integration): tests/integration/.
 add_subdirectory(integration)

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "app/node_app.hpp"
+#include "app/realtime.hpp"
 #include "app/steady_clock.hpp"
 
 namespace ddmr::app {
@@ -23,10 +24,12 @@ std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, st
   return steps.waits();
 }
 
-core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io) {
+core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io,
+                                      core::TimeNs spin) {
   core::LoopTiming timing(node.period());
+  prefault_stack();
   for (core::TimeNs t = node.first_step(); t < node.end() && !stop_requested(); t += node.period()) {
-    sleep_until(epoch + t);
+    sleep_then_spin_until(epoch + t, spin);
     timing.record(steady_now() - (epoch + t));
     io.drain(steady_now() - epoch);
     node.begin_step(t);

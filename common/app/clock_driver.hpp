@@ -30,7 +30,9 @@ struct NodeTransport {
 std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, std::chrono::nanoseconds stall);
 
 // Real time: step t runs at epoch + t [steady clock ns], from the node's first step to
-// its end (or a stop). Returns how late each step woke up.
-core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io);
+// its end (or a stop); each wake-up sleeps to `spin` before it, then spins. Returns how
+// late each step woke up.
+core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io,
+                                      core::TimeNs spin);
 
 }  // namespace ddmr::app

@@ -101,6 +101,7 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
                  "auth | sign | encrypt: what protects the traffic besides authentication and access control (else "
                  "DDMR_SECURITY_LEVEL, else encrypt)");
   app.add_flag("--quiet", o.quiet, "log warnings and errors only");
+  add_realtime_options(app, o.realtime);
 }
 
 void apply_set_options(core::Scenario& s, const std::vector<std::string>& key_values) {

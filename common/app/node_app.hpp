@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/realtime.hpp"
 #include "core/config/scenario.hpp"
 
 namespace CLI {
@@ -32,11 +33,12 @@ struct NodeOptions {
   std::string security_dir;            // DDS-Security credentials folder; empty: DDMR_SECURITY or none
   std::string security_level;          // auth | sign | encrypt; empty: DDMR_SECURITY_LEVEL or encrypt
   bool quiet = false;
+  RealtimeOptions realtime;            // --rt-priority, --cpu, --spin-us, --no-mlock
 };
 
 // Registers the options every node has on `app` (--scenario, --set, --duration,
 // --domain, --clock, --robot-id, --output, --dds-profiles, --dds-participant, --security,
-// --security-level, --quiet).
+// --security-level, --quiet, and the real-time ones of add_realtime_options).
 void add_node_options(CLI::App& app, NodeOptions& options);
 
 // Each --set KEY=VALUE, in order (ConfigError "--set" for an item without '=', the

@@ -5,6 +5,9 @@
 // an AllocationCount is alive; while one is, every allocation is counted, and the call
 // stacks of the first few are kept so that a failure names where they came from.
 #include <execinfo.h>
+#include <malloc.h>
+#include <mm_malloc.h>
+#include <stdlib.h>
 
 #include <array>
 #include <atomic>
@@ -91,28 +94,28 @@ void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 
-void* malloc(std::size_t n) {
+void* malloc(std::size_t n) noexcept {
   ddmr::testing::alloc_detail::on_new();
   return __libc_malloc(n);
 }
-void free(void* p) { __libc_free(p); }
-void* calloc(std::size_t n, std::size_t size) {
+void free(void* p) noexcept { __libc_free(p); }
+void* calloc(std::size_t n, std::size_t size) noexcept {
   ddmr::testing::alloc_detail::on_new();
   return __libc_calloc(n, size);
 }
-void* realloc(void* p, std::size_t n) {
+void* realloc(void* p, std::size_t n) noexcept {
   ddmr::testing::alloc_detail::on_new();
   return __libc_realloc(p, n);
 }
-void* memalign(std::size_t alignment, std::size_t n) {
+void* memalign(std::size_t alignment, std::size_t n) noexcept {
   ddmr::testing::alloc_detail::on_new();
   return __libc_memalign(alignment, n);
 }
-void* aligned_alloc(std::size_t alignment, std::size_t n) {
+void* aligned_alloc(std::size_t alignment, std::size_t n) noexcept {
   ddmr::testing::alloc_detail::on_new();
   return __libc_memalign(alignment, n);
 }
-int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) noexcept {
   ddmr::testing::alloc_detail::on_new();
   *out = __libc_memalign(alignment, n);
   return *out != nullptr ? 0 : ENOMEM;

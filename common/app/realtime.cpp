@@ -1,0 +1,137 @@
+#include "app/realtime.hpp"
+
+#include <linux/capability.h>
+#include <malloc.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "core/base/config_error.hpp"
+
+namespace ddmr::app {
+
+namespace {
+
+volatile char g_stack_sink = 0;  // what prefault_stack reads back, so that its writes stay
+
+bool has_capability(int cap) {
+  __user_cap_header_struct header{_LINUX_CAPABILITY_VERSION_3, 0};
+  __user_cap_data_struct data[2]{};
+  if (syscall(SYS_capget, &header, data) != 0) return false;
+  return (data[cap / 32].effective & (1u << (cap % 32))) != 0;
+}
+
+// mlockall(MCL_FUTURE) makes every later mapping count against RLIMIT_MEMLOCK: without
+// CAP_IPC_LOCK and a finite limit, a later allocation (a DDS thread's stack) would fail.
+// Locking is only attempted where it cannot turn into such a failure.
+bool may_lock_everything() {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_MEMLOCK, &limit) == 0 && limit.rlim_cur == RLIM_INFINITY) return true;
+  return has_capability(CAP_IPC_LOCK);
+}
+
+}  // namespace
+
+void RealtimeOptions::validate() const {
+  if (priority < 0 || priority > 99) {
+    throw core::ConfigError("--rt-priority", "must be a SCHED_FIFO priority in [1, 99], or 0 for the normal "
+                                             "scheduler (got " + std::to_string(priority) + ")");
+  }
+  if (cpu) {
+    const long online = sysconf(_SC_NPROCESSORS_ONLN);
+    if (*cpu < 0 || *cpu >= online || *cpu >= CPU_SETSIZE) {
+      throw core::ConfigError("--cpu", "must be an online CPU in [0, " + std::to_string(online - 1) + "] (got " +
+                                           std::to_string(*cpu) + ")");
+    }
+  }
+  if (spin_us < 0 || spin_us > 100'000) {
+    throw core::ConfigError("--spin-us", "must be in [0, 100000] us (got " + std::to_string(spin_us) + ")");
+  }
+}
+
+void check_spin(const RealtimeOptions& o, core::TimeNs period) {
+  if (o.spin() >= period) {
+    throw core::ConfigError("--spin-us", "must be below the loop period (" + std::to_string(period / 1000) +
+                                             " us; got " + std::to_string(o.spin_us) + " us)");
+  }
+}
+
+void add_realtime_options(CLI::App& app, RealtimeOptions& o) {
+  app.add_option("--rt-priority", o.priority,
+                 "real time: SCHED_FIFO priority of the process's threads, 1-99; 0: the normal scheduler")
+      ->capture_default_str();
+  app.add_option("--cpu", o.cpu, "real time: pin the process's threads to this CPU (default: any)");
+  app.add_option("--spin-us", o.spin_us, "real time: the loop sleeps until this long before each deadline, then spins")
+      ->capture_default_str();
+  app.add_flag("--no-mlock{false}", o.lock_memory, "real time: do not lock the process's memory (mlockall)");
+}
+
+RealtimeState enter_realtime(const RealtimeOptions& o, bool realtime, const char* node) {
+  o.validate();
+  RealtimeState state;
+  if (!realtime) return state;
+
+  if (o.lock_memory) {
+    if (!may_lock_everything()) {
+      spdlog::warn("{}: memory not locked: needs CAP_IPC_LOCK or an unlimited RLIMIT_MEMLOCK (ulimit -l unlimited); "
+                   "page faults may delay the loop", node);
+    } else if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+      spdlog::warn("{}: memory not locked: mlockall failed ({}); page faults may delay the loop", node,
+                   std::strerror(errno));
+    } else {
+      state.memory_locked = true;
+    }
+    // Freed heap stays with the process (no trim, no mmap'd chunks): memory once faulted
+    // in is reused, never returned and faulted in again.
+    mallopt(M_TRIM_THRESHOLD, -1);
+    mallopt(M_MMAP_MAX, 0);
+  }
+
+  if (o.cpu) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(*o.cpu, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0) {
+      spdlog::warn("{}: not pinned to CPU {}: sched_setaffinity failed ({}); running on any CPU", node, *o.cpu,
+                   std::strerror(errno));
+    } else {
+      state.pinned = true;
+    }
+  }
+
+  if (o.priority > 0) {
+    sched_param param{};
+    param.sched_priority = o.priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
+      spdlog::warn("{}: SCHED_FIFO priority {} not permitted ({}; needs CAP_SYS_NICE or ulimit -r >= {}); running on "
+                   "the normal scheduler", node, o.priority, std::strerror(errno), o.priority);
+    } else {
+      state.fifo = true;
+    }
+  }
+  prefault_stack();
+  spdlog::info("{}: real time: {}, {}, memory {}, spin {} us", node,
+               state.fifo ? "SCHED_FIFO " + std::to_string(o.priority) : std::string("normal scheduler"),
+               state.pinned ? "CPU " + std::to_string(*o.cpu) : std::string("any CPU"),
+               state.memory_locked ? "locked" : "not locked", o.spin_us);
+  return state;
+}
+
+void prefault_stack(std::size_t bytes) {
+  constexpr std::size_t kChunk = 16 * 1024;
+  volatile char chunk[kChunk];
+  for (std::size_t i = 0; i < kChunk; i += 4096) chunk[i] = 0;
+  if (bytes > kChunk) prefault_stack(bytes - kChunk);
+  g_stack_sink = chunk[0];  // after the call: the frame stays (no tail call), so the next chunk is deeper
+}
+
+}  // namespace ddmr::app

@@ -1,0 +1,55 @@
+#pragma once
+// The hardened real-time path of the three processes (docs/realtime.md): the process's
+// threads on SCHED_FIFO and, if asked, on one CPU; its memory locked and its heap kept
+// (no page fault and no return of memory to the kernel in the loop); and the loops'
+// wake-up as a sleep to just before the deadline, then a spin to it. Lockstep runs
+// none of it (it has no deadlines).
+#include <optional>
+
+#include "core/base/time.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace ddmr::app {
+
+struct RealtimeOptions {
+  // SCHED_FIFO priority of every thread of the process (Fast DDS's receive threads
+  // inherit it: a delivery must not wait behind a busy normal process either); 0: the
+  // normal scheduler. Below the kernel's threaded interrupts (50).
+  int priority = 20;
+  std::optional<int> cpu;  // pin every thread to this CPU; none: any CPU
+  // [us] how long before each deadline a loop stops sleeping and spins: it absorbs the
+  // timer's wake-up latency up to that much (docs/realtime.md, measured). 0: sleep only.
+  int spin_us = 100;
+  bool lock_memory = true;  // mlockall(MCL_CURRENT | MCL_FUTURE)
+
+  // ConfigError naming the flag: priority in [0, 99], cpu an online CPU, spin in [0, 100000] us.
+  void validate() const;
+  core::TimeNs spin() const { return static_cast<core::TimeNs>(spin_us) * 1000; }
+};
+
+// Registers --rt-priority, --cpu, --spin-us and --no-mlock.
+void add_realtime_options(CLI::App& app, RealtimeOptions& options);
+
+// What was applied; what was asked but not permitted was warned about (one line each).
+struct RealtimeState {
+  bool fifo = false;
+  bool pinned = false;
+  bool memory_locked = false;
+};
+
+// Validates `options` (ConfigError), then, in a real-time run only, applies them to the
+// calling process: call it before any thread is started (the DDS participant's threads
+// inherit the scheduler and the CPU). `node` names the process in the log lines.
+RealtimeState enter_realtime(const RealtimeOptions& options, bool realtime, const char* node);
+
+// Touches `bytes` of the calling thread's stack, so that the loop's deepest calls find
+// their pages present (and, with the memory locked, kept).
+void prefault_stack(std::size_t bytes = 256 * 1024);
+
+// `spin` must be below the loop's `period` (ConfigError "--spin-us" otherwise).
+void check_spin(const RealtimeOptions& options, core::TimeNs period);
+
+}  // namespace ddmr::app

@@ -1,0 +1,136 @@
+// What a DDS write of our sample types allocates on the writing thread (the loops' and
+// the netem release path's cost), in steady state: two participants on the real-time
+// profile (UDP over loopback, no data sharing), a reliable keep-all writer as the nodes
+// use, a warm-up, then every heap allocation of the writer's thread counted over many
+// writes. Our layer (Writer::write, dds::to_wire) adds nothing; the figure is Fast
+// DDS 2.9's own, printed, and held to what was measured so that a change shows.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <gtest/gtest.h>
+
+#include "../unit/counting_allocator.hpp"
+#include "core/nodes/messages.hpp"
+#include "dds/conversions.hpp"
+#include "dds/inbox.hpp"
+#include "dds/participant.hpp"
+#include "dds/reader.hpp"
+#include "dds/topics.hpp"
+#include "dds/writer.hpp"
+
+namespace {
+
+using namespace std::chrono_literals;
+using ddmr::dds::Inbox;
+using ddmr::dds::Participant;
+using ddmr::dds::ParticipantOptions;
+using ddmr::dds::Reader;
+using ddmr::dds::Writer;
+using ddmr::testing::AllocationCount;
+namespace topic = ddmr::dds::topic;
+
+ParticipantOptions options(const std::string& name) {
+  // Samples through the transport, as between processes (not Fast DDS's intra-process shortcut).
+  static const bool through_transports = [] {
+    const char* xml =
+        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>"
+        "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">"
+        "<library_settings><intraprocess_delivery>OFF</intraprocess_delivery></library_settings></dds>";
+    return eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(
+               xml, std::strlen(xml)) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }();
+  EXPECT_TRUE(through_transports);
+  ParticipantOptions o;
+  o.domain_id = static_cast<std::uint32_t>(200 + getpid() % 30);
+  o.profiles_file = DDMR_SOURCE_DIR "/deploy/dds/profiles.xml";
+  o.participant_profile = ddmr::dds::profile::kParticipantUdpLoopback;
+  o.data_sharing = false;  // as in real time
+  o.name = name;
+  o.topic_suffix = "_alloc" + std::to_string(getpid());
+  return o;
+}
+
+// Writes `warm_up` then `counted` samples at 1 kHz; returns the allocations of the
+// counted writes on this thread, after checking that the reader got every sample.
+template <class PubSubType, class MakeSample>
+std::uint64_t allocations_per_write_run(const ddmr::dds::TopicSpec<PubSubType>& spec, MakeSample make,
+                                        std::uint64_t warm_up, std::uint64_t counted, std::string& where) {
+  Participant sender(options("sender"));
+  Participant receiver(options("receiver"));
+  Inbox inbox;
+  Writer<PubSubType> writer(sender, spec);
+  Reader<PubSubType> reader(receiver, spec, inbox);
+  EXPECT_TRUE(writer.wait_for_matched(1, 10s));
+  EXPECT_TRUE(reader.wait_for_matched(1, 10s));
+  std::vector<typename PubSubType::type> batch;
+  auto next = std::chrono::steady_clock::now();
+  std::uint64_t seq = 0;
+  const auto write_some = [&](std::uint64_t n) {
+    for (std::uint64_t i = 0; i < n; ++i) {
+      const auto sample = make(++seq);
+      EXPECT_TRUE(writer.write(sample));
+      next += 1ms;
+      std::this_thread::sleep_until(next);
+    }
+  };
+  write_some(warm_up);
+  std::uint64_t allocations = 0;
+  {
+    AllocationCount count(AllocationCount::kThisThread);
+    write_some(counted);
+    allocations = count.count();
+    if (allocations > 0) where = count.where();
+  }
+  EXPECT_TRUE(writer.wait_for_acknowledgments(5s));
+  EXPECT_EQ(reader.received(), warm_up + counted);
+  return allocations;
+}
+
+constexpr std::uint64_t kWarmUp = 1000, kCounted = 2000;
+// Measured with Fast DDS 2.9.1 (Debian 12), exactly this many per write, every run: the
+// writer's history change, the matched-reader walk (std::function) and the acknowledgment
+// check of StatefulWriter allocate; nothing of ours does (the core's cycle allocates
+// nothing, tests/unit/test_no_allocation.cpp).
+constexpr std::uint64_t kPerWriteBound = 10;
+
+TEST(DdsWriteAllocations, a_heading_sample_write_allocates_within_the_measured_bound) {
+  std::string where;
+  const std::uint64_t n = allocations_per_write_run(
+      topic::kHeadingRaw,
+      [](std::uint64_t seq) {
+        return ddmr::dds::to_wire(ddmr::core::HeadingMessage{
+            1, seq, static_cast<ddmr::core::TimeNs>(seq) * 1'000'000, ddmr::core::HeadingSample{0.1, 0.2, 0.3}});
+      },
+      kWarmUp, kCounted, where);
+  std::printf("DDS write of HeadingSample: %llu allocations in %llu writes (%.3f per write) on the writer's thread\n",
+              static_cast<unsigned long long>(n), static_cast<unsigned long long>(kCounted),
+              static_cast<double>(n) / kCounted);
+  RecordProperty("allocations", std::to_string(n));
+  EXPECT_LE(n, kCounted * kPerWriteBound) << where;
+}
+
+TEST(DdsWriteAllocations, a_command_write_allocates_within_the_measured_bound) {
+  std::string where;
+  const std::uint64_t n = allocations_per_write_run(
+      topic::kCommandDownlink,
+      [](std::uint64_t seq) {
+        const auto t = static_cast<ddmr::core::TimeNs>(seq) * 1'000'000;
+        return ddmr::dds::to_wire(ddmr::core::CommandMessage{
+            1, seq, t, ddmr::core::CommandSample{0.5, 1.0, 0.1, 0.0, t - 300'000'000, 0.0}, 1.2, 1.1, 1.0});
+      },
+      kWarmUp, kCounted, where);
+  std::printf("DDS write of Command: %llu allocations in %llu writes (%.3f per write) on the writer's thread\n",
+              static_cast<unsigned long long>(n), static_cast<unsigned long long>(kCounted),
+              static_cast<double>(n) / kCounted);
+  RecordProperty("allocations", std::to_string(n));
+  EXPECT_LE(n, kCounted * kPerWriteBound) << where;
+}
+
+}  // namespace
