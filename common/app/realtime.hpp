@@ -21,8 +21,10 @@ struct RealtimeOptions {
   int priority = 20;
   std::optional<int> cpu;  // pin every thread to this CPU; none: any CPU
   // [us] how long before each deadline a loop stops sleeping and spins: it absorbs the
-  // timer's wake-up latency up to that much (docs/realtime.md, measured). 0: sleep only.
-  int spin_us = 100;
+  // timer's wake-up latency up to that much, at that much CPU per period. 50: as good as
+  // 100 or 200 in the measurements of docs/performance.md ("Real-time path"), at half the
+  // CPU or less. 0: sleep only.
+  int spin_us = 50;
   bool lock_memory = true;  // mlockall(MCL_CURRENT | MCL_FUTURE)
 
   // ConfigError naming the flag: priority in [0, 99], cpu an online CPU, spin in [0, 100000] us.

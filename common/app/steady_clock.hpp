@@ -28,7 +28,7 @@ inline void sleep_until(core::TimeNs deadline) {
 // Sleeps until `spin` before `deadline`, then spins to it: the timer's wake-up latency
 // (tens to hundreds of us) is absorbed up to `spin`, at the cost of that much CPU.
 inline void sleep_then_spin_until(core::TimeNs deadline, core::TimeNs spin) {
-  if (spin > 0) sleep_until(deadline - spin);
+  sleep_until(deadline - spin);
   while (steady_now() < deadline) {
   }
 }
