@@ -33,6 +33,7 @@
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
 #include "dds/writer.hpp"
+#include "through_transports.hpp"
 
 namespace {
 
@@ -44,18 +45,8 @@ using ddmr::dds::Reader;
 using ddmr::dds::Writer;
 namespace topic = ddmr::dds::topic;
 
-// Library settings are process-wide; loaded once, before the first participant.
 void deliver_through_transports() {
-  static const bool done = [] {
-    const char* xml =
-        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>"
-        "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">"
-        "<library_settings><intraprocess_delivery>OFF</intraprocess_delivery></library_settings></dds>";
-    auto* factory = eprosima::fastdds::dds::DomainParticipantFactory::get_instance();
-    return factory->load_XML_profiles_string(xml, std::strlen(xml)) ==
-           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
-  }();
-  ASSERT_TRUE(done) << "could not switch intra-process delivery off";
+  ASSERT_TRUE(ddmr::dds::testing::deliver_through_transports()) << "could not switch intra-process delivery off";
 }
 
 ParticipantOptions test_options(const std::string& name) {

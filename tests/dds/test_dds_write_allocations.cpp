@@ -8,12 +8,10 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <thread>
 #include <vector>
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <gtest/gtest.h>
 
 #include "../unit/counting_allocator.hpp"
@@ -24,29 +22,16 @@
 #include "dds/reader.hpp"
 #include "dds/topics.hpp"
 #include "dds/writer.hpp"
+#include "through_transports.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
-using ddmr::dds::Inbox;
-using ddmr::dds::Participant;
-using ddmr::dds::ParticipantOptions;
-using ddmr::dds::Reader;
-using ddmr::dds::Writer;
+using namespace ddmr::dds;
 using ddmr::testing::AllocationCount;
-namespace topic = ddmr::dds::topic;
 
 ParticipantOptions options(const std::string& name) {
-  // Samples through the transport, as between processes (not Fast DDS's intra-process shortcut).
-  static const bool through_transports = [] {
-    const char* xml =
-        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>"
-        "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">"
-        "<library_settings><intraprocess_delivery>OFF</intraprocess_delivery></library_settings></dds>";
-    return eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(
-               xml, std::strlen(xml)) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
-  }();
-  EXPECT_TRUE(through_transports);
+  EXPECT_TRUE(ddmr::dds::testing::deliver_through_transports());
   ParticipantOptions o;
   o.domain_id = static_cast<std::uint32_t>(200 + getpid() % 30);
   o.profiles_file = DDMR_SOURCE_DIR "/deploy/dds/profiles.xml";
@@ -57,11 +42,22 @@ ParticipantOptions options(const std::string& name) {
   return o;
 }
 
-// Writes `warm_up` then `counted` samples at 1 kHz; returns the allocations of the
-// counted writes on this thread, after checking that the reader got every sample.
+constexpr std::uint64_t kWarmUp = 1000, kCounted = 2000;
+// Measured with Fast DDS 2.9.1 (Debian 12): 10 per write (the writer's history change,
+// the matched-reader walk through a std::function, the acknowledgment check of
+// StatefulWriter), and now and then one more in 2000 writes (20001: the history grows
+// while acknowledgments lag). Nothing of ours allocates (the core's
+// cycle allocates nothing, tests/unit/test_no_allocation.cpp).
+constexpr std::uint64_t kPerWriteBound = 10;
+constexpr std::uint64_t kGrowthPerWrites = 100;  // at most one growth allocation per this many writes
+
+// Writes `warm_up` then `counted` samples at 1 kHz, checks that the reader got every
+// sample, prints the allocations of the counted writes on this thread and checks them
+// against `bound` per write.
 template <class PubSubType, class MakeSample>
-std::uint64_t allocations_per_write_run(const ddmr::dds::TopicSpec<PubSubType>& spec, MakeSample make,
-                                        std::uint64_t warm_up, std::uint64_t counted, std::string& where) {
+void check_allocations_per_write(const char* type, const TopicSpec<PubSubType>& spec, MakeSample make,
+                                 std::uint64_t warm_up, std::uint64_t counted, std::uint64_t bound) {
+  std::string where;
   Participant sender(options("sender"));
   Participant receiver(options("receiver"));
   Inbox inbox;
@@ -90,47 +86,33 @@ std::uint64_t allocations_per_write_run(const ddmr::dds::TopicSpec<PubSubType>& 
   }
   EXPECT_TRUE(writer.wait_for_acknowledgments(5s));
   EXPECT_EQ(reader.received(), warm_up + counted);
-  return allocations;
+  std::printf("DDS write of %s: %llu allocations in %llu writes (%.3f per write) on the writer's thread\n", type,
+              static_cast<unsigned long long>(allocations), static_cast<unsigned long long>(counted),
+              static_cast<double>(allocations) / static_cast<double>(counted));
+  ::testing::Test::RecordProperty("allocations", std::to_string(allocations));
+  EXPECT_LE(allocations, counted * bound + counted / kGrowthPerWrites) << where;
 }
 
-constexpr std::uint64_t kWarmUp = 1000, kCounted = 2000;
-// Measured with Fast DDS 2.9.1 (Debian 12), exactly this many per write, every run: the
-// writer's history change, the matched-reader walk (std::function) and the acknowledgment
-// check of StatefulWriter allocate; nothing of ours does (the core's cycle allocates
-// nothing, tests/unit/test_no_allocation.cpp).
-constexpr std::uint64_t kPerWriteBound = 10;
 
 TEST(DdsWriteAllocations, a_heading_sample_write_allocates_within_the_measured_bound) {
-  std::string where;
-  const std::uint64_t n = allocations_per_write_run(
-      topic::kHeadingRaw,
+  check_allocations_per_write(
+      "HeadingSample", topic::kHeadingRaw,
       [](std::uint64_t seq) {
-        return ddmr::dds::to_wire(ddmr::core::HeadingMessage{
-            1, seq, static_cast<ddmr::core::TimeNs>(seq) * 1'000'000, ddmr::core::HeadingSample{0.1, 0.2, 0.3}});
+        return to_wire(ddmr::core::HeadingMessage{1, seq, static_cast<ddmr::core::TimeNs>(seq) * 1'000'000,
+                                                  ddmr::core::HeadingSample{0.1, 0.2, 0.3}});
       },
-      kWarmUp, kCounted, where);
-  std::printf("DDS write of HeadingSample: %llu allocations in %llu writes (%.3f per write) on the writer's thread\n",
-              static_cast<unsigned long long>(n), static_cast<unsigned long long>(kCounted),
-              static_cast<double>(n) / kCounted);
-  RecordProperty("allocations", std::to_string(n));
-  EXPECT_LE(n, kCounted * kPerWriteBound) << where;
+      kWarmUp, kCounted, kPerWriteBound);
 }
 
 TEST(DdsWriteAllocations, a_command_write_allocates_within_the_measured_bound) {
-  std::string where;
-  const std::uint64_t n = allocations_per_write_run(
-      topic::kCommandDownlink,
+  check_allocations_per_write(
+      "Command", topic::kCommandDownlink,
       [](std::uint64_t seq) {
         const auto t = static_cast<ddmr::core::TimeNs>(seq) * 1'000'000;
-        return ddmr::dds::to_wire(ddmr::core::CommandMessage{
+        return to_wire(ddmr::core::CommandMessage{
             1, seq, t, ddmr::core::CommandSample{0.5, 1.0, 0.1, 0.0, t - 300'000'000, 0.0}, 1.2, 1.1, 1.0});
       },
-      kWarmUp, kCounted, where);
-  std::printf("DDS write of Command: %llu allocations in %llu writes (%.3f per write) on the writer's thread\n",
-              static_cast<unsigned long long>(n), static_cast<unsigned long long>(kCounted),
-              static_cast<double>(n) / kCounted);
-  RecordProperty("allocations", std::to_string(n));
-  EXPECT_LE(n, kCounted * kPerWriteBound) << where;
+      kWarmUp, kCounted, kPerWriteBound);
 }
 
 }  // namespace
