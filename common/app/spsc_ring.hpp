@@ -5,6 +5,7 @@
 // writer fell behind by `capacity` items) push() waits for room and counts it, so that
 // nothing is lost and the stall is reported.
 #include <atomic>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -25,7 +26,11 @@ class SpscRing {
     const std::uint64_t tail = tail_.load(std::memory_order_relaxed);
     if (tail - head_.load(std::memory_order_acquire) == slots_.size()) {
       ++full_waits_;
-      while (tail - head_.load(std::memory_order_acquire) == slots_.size()) std::this_thread::yield();
+      // A sleep, not a yield: a SCHED_FIFO producer's yield would not let a consumer on
+      // the normal scheduler run on its CPU.
+      while (tail - head_.load(std::memory_order_acquire) == slots_.size()) {
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+      }
     }
     slots_[tail % slots_.size()] = item;
     tail_.store(tail + 1, std::memory_order_release);
