@@ -33,6 +33,7 @@ ddmr_unit_test(test_quasi_polynomial unit/test_quasi_polynomial.cpp)
 ddmr_unit_test(test_design unit/test_design.cpp)
 ddmr_unit_test(test_reference_model unit/test_reference_model.cpp)
 ddmr_unit_test(test_delay_history unit/test_delay_history.cpp)
+ddmr_unit_test(test_ring_deque unit/test_ring_deque.cpp)
 ddmr_unit_test(test_scenario unit/test_scenario.cpp)
 target_compile_definitions(test_scenario PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ddmr_unit_test(test_growth_fit unit/test_growth_fit.cpp)
@@ -51,6 +52,11 @@ ddmr_unit_test(test_node_cores unit/test_node_refusals.cpp unit/test_node_timing
 foreach(t test_lockstep_promises test_agreement test_node_cores)
   target_compile_definitions(${t} PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# The real-time path allocates nothing per cycle (a counting global operator new;
+# exported symbols so that a failure's call stacks name the functions).
+ddmr_unit_test(test_no_allocation unit/test_no_allocation.cpp)
+target_compile_definitions(test_no_allocation PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(test_no_allocation PROPERTIES ENABLE_EXPORTS ON)
 ddmr_unit_test(test_summary_json unit/test_summary_json.cpp)
 target_link_libraries(test_summary_json PRIVATE ddmr_report)
 ddmr_slow_unit_test(test_synthesis unit/test_synthesis.cpp)
@@ -93,6 +99,12 @@ add_executable(test_dds_layer dds/test_dds_layer.cpp)
 target_link_libraries(test_dds_layer PRIVATE ddmr_dds ddmr_app GTest::gtest_main)
 target_compile_definitions(test_dds_layer PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_dds_layer NO_PRETTY_VALUES PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+# What a DDS write allocates on the writing thread (a counting global operator new).
+add_executable(test_dds_write_allocations dds/test_dds_write_allocations.cpp)
+target_link_libraries(test_dds_write_allocations PRIVATE ddmr_dds ddmr_app GTest::gtest_main)
+target_compile_definitions(test_dds_write_allocations PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(test_dds_write_allocations PROPERTIES ENABLE_EXPORTS ON)
+gtest_discover_tests(test_dds_write_allocations NO_PRETTY_VALUES PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 
 # The three processes together (label integration): tests/integration/.
 add_subdirectory(integration)

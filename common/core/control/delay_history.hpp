@@ -6,11 +6,10 @@
 // with a stamp already held is a duplicate and is ignored.
 #include <algorithm>
 #include <cstddef>
-#include <deque>
-#include <iterator>
 #include <stdexcept>
 #include <utility>
 
+#include "core/base/ring_deque.hpp"
 #include "core/base/time.hpp"
 
 namespace ddmr::core {
@@ -33,9 +32,9 @@ class DelayHistory {
 
   // Returns false (and keeps the held one) for a duplicate stamp.
   bool insert(TimeNs stamp, Payload payload) {
-    auto pos = entries_.end();
-    while (pos != entries_.begin() && std::prev(pos)->stamp > stamp) --pos;  // usually already at the end
-    if (pos != entries_.begin() && std::prev(pos)->stamp == stamp) return false;
+    std::size_t pos = entries_.size();
+    while (pos > 0 && entries_[pos - 1].stamp > stamp) --pos;  // usually already at the end
+    if (pos > 0 && entries_[pos - 1].stamp == stamp) return false;
     entries_.insert(pos, Entry{stamp, std::move(payload)});
     return true;
   }
@@ -82,14 +81,12 @@ class DelayHistory {
         return hint_ = n;
       }
     }
-    const auto end = std::upper_bound(entries_.begin(), entries_.end(), newest_usable_stamp,
-                                      [](TimeNs s, const Entry& e) { return s < e.stamp; });
-    return hint_ = static_cast<std::size_t>(end - entries_.begin());
+    return hint_ = entries_.partition_point([&](const Entry& e) { return e.stamp <= newest_usable_stamp; });
   }
   static constexpr int kHintSteps = 4;
   TimeNs delay_;
   Payload before_first_;
-  std::deque<Entry> entries_;
+  RingDeque<Entry> entries_;  // a loop's history allocates nothing once at its steady length
   mutable std::size_t hint_ = 0;  // the last count_usable(), shifted with pop_front
 };
 
