@@ -303,7 +303,9 @@ def markdown(r, d, plots):
     lines.append("| no late sample at the default lead (2 ms) when cyclictest max < lead | cyclictest max %d µs (%s); "
                  "late: %d in the main job, %d in the 1-robot netem run | %s |" %
                  (c["max_us"], "below the lead" if d["lead_condition"] else "above the lead: the condition does not hold",
-                  d["realtime_late"], one["late"], yes(d["late_target_met"])))
+                  d["realtime_late"], one["late"],
+                  yes(d["late_target_met"]) if d["lead_condition"] else "not testable on this host (none late)"
+                  if d["late_at_lead"] == 0 else "not testable on this host"))
     lines.append("| lockstep ≥ 10× real time | %.1f× (floor, 2 serial hops per period: %.1f×; ceiling, in process: %.0f×) | %s |" %
                  (r["lockstep"]["median_x"], d["lockstep_serial_floor_x"], d["lockstep_compute_ceiling_x"],
                   yes(d["lockstep_target_met"])))
