@@ -26,13 +26,12 @@ x-node: &node
     DDMR_DOMAIN_ID: ${DDMR_DOMAIN_ID:-0}
   stop_signal: SIGTERM
   stop_grace_period: 15s
-  # The real-time path (docs/realtime.md): SCHED_FIFO and locked memory need these. Where
-  # the engine refuses them, each process says so in one line and runs on the normal
-  # scheduler, which a loaded host delays by tens of milliseconds.
+  # The real-time path (docs/realtime.md): SCHED_FIFO and locked memory need these
+  # capabilities (they stand in for the rtprio and memlock limits, which an engine may not
+  # be allowed to raise: runc then refuses to start the container). Where they are not
+  # granted, each process says so in one line and runs on the normal scheduler, which a
+  # loaded host delays by tens of milliseconds.
   cap_add: [SYS_NICE, IPC_LOCK]
-  ulimits:
-    rtprio: 99
-    memlock: -1
   networks:
     - ddmr
 
