@@ -85,6 +85,9 @@ Vec5 equilibrium(const InnerClosedLoop& loop) {
     return out;
   };
   const Vec5 scales = state_scales(z);
+  // Converged: the rates are round-off next to those at the start (the size the model
+  // error gives them; 1 rad/s^2 or A/s when it gives none). At least one Newton step is
+  // taken, so that an exact model's start is polished too.
   const double tolerance = 1e-10 * (1.0 + residual(z).cwiseAbs().maxCoeff() + std::abs(loop.rate(z, 0.0)[kOmegaL]));
   for (int iteration = 0; iteration < 50; ++iteration) {
     const Eigen::Vector4d r = residual(z);
