@@ -79,4 +79,14 @@ check "100 Hz, fourth-order holds: run.csv is byte-identical to ddmr-sim's" cmp 
 err=$("$py" "$tools" json "$tmp/low/summary.json" max_abs_err_y2)
 check "100 Hz, fourth-order holds: max |y2 - y_m| = $err rad <= 1e-4" awk -v e="$err" 'BEGIN { exit !(e <= 1e-4) }'
 
+# 6. Model and sensor error: the robot process's plant is the true robot and its sensor
+#    quantizes and biases the heading, exactly as in the simulator.
+robust=(--set plant_error.chassis_mass=0.05 --set plant_error.torque_constant=-0.01
+  --set heading_sensor.resolution=0.001 --set heading_sensor.bias=0.002)
+launch "$tmp/err" "$paper" lockstep "${robust[@]}"
+check "model and sensor error, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
+simulate "$tmp/simerr" "$paper" "${robust[@]}"
+check "model and sensor error: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/err/run.csv" "$tmp/simerr/run.csv"
+check "model and sensor error: it differs from the exact run's" bash -c "! cmp -s '$tmp/err/run.csv' '$tmp/a/run.csv'"
+
 finish

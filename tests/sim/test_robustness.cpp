@@ -3,6 +3,8 @@
 // cannot be trusted (saturated drives, two rightmost modes too close to separate).
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -255,6 +257,35 @@ TEST(Robustness, a_plant_inside_the_tolerated_error_decays_and_one_beyond_it_gro
   EXPECT_LT(inside.fit.rate, 0.0);
   EXPECT_GT(beyond.fit.rate, 0.0);
   EXPECT_EQ(beyond.saturated_steps, 0);
+}
+
+// The design ddmr-design finds at tau = 0.3 s with chi2 <= the paper's (docs/design-synthesis.md)
+// sits on a cluster: a near-double root of the quadratic factor at -3.2822 with -chi1 =
+// -3.2855 beside it, so the error decays like (A + B t + C t^2) e^{-x t} and a plain
+// exponential fit lands near -x + 2/t. Fitting ln|e| = c0 + c1 ln t + c2 t instead takes the
+// polynomial factor out: c2 is the decay, confirmed within 5 % of the root.
+TEST(Robustness, the_synthesised_design_decays_at_its_predicted_rate) {
+  DesignParams best;
+  best.chi1 = 3.285470542;
+  best.chi2 = 217.2061;
+  best.chi3 = 262.2964464;
+  const GrowthMeasurement m = measure_growth(stability_run(best), 0.3, 2.0, 1e-9);
+  ASSERT_EQ(m.saturated_steps, 0);
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  int used = 0;
+  for (std::size_t i = 0; i < m.time.size(); ++i) {
+    const double t = m.time[i], e = std::abs(m.err_y2[i]);
+    if (t < 2.0 || e < 1e-9) continue;
+    const Eigen::Vector3d row(1.0, std::log(t), t);
+    normal += row * row.transpose();
+    rhs += row * std::log(e);
+    ++used;
+  }
+  ASSERT_GT(used, 100);
+  const double decay = normal.ldlt().solve(rhs)[2];
+  EXPECT_NEAR(decay, m.rightmost_root.real(), 0.05 * std::abs(m.rightmost_root.real()))
+      << "plain exponential fit " << m.fit.rate;
 }
 
 }  // namespace

@@ -51,5 +51,11 @@ expect_config_error "a bad range is explained" "--chi2: expected LO:HI" "$design
 "$design" --scenario "$paper" --tau-quantile 0.99 --netem-samples "$tmp/good.csv" "${small[@]}" > "$tmp/q.txt" 2>&1
 check "tau_req from netem samples is uplink + downlink quantiles (0.25 s)" grep -q '^ddmr-design: tau_req = 0.25 s (uplink + downlink' "$tmp/q.txt"
 
+# 6. --simulate runs the design and reports the fitted decay next to the root (their
+#    agreement is checked in Robustness.the_synthesised_design_decays_at_its_predicted_rate).
+"$design" --scenario "$root/deploy/scenarios/stability.yaml" --tau 0.3 "${small[@]}" --simulate > "$tmp/simulate.txt" 2>&1
+check "--simulate reports the fitted decay next to the predicted root" \
+  grep -q '^  simulated: fitted decay of y2 - y_m -[0-9.]* 1/s over .* predicted (rightmost root) -[0-9.]* 1/s$' "$tmp/simulate.txt"
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -113,5 +113,10 @@ else
   echo "SKIP: --plot (no matplotlib for /usr/bin/python3)"
 fi
 
+# The progress bar: on stderr, forced with --progress when stderr is not a terminal.
+"$study" --scenario "$paper" --set duration=2 --fit-start 1 "${mass[@]}" --samples 3 --seed 7 --threads 2 \
+  --progress --output "$tmp/bar" > /dev/null 2> "$tmp/bar.err"
+check "--progress draws the bar on stderr up to 3/3" grep -q 'samples \[#*\] 3/3' "$tmp/bar.err"
+
 echo "$passed passed, $failed failed"
 test "$failed" -eq 0
