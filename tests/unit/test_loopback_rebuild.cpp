@@ -17,7 +17,8 @@ constexpr TimeNs kDelay = 30'000'000;  // 30 ms
 HeadingLayerGains paper_gains() { return derive_gains(DesignParams{}).layer2; }
 
 // The heading channel y''' + l12 y'' + l02 y' = l02 w2 driven by a ZOH w2, stepped exactly
-// by linear_model's discretisation (another code path than the rebuild's own series).
+// by linear_model's discretisation, step by step from 0: what the rebuild must reproduce
+// from any anchor, across any gap.
 struct Reference {
   StateSpace model;
   explicit Reference(const HeadingLayerGains& g) {

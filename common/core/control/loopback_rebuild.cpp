@@ -3,29 +3,18 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/math/linear_model.hpp"
+
 namespace ddmr::core {
 namespace {
 
-// exp([[A dt, B dt], [0, 0]]) by its Taylor series, fixed size (no allocation): the ZOH
-// step of a 3-state model. Scaling and squaring keeps the series short for large dt.
+// The ZOH step of the 3-state model over dt: exp([[A dt, B dt], [0, 0]]) = [[Phi, Gamma], [0, 1]],
+// fixed size (no allocation).
 void zoh(const Eigen::Matrix3d& A, const Eigen::Vector3d& B, double dt, Eigen::Matrix3d& Phi, Eigen::Vector3d& Gamma) {
   Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
   M.topLeftCorner<3, 3>() = A * dt;
   M.topRightCorner<3, 1>() = B * dt;
-  int squarings = 0;
-  double norm = M.cwiseAbs().rowwise().sum().maxCoeff();
-  while (norm > 0.5) {
-    norm /= 2.0;
-    ++squarings;
-  }
-  const Eigen::Matrix4d S = M / std::ldexp(1.0, squarings);
-  Eigen::Matrix4d E = Eigen::Matrix4d::Identity();
-  Eigen::Matrix4d term = Eigen::Matrix4d::Identity();
-  for (int k = 1; k <= 14; ++k) {
-    term = term * S / static_cast<double>(k);
-    E += term;
-  }
-  for (int i = 0; i < squarings; ++i) E = E * E;
+  const Eigen::Matrix4d E = matrix_exponential(M);
   Phi = E.topLeftCorner<3, 3>();
   Gamma = E.topRightCorner<3, 1>();
 }

@@ -8,24 +8,6 @@
 
 namespace ddmr::core {
 
-Eigen::MatrixXd matrix_exponential(const Eigen::MatrixXd& M) {
-  // Scale so that ||M / 2^s|| <= 0.5, sum the Taylor series to round-off, square back.
-  const double norm = M.cwiseAbs().rowwise().sum().maxCoeff();
-  int squarings = 0;
-  if (norm > 0.5) squarings = static_cast<int>(std::ceil(std::log2(norm / 0.5)));
-  const Eigen::MatrixXd scaled = M / std::ldexp(1.0, squarings);
-  const Eigen::Index n = M.rows();
-  Eigen::MatrixXd result = Eigen::MatrixXd::Identity(n, n);
-  Eigen::MatrixXd term = Eigen::MatrixXd::Identity(n, n);
-  for (int k = 1; k < 40; ++k) {
-    term = term * scaled / static_cast<double>(k);
-    result += term;
-    if (term.cwiseAbs().maxCoeff() <= 1e-18 * result.cwiseAbs().maxCoeff()) break;
-  }
-  for (int i = 0; i < squarings; ++i) result = result * result;
-  return result;
-}
-
 ZohDiscretization discretize_zoh(const StateSpace& model, double dt) {
   // exp([[A, B], [0, 0]] dt) = [[Phi, Gamma], [0, 1]]: exact for a held input.
   const Eigen::Index n = model.A.rows();

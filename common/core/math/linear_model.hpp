@@ -3,6 +3,7 @@
 // and a sampled trajectory that can be evaluated exactly at any past instant
 // (the input being piecewise constant between samples).
 #include <Eigen/Core>
+#include <cmath>
 #include <map>
 
 #include "core/base/ring_deque.hpp"
@@ -18,8 +19,26 @@ struct StateSpace {
   int order() const { return static_cast<int>(A.rows()); }
 };
 
-// exp(M) by scaling and squaring of a Taylor series (small dense matrices).
-Eigen::MatrixXd matrix_exponential(const Eigen::MatrixXd& M);
+// exp(M) by scaling and squaring of a Taylor series (small dense matrices). Any Eigen
+// matrix: a fixed-size one allocates nothing (the robot's loop-back rebuild steps with it).
+template <typename Derived>
+typename Derived::PlainObject matrix_exponential(const Eigen::MatrixBase<Derived>& M) {
+  using Matrix = typename Derived::PlainObject;
+  // Scale so that ||M / 2^s|| <= 0.5, sum the Taylor series to round-off, square back.
+  const double norm = M.cwiseAbs().rowwise().sum().maxCoeff();
+  int squarings = 0;
+  if (norm > 0.5) squarings = static_cast<int>(std::ceil(std::log2(norm / 0.5)));
+  const Matrix scaled = M / std::ldexp(1.0, squarings);
+  Matrix result = Matrix::Identity(M.rows(), M.cols());
+  Matrix term = Matrix::Identity(M.rows(), M.cols());
+  for (int k = 1; k < 40; ++k) {
+    term = term * scaled / static_cast<double>(k);
+    result += term;
+    if (term.cwiseAbs().maxCoeff() <= 1e-18 * result.cwiseAbs().maxCoeff()) break;
+  }
+  for (int i = 0; i < squarings; ++i) result = result * result;
+  return result;
+}
 
 struct ZohDiscretization {
   Eigen::MatrixXd Phi;    // exp(A dt)
