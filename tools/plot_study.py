@@ -22,6 +22,16 @@ UNITS = {"max_abs_err_y2": "rad", "max_abs_err_y1": "m/s", "settling_time": "s",
 DPI = 150
 
 
+def save(fig, d, name):
+    """Lays out, writes d/name and closes the figure; returns the path written."""
+    import matplotlib.pyplot as plt  # imported by plot() before any figure exists
+    fig.tight_layout()
+    out = os.path.join(d, name)
+    fig.savefig(out, dpi=DPI)
+    plt.close(fig)
+    return out
+
+
 def fail(msg, code=2):
     """One-line error on stderr."""
     print(f"{PROG}: error: {msg}", file=sys.stderr)
@@ -84,11 +94,7 @@ def main():
         axes[k // cols][k % cols].axis("off")
     fig.suptitle(f"{os.path.basename(os.path.normpath(d))}: {int(valid.sum())} runs, "
                  f"{int((valid & ~stable).sum())} unstable")
-    fig.tight_layout()
-    out = os.path.join(d, "study_histograms.png")
-    fig.savefig(out, dpi=DPI)
-    plt.close(fig)
-    written.append(out)
+    written.append(save(fig, d, "study_histograms.png"))
 
     # Each metric against each varied parameter; unstable samples in red.
     fig, axes = plt.subplots(len(METRICS), len(varied), figsize=(4 * len(varied), 2.4 * len(METRICS)),
@@ -106,11 +112,7 @@ def main():
             if j == 0:
                 ax.set_ylabel(f"{m}\n[{UNITS[m]}]", fontsize=8)
             ax.tick_params(labelsize=7)
-    fig.tight_layout()
-    out = os.path.join(d, "study_scatter.png")
-    fig.savefig(out, dpi=DPI)
-    plt.close(fig)
-    written.append(out)
+    written.append(save(fig, d, "study_scatter.png"))
 
     # The worst samples' error traces.
     worst = sorted(glob.glob(os.path.join(d, "worst_*.csv")))
@@ -128,11 +130,7 @@ def main():
         ax.set_title("the worst samples by max |y2 - y_m| (summary.json: worst)")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        out = os.path.join(d, "study_worst.png")
-        fig.savefig(out, dpi=DPI)
-        plt.close(fig)
-        written.append(out)
+        written.append(save(fig, d, "study_worst.png"))
 
     # The one-at-a-time sweep, when there is one: max |y2 - y_m| per parameter and sign.
     sens = os.path.join(d, "sensitivity.csv")
@@ -155,11 +153,7 @@ def main():
         ax1.set_xscale("log")
         ax1.legend(fontsize=8)
         ax2.axvline(0.0, color="k", lw=0.8)
-        fig.tight_layout()
-        out = os.path.join(d, "study_sensitivity.png")
-        fig.savefig(out, dpi=DPI)
-        plt.close(fig)
-        written.append(out)
+        written.append(save(fig, d, "study_sensitivity.png"))
 
     print(f"{PROG}: wrote " + ", ".join(written))
 
