@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/base/time.hpp"
+#include "core/control/heading_channel.hpp"
 #include "core/control/signals.hpp"
 #include "core/design/design.hpp"
 
@@ -34,17 +35,12 @@ class LoopbackRebuild {
   DelayedHeading at(TimeNs now, TimeNs stamp, const HeadingSample& sample);
 
  private:
-  using State = Eigen::Vector3d;  // phi, phi', phi''
+  using State = HeadingChannel::State;
   State advance(State z, TimeNs from, TimeNs to) const;  // over the recorded steps
-  State step(const State& z, TimeNs dt, double w2) const;
   double w2_at(TimeNs t) const;  // the w2 held at t (a recorded step)
 
-  Eigen::Matrix3d A_;
-  Eigen::Vector3d B_;
+  HeadingChannel channel_;
   TimeNs delay_, inner_;
-  // Exact ZOH steps for the two spans that recur (a whole and a half inner period).
-  Eigen::Matrix3d phi_full_, phi_half_;
-  Eigen::Vector3d gamma_full_, gamma_half_;
 
   // Recorded w2, a ring over the steps [first_, first_ + count_ inner periods).
   std::vector<double> ring_;
