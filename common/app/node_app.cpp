@@ -105,11 +105,13 @@ void add_node_options(CLI::App& app, NodeOptions& o) {
 }
 
 void apply_set_options(core::Scenario& s, const std::vector<std::string>& key_values) {
+  std::vector<std::pair<std::string, std::string>> overrides;
   for (const std::string& kv : key_values) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos) throw core::ConfigError("--set", "expected KEY=VALUE (got '" + kv + "')");
-    core::apply_override(s, kv.substr(0, eq), kv.substr(eq + 1));
+    overrides.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
   }
+  core::apply_overrides(s, overrides);
 }
 
 core::Scenario resolve_scenario(const NodeOptions& o) {

@@ -34,7 +34,8 @@ std::string yaml_error(const YAML::Exception& e) {
 }
 
 // The root node -> a validated Scenario. `default_name` applies when "name" is absent.
-Scenario from_root(const YAML::Node& root, const std::string& source, const std::string& default_name) {
+// The scenario a YAML tree describes, every value type-checked; validate() is the caller's.
+Scenario read_root(const YAML::Node& root, const std::string& source, const std::string& default_name) {
   if (root.IsNull()) {
     throw ConfigError("scenario", source + " is empty; it must be a mapping with at least the keys " +
                                       "design, reference_model, links, commands and duration");
@@ -48,6 +49,11 @@ Scenario from_root(const YAML::Node& root, const std::string& source, const std:
     throw ConfigError("scenario", source + ": " + yaml_error(e));
   }
   if (!root["output"]) s.output = "out/" + s.name;
+  return s;
+}
+
+Scenario from_root(const YAML::Node& root, const std::string& source, const std::string& default_name) {
+  Scenario s = read_root(root, source, default_name);
   s.validate();
   return s;
 }
@@ -190,16 +196,24 @@ Scenario load_scenario(const std::string& path) {
   return parse_named(text, path, stem.empty() ? "scenario" : stem);
 }
 
-void apply_override(Scenario& scenario, const std::string& key, const std::string& value) {
-  const std::vector<KeyPart> parts = split_key(key);
-  // The value is YAML too, so "0.45", "[0.04, 0.05, 0.06]" and "{tau_up: 0.1, tau_down: 0}"
-  // all work and meet the same type checks as in a file.
-  const std::string shown = value.size() > 60 ? value.substr(0, 60) + "..." : value;  // one short line
-  const YAML::Node parsed = load_document(value, key, "the value '" + one_line(shown) + "'");
+void apply_overrides(Scenario& scenario, const std::vector<std::pair<std::string, std::string>>& overrides) {
   YAML::Node root = YAML::Load(to_yaml(scenario));
-  set_at(root, parts, parsed);
-  // Assign only on success: a rejected override leaves the scenario as it was.
-  scenario = from_root(root, "the override of " + key, scenario.name);
+  for (const auto& [key, value] : overrides) {
+    const std::vector<KeyPart> parts = split_key(key);
+    // The value is YAML too, so "0.45", "[0.04, 0.05, 0.06]" and "{tau_up: 0.1, tau_down: 0}"
+    // all work and meet the same type checks as in a file.
+    const std::string shown = value.size() > 60 ? value.substr(0, 60) + "..." : value;  // one short line
+    const YAML::Node parsed = load_document(value, key, "the value '" + one_line(shown) + "'");
+    set_at(root, parts, parsed);
+    read_root(root, "the override of " + key, scenario.name);  // its type, as it is set
+  }
+  // The rules between fields once all are set: --set a=.. --set b=.. in either order.
+  Scenario result = from_root(root, "the overrides", scenario.name);
+  scenario = std::move(result);  // only on success: a rejected override leaves the scenario as it was
+}
+
+void apply_override(Scenario& scenario, const std::string& key, const std::string& value) {
+  apply_overrides(scenario, {{key, value}});
 }
 
 std::string to_yaml(const Scenario& scenario) {
