@@ -44,8 +44,8 @@ ddmr_core_library(ddmr_synthesis design/synthesis.cpp)
 target_link_libraries(ddmr_synthesis PUBLIC ddmr_design)
 
 ddmr_core_library(ddmr_control control/onboard_controller.cpp control/outer_layer.cpp control/signals.cpp
-                  control/linearised_loop.cpp control/loopback_rebuild.cpp
-                  control/heading_channel.cpp)
+                  control/linearised_loop.cpp control/loopback_rebuild.cpp control/command_rebuild.cpp
+                  control/heading_channel.cpp control/uplink_rebuild.cpp)
 target_link_libraries(ddmr_control PUBLIC ddmr_model ddmr_design)
 
 ddmr_core_library(ddmr_safety safety/watchdog.cpp safety/safe_mode.cpp safety/sample_screen.cpp)

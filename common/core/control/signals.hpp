@@ -1,6 +1,7 @@
 #pragma once
 // What crosses the network, as plain structs (the DDS layer converts to and from
 // its IDL types). Each carries what its consumer's hold needs.
+#include <array>
 #include <optional>
 
 #include "core/control/delay_history.hpp"
@@ -13,6 +14,25 @@ struct HeadingSample {
   double phi = 0.0;       // [rad]
   double phi_rate = 0.0;  // [rad/s]
   double phi_acc = 0.0;   // [rad/s^2] the sensor's angular acceleration (for the fourth-order hold)
+};
+
+// A point of the reference model's trajectory, as a command carries it: fixed capacity,
+// so that a command is copied without allocating.
+inline constexpr int kMaxCarriedModelOrder = 8;
+inline constexpr int kCarriedInputChanges = 4;
+struct InputChange {
+  TimeNs after = 0;    // [ns] > 0 past the point's instant
+  double input = 0.0;  // [rad] the reference r in force from then on
+};
+struct ModelPoint {
+  std::array<double, kMaxCarriedModelOrder> x{};  // the state; the first `order` entries count
+  int order = 0;
+  double input = 0.0;  // [rad] the reference r in force there
+  // The input's next steps within kCarriedInputChanges operator periods, as far as the
+  // operator knows them (in increasing `after`): a lost command then costs nothing at a
+  // step of r.
+  std::array<InputChange, kCarriedInputChanges> changes{};
+  int change_count = 0;
 };
 
 // The operator's command, stamped at the operator tick that computed it. w2_tilde is
@@ -28,6 +48,10 @@ struct CommandSample {
   std::optional<TimeNs> heading_stamp;
   double w2_tilde_jerk = 0.0;  // [rad/s^3] (for the fourth-order hold)
   double w2_tilde_snap = 0.0;  // [rad/s^4] (for the fourth-order hold)
+  // The reference model at the stamp and tau before it, for the model-based downlink
+  // (schemes.downlink_hold: model): g is a linear function of the two, so the robot
+  // moves g on exactly between commands. Empty (order 0) for the other holds.
+  ModelPoint reference_now{}, reference_delayed{};
 };
 
 // A consumer's view of the delayed heading: psi5 = phi(t - tau), psi6 = phi'(t - tau),
