@@ -3,6 +3,8 @@
 // the only place both meet. Stamps are run-time nanoseconds on both sides.
 #include <ddmr.h>
 
+#include <algorithm>
+
 #include "core/link/lockstep.hpp"
 #include "core/link/loop_timing.hpp"
 #include "core/nodes/messages.hpp"
@@ -30,6 +32,31 @@ inline core::HeadingMessage from_wire(const ::ddmr::HeadingSample& w) {
 }
 
 // Commands --------------------------------------------------------------------------
+inline ::ddmr::ModelPoint to_wire(const core::ModelPoint& p) {
+  ::ddmr::ModelPoint w;
+  w.x().assign(p.x.begin(), p.x.begin() + p.order);
+  w.input(p.input);
+  for (int i = 0; i < p.change_count; ++i) {
+    ::ddmr::InputChange c;
+    c.after_ns(p.changes[static_cast<std::size_t>(i)].after);
+    c.input(p.changes[static_cast<std::size_t>(i)].input);
+    w.changes().push_back(c);
+  }
+  return w;
+}
+// The IDL bounds the sequences at kMaxCarriedModelOrder and kCarriedInputChanges, so they always fit.
+inline core::ModelPoint from_wire(const ::ddmr::ModelPoint& w) {
+  core::ModelPoint p;
+  p.order = static_cast<int>(std::min<std::size_t>(w.x().size(), p.x.size()));
+  std::copy_n(w.x().begin(), p.order, p.x.begin());
+  p.input = w.input();
+  p.change_count = static_cast<int>(std::min<std::size_t>(w.changes().size(), p.changes.size()));
+  for (int i = 0; i < p.change_count; ++i) {
+    p.changes[static_cast<std::size_t>(i)] = core::InputChange{w.changes()[static_cast<std::size_t>(i)].after_ns(),
+                                                               w.changes()[static_cast<std::size_t>(i)].input()};
+  }
+  return p;
+}
 inline ::ddmr::Command to_wire(const core::CommandMessage& m) {
   ::ddmr::Command w;
   w.robot_id(m.robot_id);
@@ -45,6 +72,8 @@ inline ::ddmr::Command to_wire(const core::CommandMessage& m) {
   w.y_m(m.y_m);
   w.g(m.g);
   w.heading_stamp_ns(m.command.heading_stamp ? *m.command.heading_stamp : -1);
+  w.reference_now(to_wire(m.command.reference_now));
+  w.reference_delayed(to_wire(m.command.reference_delayed));
   return w;
 }
 inline core::CommandMessage from_wire(const ::ddmr::Command& w) {
@@ -55,6 +84,8 @@ inline core::CommandMessage from_wire(const ::ddmr::Command& w) {
   c.w2_tilde_acc = w.w2_tilde_acc();
   c.w2_tilde_jerk = w.w2_tilde_jerk();
   c.w2_tilde_snap = w.w2_tilde_snap();
+  c.reference_now = from_wire(w.reference_now());
+  c.reference_delayed = from_wire(w.reference_delayed());
   // Stamps of a run are >= 0; any negative one means "none yet".
   if (w.heading_stamp_ns() >= 0) c.heading_stamp = w.heading_stamp_ns();
   return core::CommandMessage{w.robot_id(), w.seq(), w.stamp_ns(), c, w.r(), w.y_m(), w.g()};

@@ -193,10 +193,25 @@ void Scenario::validate() const {
           "must give an even number of nanoseconds per period for schemes.inner_loop midpoint_prediction (it "
           "evaluates at half a period)",
           rates.inner);
-  require(schemes.loopback_hold != LoopbackHold::kModel ||
-              seconds_to_ns(links.tau_up + links.tau_down, "links") >= inner_ns,
-          "schemes.loopback_hold", "model needs a loop delay tau_up + tau_down of at least one inner period (" +
-                                       show(to_seconds(inner_ns)) + " s)",
+  // The model-based holds move samples through the heading channel in whole and half
+  // inner periods, and need the w2 of at least one inner period before the sample is due.
+  const bool loop_delay_too_short = seconds_to_ns(links.tau_up + links.tau_down, "links") < inner_ns;
+  const std::pair<bool, const char*> model_holds[] = {
+      {schemes.loopback_hold == LoopbackHold::kModel, "schemes.loopback_hold"},
+      {schemes.uplink_hold == UplinkHold::kModel, "schemes.uplink_hold"}};
+  for (const auto& [model, key] : model_holds) {
+    if (!model) continue;
+    require(!loop_delay_too_short, key,
+            "model needs a loop delay tau_up + tau_down of at least one inner period (" + show(to_seconds(inner_ns)) +
+                " s)",
+            "model");
+    require(inner_ns % 2 == 0, "rates.inner",
+            std::string("must give an even number of nanoseconds per period for ") + key + " model", rates.inner);
+  }
+  require(schemes.uplink_hold != UplinkHold::kModel || schemes.downlink_hold == DownlinkHold::kModel,
+          "schemes.uplink_hold",
+          "model needs schemes.downlink_hold model (the operator rebuilds the robot's w2 from the robot's rebuild of "
+          "its commands)",
           "model");
   require(!output.empty(), "output", "must not be empty", "\"\"");
   hold_gains(safety, derive_gains(design).layer2);  // the safe mode's heading loop exists for this design

@@ -49,11 +49,25 @@ enum class LoopbackHold {
   kModel,        // propagates the newest sample with the robot's own w2 (LoopbackRebuild)
 };
 
+// How the robot gets w2~(t - tau_down) between commands.
+enum class DownlinkHold {
+  kCommandHold,  // extrapolates the newest command as schemes.command_hold says
+  kModel,        // moves it on with the robot's own loop-back heading and g's derivatives (CommandRebuild)
+};
+
+// How the operator gets phi(t - tau_up) between uplink samples.
+enum class UplinkHold {
+  kHeadingHold,  // extrapolates the newest sample as schemes.heading_hold says
+  kModel,        // propagates it with the robot's w2 rebuilt from older headings and its own commands (UplinkRebuild)
+};
+
 struct Schemes {
   InnerLoopScheme inner_loop = InnerLoopScheme::kMidpointPrediction;  // sample_instant | midpoint_prediction
   HoldOrder command_hold = HoldOrder::kSecond;  // zero_order | first_order | second_order | fourth_order (docs/holds.md)
   HoldOrder heading_hold = HoldOrder::kSecond;  // zero_order | first_order | second_order | fourth_order
   LoopbackHold loopback_hold = LoopbackHold::kHeadingHold;  // heading_hold | model (docs/holds.md)
+  DownlinkHold downlink_hold = DownlinkHold::kCommandHold;  // command_hold | model (docs/holds.md)
+  UplinkHold uplink_hold = UplinkHold::kHeadingHold;  // heading_hold | model; model needs downlink_hold model
 };
 
 struct OperatingPoint {

@@ -163,6 +163,10 @@ const Table<Schemes>& schemes_table() {
       word("heading_hold", &Schemes::heading_hold, hold_words()),
       word("loopback_hold", &Schemes::loopback_hold,
            {{"heading_hold", LoopbackHold::kHeadingHold}, {"model", LoopbackHold::kModel}}),
+      word("downlink_hold", &Schemes::downlink_hold,
+           {{"command_hold", DownlinkHold::kCommandHold}, {"model", DownlinkHold::kModel}}),
+      word("uplink_hold", &Schemes::uplink_hold,
+           {{"heading_hold", UplinkHold::kHeadingHold}, {"model", UplinkHold::kModel}}),
   };
   return t;
 }

@@ -21,6 +21,24 @@ std::uint64_t splitmix64(std::uint64_t x) {
 double unit_interval(std::uint64_t bits) {  // (0, 1], never 0 (log below)
   return (static_cast<double>(bits >> 11) + 1.0) * 0x1.0p-53;
 }
+// The steps of r at the operator's ticks in (instant, instant + kCarriedInputChanges
+// periods], from its schedule: what a command announces to the model-based downlink. For
+// the delayed point these ticks are past; for the point at the tick they are the
+// schedule's next steps, which this operator knows ahead.
+void announce_input_changes(ModelPoint& p, TimeNs instant, TimeNs period, const StepSchedule& schedule,
+                            double resting_r) {
+  p.change_count = 0;
+  double current = p.input;
+  const TimeNs first_tick = instant < 0 ? 0 : (instant / period + 1) * period;  // ticks are k periods, k >= 0
+  for (TimeNs tick = first_tick; tick <= instant + kCarriedInputChanges * period; tick += period) {
+    const double r = schedule.value_at(to_seconds(tick), resting_r);
+    if (r != current) {
+      p.changes[static_cast<std::size_t>(p.change_count++)] = InputChange{tick - instant, r};
+      current = r;
+    }
+  }
+}
+
 }  // namespace
 
 HeadingNoise heading_noise(const Noise& noise, TimeNs stamp) {
@@ -87,6 +105,15 @@ RobotStation::RobotStation(const Scenario& scenario, TimeNs join)
       join_(join),
       safe_mode_(scenario.safety, gains_.layer2, join > 0 ? RobotMode::kStopping : RobotMode::kClosedLoop, join) {
   if (schemes_.loopback_hold == LoopbackHold::kModel) rebuild_.emplace(gains_.layer2, timing_.tau, timing_.inner);
+  if (schemes_.downlink_hold == DownlinkHold::kModel) {
+    // A command can find its base as long as it is not overdue: past that the watchdog
+    // leaves closed loop.
+    const TimeNs memory = seconds_to_ns(scenario.safety.watchdog.overdue_after + scenario.safety.watchdog.grace,
+                                        "safety.watchdog") + timing_.outer;
+    command_rebuild_.emplace(gains_.k1, gains_.k2,
+                             Precompensator(scenario.design, ReferenceModel(scenario.reference_model)),
+                             timing_.tau_down, timing_.inner, memory);
+  }
 }
 
 void RobotStation::receive_heading(TimeNs stamp, const HeadingSample& sample) {
@@ -117,6 +144,12 @@ RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured
   const HeldCommand command = held_command(downlink_, at, schemes_.command_hold);
   c.w1 = command.w1;
   c.w2_tilde = command.w2_tilde;
+  if (command_rebuild_) {
+    command_rebuild_->record(at, c.psi);
+    if (const CommandHistory::Entry* newest = downlink_.latest_usable(at)) {
+      c.w2_tilde = command_rebuild_->w2_tilde(at, newest->stamp, newest->payload);
+    }
+  }
   const double closed_loop_w2 = controller_.heading_layer(c.psi, HeadingNoise{}, c.w2_tilde);
 
   // How late each input of the remote loop is: the watchdog's view.
@@ -151,9 +184,26 @@ OperatorStation::OperatorStation(const Scenario& scenario)
       timing_(resolve_timing(scenario)),
       model_(scenario.reference_model),
       resting_r_(resting_reference(scenario, model_)),
-      outer_(scenario.design, model_, timing_.tau, resting_r_, scenario.schemes.command_hold),
+      outer_(scenario.design, model_, timing_.tau, resting_r_, scenario.schemes.command_hold,
+             scenario.schemes.downlink_hold == DownlinkHold::kModel),
       uplink_(timing_.tau_up, resting_heading(scenario)),
-      period_(timing_.outer) {}
+      period_(timing_.outer) {
+  if (scenario.schemes.uplink_hold == UplinkHold::kModel) {
+    const DesignGains gains = derive_gains(scenario.design);
+    UplinkRebuildParams p;
+    p.layer2 = gains.layer2;
+    p.k1 = gains.k1;
+    p.k2 = gains.k2;
+    p.tau_up = timing_.tau_up;
+    p.tau_down = timing_.tau_down;
+    p.inner = timing_.inner;
+    p.operator_period = timing_.outer;
+    p.evaluation_offset = scenario.schemes.inner_loop == InnerLoopScheme::kMidpointPrediction ? timing_.inner / 2 : 0;
+    p.resting = resting_heading(scenario);
+    p.resting_w2_tilde = resting_command(scenario, gains).w2_tilde;
+    uplink_rebuild_.emplace(p, Precompensator(scenario.design, model_));
+  }
+}
 
 void OperatorStation::receive_heading(TimeNs stamp, const HeadingSample& sample) { uplink_.insert(stamp, sample); }
 
@@ -161,9 +211,17 @@ OuterLayerOutput OperatorStation::tick(TimeNs t) {
   const double seconds = to_seconds(t);
   const double r = scenario_.commands.heading.value_at(seconds, resting_r_);
   const double w1 = scenario_.commands.linear_velocity.value_at(seconds, scenario_.operating_point.linear_velocity);
-  last_heading_ = delayed_heading(uplink_, t, scenario_.schemes.heading_hold);
+  last_heading_ = uplink_rebuild_ ? uplink_rebuild_->at(t, uplink_.latest_usable(t))
+                                  : delayed_heading(uplink_, t, scenario_.schemes.heading_hold);
   uplink_.forget_before(t, 2);
-  return outer_.step(t, r, w1, last_heading_);
+  OuterLayerOutput out = outer_.step(t, r, w1, last_heading_);
+  if (scenario_.schemes.downlink_hold == DownlinkHold::kModel) {
+    announce_input_changes(out.command.reference_now, t, period_, scenario_.commands.heading, resting_r_);
+    announce_input_changes(out.command.reference_delayed, t - timing_.tau, period_, scenario_.commands.heading,
+                           resting_r_);
+  }
+  if (uplink_rebuild_) uplink_rebuild_->sent(t, out.command);
+  return out;
 }
 
 RobotReport robot_report(TimeNs t, const Plant& plant, const PlantState& x, const RobotStation::Control& c) {

@@ -8,9 +8,11 @@
 #include <optional>
 #include <string>
 
+#include "core/control/command_rebuild.hpp"
 #include "core/control/loopback_rebuild.hpp"
 #include "core/control/onboard_controller.hpp"
 #include "core/control/outer_layer.hpp"
+#include "core/control/uplink_rebuild.hpp"
 #include "core/model/plant.hpp"
 #include "core/safety/safe_mode.hpp"
 #include "core/safety/sample_screen.hpp"
@@ -72,6 +74,7 @@ class RobotStation {
   HeadingHistory loopback_;
   std::optional<LoopbackRebuild> rebuild_;  // schemes.loopback_hold: model
   CommandHistory downlink_;
+  std::optional<CommandRebuild> command_rebuild_;  // schemes.downlink_hold: model
   TimeNs tau_up_;
   TimeNs join_;
   SafeMode safe_mode_;
@@ -100,6 +103,7 @@ class OperatorStation {
   double resting_r_;
   OuterLayer outer_;
   HeadingHistory uplink_;
+  std::optional<UplinkRebuild> uplink_rebuild_;  // schemes.uplink_hold: model
   TimeNs period_;
   DelayedHeading last_heading_;
 };

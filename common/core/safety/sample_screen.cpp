@@ -5,6 +5,28 @@
 #include "core/base/config_error.hpp"
 
 namespace ddmr::core {
+namespace {
+bool finite(const ModelPoint& p) {
+  if (!std::isfinite(p.input)) return false;
+  for (int i = 0; i < p.order; ++i) {
+    if (!std::isfinite(p.x[static_cast<std::size_t>(i)])) return false;
+  }
+  for (int i = 0; i < p.change_count; ++i) {
+    if (!std::isfinite(p.changes[static_cast<std::size_t>(i)].input)) return false;
+  }
+  return true;
+}
+// The input's steps come after the point, in increasing order (the rebuild walks them so).
+bool ordered(const ModelPoint& p) {
+  TimeNs previous = 0;
+  for (int i = 0; i < p.change_count; ++i) {
+    const TimeNs after = p.changes[static_cast<std::size_t>(i)].after;
+    if (after <= previous) return false;
+    previous = after;
+  }
+  return true;
+}
+}  // namespace
 
 void ScreenParams::validate() const {
   const std::pair<double, const char*> bounds[] = {{max_abs_heading, "max_abs_heading"},
@@ -106,11 +128,13 @@ Rejection SampleScreen::check(TimeNs stamp, const HeadingSample& s, std::optiona
 
 Rejection SampleScreen::check(TimeNs stamp, const CommandSample& c, std::optional<TimeNs> now) {
   if (!std::isfinite(c.w1) || !std::isfinite(c.w2_tilde) || !std::isfinite(c.w2_tilde_rate) ||
-      !std::isfinite(c.w2_tilde_acc) || !std::isfinite(c.w2_tilde_jerk) || !std::isfinite(c.w2_tilde_snap)) {
+      !std::isfinite(c.w2_tilde_acc) || !std::isfinite(c.w2_tilde_jerk) || !std::isfinite(c.w2_tilde_snap) ||
+      !finite(c.reference_now) || !finite(c.reference_delayed)) {
     return count(Rejection::kNonFinite);
   }
   if (std::abs(c.w1) > p_.max_abs_speed_command || std::abs(c.w2_tilde) > p_.max_abs_heading_command ||
-      std::abs(c.w2_tilde_rate) > p_.max_abs_command_rate || std::abs(c.w2_tilde_acc) > p_.max_abs_command_rate) {
+      std::abs(c.w2_tilde_rate) > p_.max_abs_command_rate || std::abs(c.w2_tilde_acc) > p_.max_abs_command_rate ||
+      !ordered(c.reference_now) || !ordered(c.reference_delayed)) {
     return count(Rejection::kOutOfRange);
   }
   // A command cannot have been computed from a heading taken after it.
