@@ -39,6 +39,8 @@ target_compile_definitions(test_scenario PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOUR
 ddmr_unit_test(test_growth_fit unit/test_growth_fit.cpp)
 ddmr_unit_test(test_linearised_loop unit/test_linearised_loop.cpp)
 ddmr_unit_test(test_loopback_rebuild unit/test_loopback_rebuild.cpp)
+ddmr_unit_test(test_command_rebuild unit/test_command_rebuild.cpp)
+target_compile_definitions(test_command_rebuild PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ddmr_unit_test(test_netem unit/test_netem.cpp)
 ddmr_unit_test(test_loop_timing unit/test_loop_timing.cpp)
 ddmr_unit_test(test_sample_screen unit/test_sample_screen.cpp)

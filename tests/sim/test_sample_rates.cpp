@@ -70,6 +70,68 @@ TEST(ModelLoopback, makes_loop_back_loss_cost_nothing_at_100_hz) {
   EXPECT_GT(max_error(100.0, HoldOrder::kFourth, 0.1, LoopbackHold::kHeadingHold, true), 1e-3);
 }
 
+// The model-based holds on all three links (schemes.loopback_hold, downlink_hold and
+// uplink_hold: model): each consumer moves the newest sample forward through what it knows
+// of the loop, so neither the rate nor loss on any link costs anything beyond the robot's
+// own discretisation (about 1.5e-6 rad, the 1 kHz figure).
+enum class Lossy { kNone, kUplink, kLoopback, kDownlink, kAll };
+
+double model_holds_error(double rate, Lossy lossy, double loss = 0.1) {
+  Scenario s = paper();
+  s.rates.sensor = s.rates.outer = s.rates.record = rate;
+  s.schemes.loopback_hold = LoopbackHold::kModel;
+  s.schemes.downlink_hold = DownlinkHold::kModel;
+  s.schemes.uplink_hold = UplinkHold::kModel;
+  const std::pair<ImpairmentParams*, Lossy> links[] = {
+      {&s.links.uplink, Lossy::kUplink}, {&s.links.loopback, Lossy::kLoopback}, {&s.links.downlink, Lossy::kDownlink}};
+  for (const auto& [link, which] : links) {
+    if (lossy == Lossy::kAll || lossy == which) {
+      link->loss_model = LossModel::kBernoulli;
+      link->loss = loss;
+    }
+  }
+  s.validate();
+  return simulate(s).max_abs_err_y2;
+}
+
+// The bound achieved at every rate, with a margin of two over the measured 1.5e-6 rad
+// (the targets, 1e-5 at 250 Hz and 1e-4 at 100 Hz, are far looser).
+constexpr double kModelHoldsBound = 3e-6;
+
+class ModelHolds : public ::testing::TestWithParam<double> {};
+
+TEST_P(ModelHolds, keep_the_heading_within_the_bound_without_loss_and_with_10_percent_loss_on_each_link) {
+  const double rate = GetParam();
+  for (const Lossy lossy : {Lossy::kNone, Lossy::kUplink, Lossy::kLoopback, Lossy::kDownlink, Lossy::kAll}) {
+    EXPECT_LE(model_holds_error(rate, lossy), kModelHoldsBound) << rate << " Hz, lossy link " << static_cast<int>(lossy);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Rates, ModelHolds, ::testing::Values(50.0, 100.0, 250.0, 500.0, 1000.0),
+                         [](const ::testing::TestParamInfo<double>& p) {
+                           return "at_" + std::to_string(static_cast<int>(p.param)) + "_hz";
+                         });
+
+TEST(ModelHolds, are_what_makes_it_the_polynomial_holds_miss_the_bound_with_loss) {
+  // At 100 Hz with 10 % loss on each link the fourth-order holds with the model loop-back
+  // reach 3.3e-4 rad, and the model loop-back and downlink without the model uplink
+  // still lose 1e-4 to uplink loss alone.
+  EXPECT_GT(max_error(100.0, HoldOrder::kFourth, 0.1, LoopbackHold::kModel), 1e-4);
+  Scenario s = paper();
+  s.rates.sensor = s.rates.outer = s.rates.record = 100.0;
+  s.schemes.heading_hold = s.schemes.command_hold = HoldOrder::kFourth;
+  s.schemes.loopback_hold = LoopbackHold::kModel;
+  s.schemes.downlink_hold = DownlinkHold::kModel;
+  s.links.uplink.loss_model = LossModel::kBernoulli;
+  s.links.uplink.loss = 0.1;
+  s.validate();
+  EXPECT_GT(simulate(s).max_abs_err_y2, 3e-5);
+}
+
+TEST(ModelHolds, hold_with_30_percent_loss_on_each_link_at_100_hz) {
+  EXPECT_LE(model_holds_error(100.0, Lossy::kAll, 0.3), kModelHoldsBound);
+}
+
 TEST(ModelLoopback, is_no_worse_than_the_polynomial_hold_at_1_khz) {
   EXPECT_LE(max_error(1000.0, HoldOrder::kSecond, 0.0, LoopbackHold::kModel),
             max_error(1000.0, HoldOrder::kSecond, 0.0, LoopbackHold::kHeadingHold));

@@ -87,8 +87,9 @@ struct Loop {
   OperatorNode op;
 };
 
-TEST(NoAllocation, the_robot_and_operator_cores_allocate_nothing_per_cycle_in_steady_state) {
-  Loop loop(network(4.0));
+// The robot and operator cores over `s`: no allocation per cycle once warmed up.
+void expect_no_allocation_per_cycle(const Scenario& s) {
+  Loop loop(s);
   loop.robot.announce_engagement();
   TimeNs t = 0;
   for (; t < kWarmUp; t += kMs) loop.step(t);
@@ -108,6 +109,21 @@ TEST(NoAllocation, the_robot_and_operator_cores_allocate_nothing_per_cycle_in_st
   EXPECT_EQ(loop.robot_ports.telemetry_rows - telemetry_before, static_cast<std::uint64_t>(kCounted / kMs));
   EXPECT_EQ(loop.robot.summary().final_mode, RobotMode::kClosedLoop);
   EXPECT_EQ(loop.robot.summary().mode_changes, 0u);
+}
+
+TEST(NoAllocation, the_robot_and_operator_cores_allocate_nothing_per_cycle_in_steady_state) {
+  expect_no_allocation_per_cycle(network(4.0));
+}
+
+// The model-based holds (loop-back, downlink, uplink): their rings and model steps are
+// all made up front.
+TEST(NoAllocation, nor_with_the_model_based_holds_on_all_three_links) {
+  Scenario s = network(4.0);
+  s.schemes.loopback_hold = LoopbackHold::kModel;
+  s.schemes.downlink_hold = DownlinkHold::kModel;
+  s.schemes.uplink_hold = UplinkHold::kModel;
+  s.validate();
+  expect_no_allocation_per_cycle(s);
 }
 
 TEST(NoAllocation, the_netem_core_allocates_nothing_per_cycle_when_it_offers_and_releases) {

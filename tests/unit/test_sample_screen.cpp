@@ -50,6 +50,36 @@ TEST(SampleScreen, rejects_commands_from_the_future_stale_ones_and_duplicates) {
   EXPECT_EQ(screen.counts().out_of_range, 2u);
 }
 
+// What a command carries for the model-based downlink is screened too: a non-finite
+// model state or announced r, and steps of r out of order, never reach the rebuild.
+TEST(SampleScreen, rejects_commands_whose_reference_model_points_are_not_finite_or_out_of_order) {
+  SampleScreen screen(ScreenParams{}, 5 * kMs);
+  const TimeNs now = 2'000 * kMs;
+  CommandSample good{0.5, 1.0, 0.0, 0.0, std::nullopt};
+  good.reference_now.order = good.reference_delayed.order = 3;
+  good.reference_now.change_count = 2;
+  good.reference_now.changes[0] = InputChange{kMs, 1.2};
+  good.reference_now.changes[1] = InputChange{2 * kMs, 1.0};
+  EXPECT_EQ(screen.check(now, good, now), Rejection::kNone);
+
+  CommandSample bad_state = good;
+  bad_state.reference_delayed.x[2] = NAN;
+  EXPECT_EQ(screen.check(now + kMs, bad_state, now), Rejection::kNonFinite);
+  CommandSample bad_input = good;
+  bad_input.reference_now.changes[1].input = INFINITY;
+  EXPECT_EQ(screen.check(now + kMs, bad_input, now), Rejection::kNonFinite);
+  CommandSample unordered = good;
+  unordered.reference_now.changes[1].after = kMs;  // not after the first step
+  EXPECT_EQ(screen.check(now + kMs, unordered, now), Rejection::kOutOfRange);
+  CommandSample at_the_point = good;
+  at_the_point.reference_now.changes[0].after = 0;  // a step at the point itself is its input
+  EXPECT_EQ(screen.check(now + kMs, at_the_point, now), Rejection::kOutOfRange);
+  // Beyond the count nothing is looked at.
+  CommandSample counted = good;
+  counted.reference_now.changes[3] = InputChange{-5, NAN};
+  EXPECT_EQ(screen.check(now + kMs, counted, now), Rejection::kNone);
+}
+
 TEST(SampleScreen, without_a_clock_skips_the_timing_rules_but_not_the_duplicates) {
   SampleScreen screen(ScreenParams{}, kHold);
   const HeadingSample good{1.0, 0.0};

@@ -773,6 +773,32 @@ TEST(Scenario, apply_override_rejects_a_bad_value_and_leaves_the_scenario_unchan
   expect_same(s, original);
 }
 
+// Repeated --set options are one change: the rules between fields are checked once all
+// are set, so a rule that links two keys does not depend on their order.
+TEST(Scenario, apply_overrides_checks_the_rules_between_fields_once_all_are_set) {
+  const Scenario original = load_scenario(kPaperPath);
+  Scenario s = original;
+  apply_overrides(s, {{"schemes.uplink_hold", "model"}, {"schemes.downlink_hold", "model"},
+                      {"links.uplink.loss", "0.1"}, {"links.uplink.loss_model", "bernoulli"}});
+  EXPECT_EQ(s.schemes.uplink_hold, UplinkHold::kModel);
+  EXPECT_EQ(s.schemes.downlink_hold, DownlinkHold::kModel);
+  EXPECT_EQ(s.links.uplink.loss, 0.1);
+  // One at a time the first is refused, and leaves the scenario as it was.
+  Scenario alone = original;
+  EXPECT_CONFIG_ERROR(override_error(alone, "schemes.uplink_hold", "model"), "schemes.uplink_hold",
+                      "model needs schemes.downlink_hold model");
+  expect_same(alone, original);
+  // A bad value is still named by its own key, wherever it stands.
+  Scenario bad = original;
+  try {
+    apply_overrides(bad, {{"links.tau_up", "abc"}, {"schemes.downlink_hold", "model"}});
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.field(), "links.tau_up");
+  }
+  expect_same(bad, original);
+}
+
 }  // namespace
 }  // namespace ddmr::core
 
