@@ -221,6 +221,11 @@ bad word_inner_loop "schemes.inner_loop|must be one of: sample_instant, midpoint
 bad word_command_hold 'schemes.command_hold|must be one of: zero_order, first_order, second_order' "$p" \
   --set schemes.command_hold=cubic
 bad word_heading_hold "schemes.heading_hold|did you mean 'second_order'" "$(derive ordr 's/heading_hold: second_order/heading_hold: second_ordr/')"
+bad word_downlink_hold 'schemes.downlink_hold|must be one of: command_hold, model' "$p" --set schemes.downlink_hold=poly
+bad uplink_model_needs_downlink_model 'schemes.uplink_hold|model needs schemes.downlink_hold model' "$p" \
+  --set schemes.uplink_hold=model
+bad uplink_model_needs_a_loop_delay 'schemes.uplink_hold|model needs a loop delay tau_up + tau_down of at least one inner period' \
+  "$p" --set schemes.uplink_hold=model --set schemes.downlink_hold=model --set links.tau_up=0.00005
 bad word_distribution 'links.uplink.distribution|must be one of: uniform, normal, pareto, paretonormal' "$p" \
   --set links.uplink.distribution=gauss
 bad word_loss_model "links.uplink.loss_model|did you mean 'gilbert_elliott'" "$p" --set links.uplink.loss_model=gilbert

@@ -65,19 +65,23 @@ check "delayed commands: ddmr-sim's run.csv r, g are the operator's values at th
 check "delayed commands: run.csv r, g are the operator's values at the same tick (exact)" \
   tool same_tick_values "$tmp/down/run.csv" "$tmp/down/operator.csv" r g
 
-# 5. A 100 Hz link with the fourth-order holds and the model-based loop-back: the extra
-#    derivatives the samples carry (a heading's phi'', a command's third and fourth
-#    derivatives) cross DDS and the netem as they cross the simulator's in-memory
-#    transport; the rate's bound holds.
+# 5. A 100 Hz link with the model-based holds on all three links and 10 % loss on each:
+#    what the samples carry for them (a heading's phi'', a command's reference-model points
+#    and announced steps of r) crosses DDS and the netem as it crosses the simulator's
+#    in-memory transport, and the loss costs nothing.
 low=(--set rates.sensor=100 --set rates.operator=100 --set rates.record=100
-  --set schemes.heading_hold=fourth_order --set schemes.command_hold=fourth_order
-  --set schemes.loopback_hold=model)
+  --set schemes.loopback_hold=model --set schemes.downlink_hold=model --set schemes.uplink_hold=model
+  --set links.uplink.loss_model=bernoulli --set links.uplink.loss=0.1
+  --set links.loopback.loss_model=bernoulli --set links.loopback.loss=0.1
+  --set links.downlink.loss_model=bernoulli --set links.downlink.loss=0.1)
 launch "$tmp/low" "$paper" lockstep "${low[@]}"
-check "100 Hz, fourth-order holds, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
+check "100 Hz, model holds, 10 % loss, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
 simulate "$tmp/simlow" "$paper" "${low[@]}"
-check "100 Hz, fourth-order holds: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/low/run.csv" "$tmp/simlow/run.csv"
+check "100 Hz, model holds, 10 % loss: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/low/run.csv" "$tmp/simlow/run.csv"
 err=$("$py" "$tools" json "$tmp/low/summary.json" max_abs_err_y2)
-check "100 Hz, fourth-order holds: max |y2 - y_m| = $err rad <= 1e-4" awk -v e="$err" 'BEGIN { exit !(e <= 1e-4) }'
+check "100 Hz, model holds, 10 % loss: max |y2 - y_m| = $err rad <= 1e-5" awk -v e="$err" 'BEGIN { exit !(e <= 1e-5) }'
+lost=$("$py" "$tools" netem_stat "$tmp/low/netem_summary.json" downlink lost)
+check "100 Hz, model holds, 10 % loss: commands were lost (downlink lost $lost)" test "${lost:-0}" -gt 0
 
 # 6. Model and sensor error: the robot process's plant is the true robot and its sensor
 #    quantizes and biases the heading, exactly as in the simulator.
