@@ -106,6 +106,9 @@ void write_summary(const core::Scenario& s, const Recorder& rec, const core::Ope
   fmt::print("  ignored {} uplink headings for other robot ids\n", own.foreign_uplink_headings);
   fmt::print("  {} uplink headings from unexpected writers ({})\n", own.unexpected_uplink_headings.samples,
              own.unexpected_uplink_headings.refused ? "refused" : "used: plain DDS");
+  if (own.rebuilds.late_samples > 0) {
+    fmt::print("  uplink model hold: {} headings arrived too late to rebuild from\n", own.rebuilds.late_samples);
+  }
   if (own.commands_withheld > 0) {
     fmt::print("  withheld {} commands (link configuration refused)\n", own.commands_withheld);
   }

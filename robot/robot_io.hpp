@@ -173,6 +173,10 @@ inline void print(const core::RobotSummary& s) {
   }
   fmt::print("robot: {} mode changes ({} stops, {} re-engagements), final mode {}\n", s.mode_changes, s.stops,
              s.reengagements, core::to_string(s.final_mode));
+  if (const core::RebuildCounts& n = s.rebuilds; n.late_samples + n.late_commands + n.foreign_models > 0) {
+    fmt::print("robot: model holds: {} loop-back samples too late to rebuild, {} commands past their base, {} with "
+               "another reference model\n", n.late_samples, n.late_commands, n.foreign_models);
+  }
   fmt::print("robot: DDS reported {} missed deadlines, {} lost writers and {} lost samples on the loop-back and "
              "command streams\n",
              s.dds.deadlines_missed, s.dds.writers_lost, s.dds.samples_lost);

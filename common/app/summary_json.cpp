@@ -49,6 +49,10 @@ void to_json(json& j, const StreamHealth& h) {
            {"samples_lost", h.samples_lost}};
 }
 
+void to_json(json& j, const RebuildCounts& n) {
+  j = json{{"late_samples", n.late_samples}, {"late_commands", n.late_commands}, {"foreign_models", n.foreign_models}};
+}
+
 void to_json(json& j, const RobotSummary& s) {
   j = json{{"robot_id", s.robot_id},
            {"clock", s.clock},
@@ -69,6 +73,7 @@ void to_json(json& j, const RobotSummary& s) {
            {"reengagements", s.reengagements},
            {"final_mode", s.final_mode},
            {"config_refusals", s.config_refusals},
+           {"rebuilds", s.rebuilds},
            {"loop_timing", app::or_null(s.loop_timing)},
            {"dds", s.dds},
            {"unexpected_loopback_headings", s.unexpected_loopback_headings},
@@ -97,6 +102,7 @@ void to_json(json& j, const OperatorSummary& s) {
            {"commands_withheld", s.commands_withheld},
            {"joined_at", app::or_null(s.joined_at)},
            {"forced_beyond_tau_max", s.forced_beyond_tau_max},
+           {"rebuilds", s.rebuilds},
            {"loop_timing", app::or_null(s.loop_timing)},
            {"unexpected_uplink_headings", s.unexpected_uplink_headings}};
 }

@@ -38,7 +38,7 @@ TEST(LoopbackRebuild, is_the_exact_response_to_the_recorded_w2_however_old_the_s
   Reference ref(g);
   const ZohDiscretization full = discretize_zoh(ref.model, to_seconds(kInner));
   const ZohDiscretization half = discretize_zoh(ref.model, to_seconds(kInner / 2));
-  LoopbackRebuild rebuild(g, kDelay, kInner);
+  LoopbackRebuild rebuild(g, kDelay, kInner, 0);
 
   Eigen::VectorXd x(3);
   x << 1.0, 0.2, -0.5;
@@ -78,7 +78,7 @@ TEST(LoopbackRebuild, is_the_exact_response_to_the_recorded_w2_however_old_the_s
 
 TEST(LoopbackRebuild, keeps_the_newer_anchor_when_an_older_sample_is_offered) {
   const HeadingLayerGains g = paper_gains();
-  LoopbackRebuild rebuild(g, kDelay, kInner);
+  LoopbackRebuild rebuild(g, kDelay, kInner, 0);
   for (int k = 0; k < 400; ++k) rebuild.record(k * kInner, 0.0);
   // At rest (w2 = 0, phi' = phi'' = 0) the heading stays the anchor's.
   const DelayedHeading newer = rebuild.at(kDelay + 200 * kInner, 200 * kInner, HeadingSample{2.0, 0.0, 0.0});
@@ -88,9 +88,55 @@ TEST(LoopbackRebuild, keeps_the_newer_anchor_when_an_older_sample_is_offered) {
   EXPECT_EQ(older.stamp, 200 * kInner);
 }
 
+// Real time: a stalled release can deliver a sample long after it was due. Past the
+// memory its w2 has left the record: the rebuild keeps its anchor and counts the sample
+// once (it used to throw, which stopped the robot).
+TEST(LoopbackRebuild, keeps_its_anchor_and_counts_a_sample_that_arrives_after_its_memory) {
+  const TimeNs memory = 10 * kInner;
+  LoopbackRebuild rebuild(paper_gains(), kDelay, kInner, memory);
+  TimeNs now = 0;
+  const auto step = [&] {  // one robot inner step at rest (w2 = 0)
+    rebuild.record(now, 0.0);
+    now += kInner;
+  };
+  while (now <= kDelay + 100 * kInner) step();
+  const TimeNs anchor = now - kDelay;
+  EXPECT_DOUBLE_EQ(rebuild.at(now, anchor, HeadingSample{2.0, 0.0, 0.0}).psi5, 2.0);
+  // The next sample is held up beyond the memory: the record no longer holds its stamp.
+  for (int k = 0; k < 40; ++k) {
+    step();
+    rebuild.at(now, anchor, HeadingSample{2.0, 0.0, 0.0});
+  }
+  for (int repeat = 0; repeat < 3; ++repeat) {  // offered at each step until a newer one
+    step();
+    const DelayedHeading d = rebuild.at(now, anchor + kInner, HeadingSample{5.0, 0.0, 0.0});
+    EXPECT_DOUBLE_EQ(d.psi5, 2.0);  // the anchor's, moved on at rest
+    EXPECT_EQ(d.stamp, anchor);
+  }
+  EXPECT_EQ(rebuild.late_samples(), 1u);
+  // One in the record is used again.
+  step();
+  const DelayedHeading fresh = rebuild.at(now, now - kDelay - 5 * kInner, HeadingSample{3.0, 0.0, 0.0});
+  EXPECT_DOUBLE_EQ(fresh.psi5, 3.0);
+  EXPECT_EQ(rebuild.late_samples(), 1u);
+}
+
+// A robot that joins a run finds loop-back samples older than anything it recorded: the
+// first is used all the same, moved on with the rest value w2 = 0, and counted.
+TEST(LoopbackRebuild, uses_a_first_sample_older_than_the_record_and_counts_it) {
+  LoopbackRebuild rebuild(paper_gains(), kDelay, kInner, 0);
+  const TimeNs start = 50 * kDelay;  // the robot's first step
+  TimeNs now = start;
+  for (int k = 0; k < 10; ++k, now += kInner) rebuild.record(now, 0.0);
+  const DelayedHeading d = rebuild.at(now, start - kDelay, HeadingSample{1.0, 0.0, 0.0});
+  EXPECT_DOUBLE_EQ(d.psi5, 1.0);
+  EXPECT_EQ(rebuild.late_samples(), 1u);
+}
+
 TEST(LoopbackRebuild, refuses_a_delay_shorter_than_an_inner_period) {
-  EXPECT_THROW(LoopbackRebuild(paper_gains(), kInner / 2, kInner), std::invalid_argument);
-  EXPECT_THROW(LoopbackRebuild(paper_gains(), kDelay, 0), std::invalid_argument);
+  EXPECT_THROW(LoopbackRebuild(paper_gains(), kInner / 2, kInner, 0), std::invalid_argument);
+  EXPECT_THROW(LoopbackRebuild(paper_gains(), kDelay, 0, 0), std::invalid_argument);
+  EXPECT_THROW(LoopbackRebuild(paper_gains(), kDelay, kInner, -1), std::invalid_argument);
 }
 
 }  // namespace

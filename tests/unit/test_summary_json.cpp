@@ -122,6 +122,7 @@ TEST(SummaryJson, a_robot_summary_has_every_field_and_nulls_for_what_it_did_not_
   s.reengagements = 1;
   s.final_mode = core::RobotMode::kStopped;
   s.config_refusals = 4;
+  s.rebuilds = core::RebuildCounts{16, 17, 18};
   s.dds = core::StreamHealth{11, 12, 13};
   s.unexpected_loopback_headings = core::UnexpectedWriters{14, false};
   s.unexpected_commands = core::UnexpectedWriters{15, true};
@@ -130,8 +131,8 @@ TEST(SummaryJson, a_robot_summary_has_every_field_and_nulls_for_what_it_did_not_
                                             "non_finite_steps", "lockstep_waits", "saturated_steps", "voltage_limit",
                                             "loopback_screen", "downlink_screen", "foreign_loopback_headings",
                                             "foreign_commands", "joined_at", "ignored_before_join", "mode_changes",
-                                            "stops", "reengagements", "final_mode", "config_refusals", "loop_timing",
-                                            "dds", "unexpected_loopback_headings", "unexpected_commands"}));
+                                            "stops", "reengagements", "final_mode", "config_refusals", "rebuilds",
+                                            "loop_timing", "dds", "unexpected_loopback_headings", "unexpected_commands"}));
   EXPECT_EQ(j["robot_id"], 3u);
   EXPECT_EQ(j["clock"], "lockstep");
   EXPECT_EQ(j["heading_samples_sent"], 4000u);
@@ -151,6 +152,7 @@ TEST(SummaryJson, a_robot_summary_has_every_field_and_nulls_for_what_it_did_not_
   EXPECT_EQ(j["reengagements"], 1u);
   EXPECT_EQ(j["final_mode"], "stopped");
   EXPECT_EQ(j["config_refusals"], 4u);
+  EXPECT_EQ(j["rebuilds"], (json{{"late_samples", 16}, {"late_commands", 17}, {"foreign_models", 18}}));
   EXPECT_TRUE(j["loop_timing"].is_null());
   EXPECT_EQ(j["dds"], (json{{"deadlines_missed", 11}, {"writers_lost", 12}, {"samples_lost", 13}}));
   EXPECT_EQ(j["unexpected_loopback_headings"], (json{{"samples", 14}, {"refused", false}}));
@@ -204,10 +206,13 @@ TEST(SummaryJson, an_operator_summary_has_its_screen_its_commands_and_its_timing
   s.forced_beyond_tau_max = true;
   s.loop_timing = timing();
   s.unexpected_uplink_headings = core::UnexpectedWriters{6, false};
+  s.rebuilds.late_samples = 7;
   const json j = round_trip(s);
+  EXPECT_EQ(j["rebuilds"], (json{{"late_samples", 7}, {"late_commands", 0}, {"foreign_models", 0}}));
   EXPECT_EQ(keys(j), (std::set<std::string>{"robot_id", "clock", "uplink_screen", "foreign_uplink_headings",
                                             "commands_sent", "commands_withheld", "joined_at",
-                                            "forced_beyond_tau_max", "loop_timing", "unexpected_uplink_headings"}));
+                                            "forced_beyond_tau_max", "rebuilds", "loop_timing",
+                                            "unexpected_uplink_headings"}));
   EXPECT_EQ(j["uplink_screen"]["accepted"], 30u);
   EXPECT_EQ(j["foreign_uplink_headings"], 3u);
   EXPECT_EQ(j["commands_sent"], 5000u);

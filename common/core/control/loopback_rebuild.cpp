@@ -5,11 +5,12 @@
 
 namespace ddmr::core {
 
-LoopbackRebuild::LoopbackRebuild(const HeadingLayerGains& gains, TimeNs delay, TimeNs inner)
+LoopbackRebuild::LoopbackRebuild(const HeadingLayerGains& gains, TimeNs delay, TimeNs inner, TimeNs memory)
     : channel_(gains, inner), delay_(delay), inner_(inner) {
   if (delay < inner) throw std::invalid_argument("loop-back rebuild: needs a delay of at least one inner period");
-  // The steps between the cursor (about now - delay) and now, and a few more.
-  ring_.assign(static_cast<std::size_t>(delay / inner + 8), 0.0);
+  if (memory < 0) throw std::invalid_argument("loop-back rebuild: needs a memory >= 0");
+  // The steps between the oldest usable stamp (now - delay - memory) and now, and a few more.
+  ring_.assign(static_cast<std::size_t>((delay + memory) / inner + 8), 0.0);
 }
 
 void LoopbackRebuild::record(TimeNs t, double w2) {
@@ -27,11 +28,22 @@ void LoopbackRebuild::record(TimeNs t, double w2) {
   }
 }
 
+TimeNs LoopbackRebuild::grid_at_or_before(TimeNs t) const {
+  TimeNs k = (t - origin_) / inner_;
+  if (origin_ + k * inner_ > t) --k;  // division truncates towards zero: before the origin, round down
+  return origin_ + k * inner_;
+}
+
+bool LoopbackRebuild::recorded_from(TimeNs t) const {
+  return started_ && t >= origin_ && (t - origin_) / inner_ >= first_;
+}
+
 double LoopbackRebuild::w2_at(TimeNs t) const {
+  if (!recorded_from(t)) return 0.0;  // only a first anchor older than the record (see at())
   const std::int64_t k = (t - origin_) / inner_;
-  if (!started_ || k < first_ || k >= first_ + count_) {
-    // Cannot happen for a usable sample: the cursor stays within delay of now.
-    throw std::logic_error("loop-back rebuild: w2 at t = " + std::to_string(t) + " ns was not recorded");
+  if (k >= first_ + count_) {
+    // Cannot happen: at() moves to now - delay, and delay >= one inner period.
+    throw std::logic_error("loop-back rebuild: w2 at t = " + std::to_string(t) + " ns is not recorded yet");
   }
   return ring_[static_cast<std::size_t>(k % static_cast<std::int64_t>(ring_.size()))];
 }
@@ -39,7 +51,7 @@ double LoopbackRebuild::w2_at(TimeNs t) const {
 LoopbackRebuild::State LoopbackRebuild::advance(State z, TimeNs from, TimeNs to) const {
   while (from < to) {
     // The inner step holding `from`, and where it ends.
-    const TimeNs step_start = origin_ + ((from - origin_) / inner_) * inner_;
+    const TimeNs step_start = grid_at_or_before(from);
     const TimeNs end = std::min(step_start + inner_, to);
     z = channel_.step(z, end - from, w2_at(from));
     from = end;
@@ -49,7 +61,13 @@ LoopbackRebuild::State LoopbackRebuild::advance(State z, TimeNs from, TimeNs to)
 
 DelayedHeading LoopbackRebuild::at(TimeNs now, TimeNs stamp, const HeadingSample& sample) {
   const TimeNs target = now - delay_;
-  if (!anchored_ || stamp > anchor_stamp_) {
+  const bool newer = !anchored_ || stamp > anchor_stamp_;
+  const bool in_record = recorded_from(stamp);
+  if (newer && !in_record && stamp != last_late_stamp_) {  // offered again each step until a newer one
+    ++late_samples_;
+    last_late_stamp_ = stamp;
+  }
+  if (newer && (in_record || !anchored_)) {
     anchored_ = true;
     anchor_stamp_ = stamp;
     cursor_ = stamp;
@@ -57,7 +75,7 @@ DelayedHeading LoopbackRebuild::at(TimeNs now, TimeNs stamp, const HeadingSample
   }
   // Move the cursor to the last grid point at or before the target (it only moves forward),
   // then the rest of the way on a copy.
-  const TimeNs grid = origin_ + ((target - origin_) / inner_) * inner_;
+  const TimeNs grid = grid_at_or_before(target);
   if (grid > cursor_) {
     z_cursor_ = advance(z_cursor_, cursor_, grid);
     cursor_ = grid;

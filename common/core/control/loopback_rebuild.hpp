@@ -9,8 +9,11 @@
 // longer grows with the span bridged: a lost sample costs nothing while the model holds
 // (exact robot, no disturbance). The sample stays the anchor: every value layer 2 uses
 // comes from the looped-back heading, moved forward by the robot's own inputs.
-#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "core/base/time.hpp"
 #include "core/control/heading_channel.hpp"
@@ -22,8 +25,10 @@ namespace ddmr::core {
 class LoopbackRebuild {
  public:
   // delay: the loop-back hold tau [ns] (>= inner); inner: the inner period [ns], the
-  // grid on which w2 is held. Throws std::invalid_argument otherwise.
-  LoopbackRebuild(const HeadingLayerGains& gains, TimeNs delay, TimeNs inner);
+  // grid on which w2 is held; memory [ns] >= 0: how long after it was due (stamp + delay)
+  // a sample can still be moved forward exactly (the record keeps delay + memory of w2).
+  // Throws std::invalid_argument otherwise.
+  LoopbackRebuild(const HeadingLayerGains& gains, TimeNs delay, TimeNs inner, TimeNs memory);
 
   // The w2 held over [t, t + inner). Once per inner step, t advancing by `inner`.
   void record(TimeNs t, double w2);
@@ -31,13 +36,22 @@ class LoopbackRebuild {
   // phi, phi', phi'' at now - delay, from the sample stamped `stamp` (usable at now:
   // stamp + delay <= now) moved forward with the recorded w2. A sample older than the
   // current anchor is not used (the newest wins); the result's stamp is the anchor's.
+  // A sample that arrives more than `memory` after it was due (real time: a stalled
+  // loop or release) finds the w2 it needs gone from the record: it is not used while an
+  // anchor exists, and is counted; the very first anchor uses it anyway, with the rest
+  // value w2 = 0 over the span the record does not hold (a robot that joins a run).
   // No allocation.
   DelayedHeading at(TimeNs now, TimeNs stamp, const HeadingSample& sample);
+
+  // Samples that needed w2 the record did not hold, each counted once.
+  std::uint64_t late_samples() const { return late_samples_; }
 
  private:
   using State = HeadingChannel::State;
   State advance(State z, TimeNs from, TimeNs to) const;  // over the recorded steps
-  double w2_at(TimeNs t) const;  // the w2 held at t (a recorded step)
+  double w2_at(TimeNs t) const;  // the w2 held at t (a recorded step; 0 before the record)
+  bool recorded_from(TimeNs t) const;  // whether the record holds every step from t on
+  TimeNs grid_at_or_before(TimeNs t) const;  // the inner grid through the first recorded step
 
   HeadingChannel channel_;
   TimeNs delay_, inner_;
@@ -54,6 +68,8 @@ class LoopbackRebuild {
   TimeNs anchor_stamp_ = 0;
   TimeNs cursor_ = 0;
   State z_cursor_ = State::Zero();
+  std::uint64_t late_samples_ = 0;
+  TimeNs last_late_stamp_ = std::numeric_limits<TimeNs>::min();
 };
 
 }  // namespace ddmr::core

@@ -24,6 +24,14 @@ struct UnexpectedWriters {
   bool refused = false;
 };
 
+// What the model-based holds could not rebuild exactly (docs/holds.md), each counted once;
+// zero with the other holds, and in lockstep where nothing arrives late.
+struct RebuildCounts {
+  std::uint64_t late_samples = 0;    // samples used past the w2 their rebuild kept (real time, stalls)
+  std::uint64_t late_commands = 0;   // commands first used after their base left the robot's record
+  std::uint64_t foreign_models = 0;  // commands carrying a reference model of another order
+};
+
 // DDS's own view of a stream, next to the watchdog's (which acts on the stamps).
 struct StreamHealth {
   std::uint64_t deadlines_missed = 0;
@@ -47,6 +55,7 @@ struct RobotSummary {
   std::uint64_t mode_changes = 0, stops = 0, reengagements = 0;
   RobotMode final_mode = RobotMode::kClosedLoop;
   std::uint64_t config_refusals = 0;      // link or design changes refused during the run
+  RebuildCounts rebuilds;                 // the loop-back and downlink model holds
   std::optional<LoopTiming::Report> loop_timing;  // real time only
   // The transport's (filled by the process).
   StreamHealth dds;                       // loop-back and command streams together
@@ -90,6 +99,7 @@ struct OperatorSummary {
   std::uint64_t commands_withheld = 0;    // while a link configuration was refused
   std::optional<double> joined_at;        // [s]
   bool forced_beyond_tau_max = false;
+  RebuildCounts rebuilds;                 // the uplink model hold (late_samples only)
   std::optional<LoopTiming::Report> loop_timing;  // real time only
   // The transport's (filled by the process).
   UnexpectedWriters unexpected_uplink_headings;

@@ -84,6 +84,7 @@ OperatorSummary OperatorNode::summary() const {
   OperatorSummary s = summary_;
   s.uplink_screen = uplink_screen_.counts();
   s.commands_sent = command_seq_;
+  s.rebuilds = station_.rebuild_counts();
   return s;
 }
 

@@ -187,6 +187,7 @@ RobotSummary RobotNode::summary() const {
   RobotSummary s = summary_;
   s.heading_samples_sent = heading_seq_;
   s.saturated_steps = robot_.station().saturated_steps();
+  s.rebuilds = robot_.station().rebuild_counts();
   s.loopback_screen = loopback_screen_.counts();
   s.downlink_screen = downlink_screen_.counts();
   s.ignored_before_join = robot_.station().ignored_before_join();

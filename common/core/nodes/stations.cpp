@@ -1,5 +1,6 @@
 #include "core/nodes/stations.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -104,12 +105,12 @@ RobotStation::RobotStation(const Scenario& scenario, TimeNs join)
       tau_up_(timing_.tau_up),
       join_(join),
       safe_mode_(scenario.safety, gains_.layer2, join > 0 ? RobotMode::kStopping : RobotMode::kClosedLoop, join) {
-  if (schemes_.loopback_hold == LoopbackHold::kModel) rebuild_.emplace(gains_.layer2, timing_.tau, timing_.inner);
+  // A sample or a command the rebuilds can still use exactly as long as it is not overdue:
+  // past that the watchdog leaves closed loop.
+  const TimeNs memory = seconds_to_ns(scenario.safety.watchdog.overdue_after + scenario.safety.watchdog.grace,
+                                      "safety.watchdog") + std::max(timing_.outer, timing_.sensor);
+  if (schemes_.loopback_hold == LoopbackHold::kModel) rebuild_.emplace(gains_.layer2, timing_.tau, timing_.inner, memory);
   if (schemes_.downlink_hold == DownlinkHold::kModel) {
-    // A command can find its base as long as it is not overdue: past that the watchdog
-    // leaves closed loop.
-    const TimeNs memory = seconds_to_ns(scenario.safety.watchdog.overdue_after + scenario.safety.watchdog.grace,
-                                        "safety.watchdog") + timing_.outer;
     command_rebuild_.emplace(gains_.k1, gains_.k2,
                              Precompensator(scenario.design, ReferenceModel(scenario.reference_model)),
                              timing_.tau_down, timing_.inner, memory);
@@ -179,6 +180,16 @@ RobotStation::Control RobotStation::control(TimeNs t, const PlantState& measured
   return c;
 }
 
+RebuildCounts RobotStation::rebuild_counts() const {
+  RebuildCounts n;
+  if (rebuild_) n.late_samples = rebuild_->late_samples();
+  if (command_rebuild_) {
+    n.late_commands = command_rebuild_->late_bases();
+    n.foreign_models = command_rebuild_->foreign_models();
+  }
+  return n;
+}
+
 OperatorStation::OperatorStation(const Scenario& scenario)
     : scenario_(scenario),
       timing_(resolve_timing(scenario)),
@@ -222,6 +233,12 @@ OuterLayerOutput OperatorStation::tick(TimeNs t) {
   }
   if (uplink_rebuild_) uplink_rebuild_->sent(t, out.command);
   return out;
+}
+
+RebuildCounts OperatorStation::rebuild_counts() const {
+  RebuildCounts n;
+  if (uplink_rebuild_) n.late_samples = uplink_rebuild_->late_samples();
+  return n;
 }
 
 RobotReport robot_report(TimeNs t, const Plant& plant, const PlantState& x, const RobotStation::Control& c) {

@@ -19,6 +19,7 @@
 #include "core/config/resting.hpp"
 #include "core/config/run_timing.hpp"
 #include "core/config/scenario.hpp"
+#include "core/nodes/node_reports.hpp"
 #include "core/record/run_recorder.hpp"
 
 namespace ddmr::core {
@@ -54,6 +55,7 @@ class RobotStation {
   TimeNs inner_period() const { return inner_.period(); }
   const Voltages& control_voltages() const { return inner_.last_voltages(); }  // the latest step's
   std::uint64_t saturated_steps() const { return inner_.saturated_steps(); }
+  RebuildCounts rebuild_counts() const;
   std::uint64_t ignored_before_join() const { return ignored_before_join_; }
   // While refused (a reason is set), the robot stops and stays stopped whatever the data.
   void refuse(std::string reason) { refusal_ = std::move(reason); }
@@ -95,6 +97,7 @@ class OperatorStation {
   const DelayedHeading& last_heading() const { return last_heading_; }  // psi used by the last tick
 
   TimeNs period() const { return period_; }
+  RebuildCounts rebuild_counts() const;
 
  private:
   Scenario scenario_;
