@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Exact matching against the network rate: max |y2 - y_m| of the paper scenario in
 # process (ddmr-sim) with heading samples and commands at 50 ... 1000 Hz, for each hold
-# scheme, without loss and with Bernoulli loss on each of the three links. Prints a
-# Markdown table (docs/holds.md shows one).
+# scheme (the polynomial holds of second and fourth order, and the model-based holds on
+# all three links), without loss and with Bernoulli loss on each of the three links.
+# Prints a Markdown table (docs/holds.md shows one).
 #   bench/accuracy_vs_rate.sh [LOSS ...]      (default: 0 0.1)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,9 +15,13 @@ rates=(50 100 250 500 1000)
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 
-error_at() {  # RATE SCHEME LOSS -> max |y2 - y_m| [rad]
-  local args=(--set "rates.sensor=$1" --set "rates.operator=$1" --set "rates.record=$1"
-    --set "schemes.heading_hold=$2" --set "schemes.command_hold=$2")
+error_at() {  # RATE SCHEME LOSS -> max |y2 - y_m| [rad]; SCHEME: a polynomial order, or model
+  local args=(--set "rates.sensor=$1" --set "rates.operator=$1" --set "rates.record=$1")
+  if [ "$2" = model ]; then
+    args+=(--set schemes.loopback_hold=model --set schemes.downlink_hold=model --set schemes.uplink_hold=model)
+  else
+    args+=(--set "schemes.heading_hold=$2" --set "schemes.command_hold=$2")
+  fi
   if [ "$3" != 0 ]; then
     for link in uplink loopback downlink; do
       args+=(--set "links.$link.loss_model=bernoulli" --set "links.$link.loss=$3")
@@ -33,7 +38,7 @@ printf '\n|---|---|'
 for r in "${rates[@]}"; do printf -- '---|'; done
 printf '\n'
 for loss in "${losses[@]}"; do
-  for scheme in second_order fourth_order; do
+  for scheme in second_order fourth_order model; do
     printf '| %s | %s %% |' "$scheme" "$(/usr/bin/python3 -c "print('%g' % (100 * $loss))")"
     for r in "${rates[@]}"; do printf ' %s |' "$(error_at "$r" "$scheme" "$loss")"; done
     printf '\n'
