@@ -2,6 +2,8 @@
 // The nonlinear robot (docs/theory.md §2): wheel speeds, heading, motor currents,
 // plus the planar position for trajectory plots. Pure: no clock; inputs are held
 // constant over each integration step (the drives apply zero-order-hold voltages).
+#include <array>
+
 #include <Eigen/Core>
 
 #include "core/model/robot_params.hpp"
@@ -69,8 +71,12 @@ class Plant {
   PlantState predict_dynamics(const PlantState& x, const Voltages& u, double dt) const;
 
  private:
-  template <bool kWithPosition>
-  PlantState derivative_impl(const PlantState& x, const Voltages& u, const WheelTorques& d) const;
+  // The rates of the 5-state dynamics, without the position's: what RK4 and the
+  // prediction need, with nothing to store or to add for the two position entries.
+  // Indexed by PlantIndex, kOmegaL..kCurrentR.
+  static constexpr int kDynamicsSize = kCurrentR + 1;
+  using DynamicsRates = std::array<double, kDynamicsSize>;
+  DynamicsRates dynamics_rates(const PlantState& x, const Voltages& u, const WheelTorques& d) const;
 
   RobotParams params_;
   DerivedInertia inertia_;
