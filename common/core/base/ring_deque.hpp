@@ -60,17 +60,22 @@ class RingDeque {
   }
 
  private:
-  std::size_t slot(std::size_t i) const { return (head_ + i) % slots_.size(); }
+  // The slot count is a power of two, so the wrap is a mask: every element access goes
+  // through here, and a 64-bit division costs tens of cycles.
+  std::size_t slot(std::size_t i) const { return (head_ + i) & mask_; }
   // Twice the slots, the elements moved to the front in order (only while the queue
   // is longer than it ever was).
   void grow() {
-    std::vector<T> bigger(slots_.empty() ? 16 : 2 * slots_.size());
+    std::vector<T> bigger(slots_.empty() ? kFirstSlots : 2 * slots_.size());
     for (std::size_t i = 0; i < size_; ++i) bigger[i] = std::move((*this)[i]);
     slots_.swap(bigger);
+    mask_ = slots_.size() - 1;
     head_ = 0;
   }
 
+  static constexpr std::size_t kFirstSlots = 16;  // a power of two
   std::vector<T> slots_;
+  std::size_t mask_ = 0;  // slots_.size() - 1 once there are slots
   std::size_t head_ = 0;
   std::size_t size_ = 0;
 };

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <deque>
 #include <optional>
 #include <stdexcept>
 
+#include "core/base/ring_deque.hpp"
 #include "core/config/run_timing.hpp"
 #include "core/nodes/netem_node.hpp"
 #include "core/nodes/operator_node.hpp"
@@ -19,11 +19,12 @@ namespace {
 
 // The in-memory transport: each port queues what it writes for its reader, and the
 // scheduler below delivers the queues between steps, in order, as DDS would (the
-// lockstep protocol makes the result independent of when a sample arrives).
+// lockstep protocol makes the result independent of when a sample arrives). Rings, not
+// std::deque: a deque allocates and frees a block every few dozen messages for ever.
 struct Mail {
-  std::deque<HeadingMessage> raw_headings, uplink, loopback;
-  std::deque<CommandMessage> raw_commands, downlink;
-  std::deque<MarkerMessage> to_netem, to_robot, to_operator;
+  RingDeque<HeadingMessage> raw_headings, uplink, loopback;
+  RingDeque<CommandMessage> raw_commands, downlink;
+  RingDeque<MarkerMessage> to_netem, to_robot, to_operator;
   bool empty() const {
     return raw_headings.empty() && uplink.empty() && loopback.empty() && raw_commands.empty() && downlink.empty() &&
            to_netem.empty() && to_robot.empty() && to_operator.empty();
@@ -91,11 +92,14 @@ class SimNetemPorts final : public NetemPorts {
   std::uint32_t id_;
 };
 
+// Taken off the queue before it is handed over: a reader that writes to the same queue
+// may make the ring grow, which would move the front.
 template <typename T, typename F>
-void deliver(std::deque<T>& queue, F&& to) {
+void deliver(RingDeque<T>& queue, F&& to) {
   while (!queue.empty()) {
-    to(queue.front());
+    const T message = queue.front();
     queue.pop_front();
+    to(message);
   }
 }
 

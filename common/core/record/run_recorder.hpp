@@ -4,9 +4,9 @@
 // model's response to w1(t - tau_down), both evaluated exactly from the operator's
 // ticks. The in-process simulator and the distributed run's recorder use it alike, so
 // their CSVs compare column by column.
-#include <deque>
 #include <vector>
 
+#include "core/base/ring_deque.hpp"
 #include "core/math/linear_model.hpp"
 #include "core/model/reference_model.hpp"
 #include "core/config/scenario.hpp"
@@ -103,8 +103,9 @@ class RunRecorder {
   double resting_r_;
   SampledTrajectory heading_model_;   // H_m driven by r
   SampledTrajectory velocity_model_;  // lambda01 / (s^2 + lambda11 s + lambda01) driven by w1
-  std::deque<OperatorReport> ticks_;  // kept while a pending robot report may need them
-  std::deque<RobotReport> robot_;
+  // Rings (no allocation once at their steady length, unlike std::deque).
+  RingDeque<OperatorReport> ticks_;  // kept while a pending robot report may need them
+  RingDeque<RobotReport> robot_;
   bool ticked_ = false;
   TimeNs last_tick_ = 0;
   SimulationSummary summary_;
