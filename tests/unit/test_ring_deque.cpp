@@ -59,5 +59,19 @@ TEST(RingDeque, a_slot_pushed_again_keeps_the_buffer_its_element_owns) {
   EXPECT_EQ(ring.size(), 16u);
 }
 
+TEST(RingDeque, reserved_room_takes_pushes_and_inserts_without_moving_the_elements) {
+  RingDeque<int> ring;
+  ring.reserve(100);  // more than the 16 slots a first push makes
+  ring.push_back(0);
+  const int* first = &ring.front();
+  for (int i = 1; i < 99; ++i) ring.push_back(i);
+  ring.insert(50, -1);
+  EXPECT_EQ(&ring.front(), first);  // no growth: the slots were there from the start
+  ASSERT_EQ(ring.size(), 100u);
+  EXPECT_EQ(ring[50], -1);
+  EXPECT_EQ(ring[51], 50);
+  EXPECT_EQ(ring.back(), 98);
+}
+
 }  // namespace
 }  // namespace ddmr::core

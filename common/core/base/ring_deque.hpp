@@ -34,10 +34,17 @@ class RingDeque {
   }
   void push_back(T value) { push_back_slot() = std::move(value); }
   // Inserts before index `i` (0 <= i <= size()).
-  void insert(std::size_t i, T value) {
+  void insert(std::size_t i, T value) { insert_slot(i) = std::move(value); }
+  // The slot at index `i` (0 <= i <= size()) after the later elements have moved one
+  // on, holding what the moves left in it: assign every field (as push_back_slot()).
+  T& insert_slot(std::size_t i) {
     push_back_slot();
     for (std::size_t j = size_ - 1; j > i; --j) (*this)[j] = std::move((*this)[j - 1]);
-    (*this)[i] = std::move(value);
+    return (*this)[i];
+  }
+  // Room for `n` elements, so that no push or insert allocates until the queue is longer.
+  void reserve(std::size_t n) {
+    while (slots_.size() < n) grow();
   }
   void pop_front() {
     head_ = slot(1);

@@ -15,7 +15,6 @@
 #include <cstdint>
 #include <iterator>
 #include <limits>
-#include <map>
 #include <optional>
 #include <random>
 #include <utility>
@@ -295,33 +294,31 @@ class PlayoutBuffer {
       ++stats_.late;
       return {Fate::kLate, first_arrival - stamp};
     }
-    const TimeNs release_at = std::max(first_arrival, deadline - params_.release_lead);
-    if (spare_.empty()) {
-      pending_.emplace(Key{release_at, stamp}, std::move(payload));
-    } else {  // a node of a released sample: no allocation
-      auto node = std::move(spare_.back());
-      spare_.pop_back();
-      node.key() = Key{release_at, stamp};
-      node.mapped() = std::move(payload);
-      pending_.insert(std::move(node));
-    }
+    const Key key{std::max(first_arrival, deadline - params_.release_lead), stamp};
+    // Usually the last to be released (the release time grows with the stamp): the
+    // search from the back stops at once.
+    std::size_t at = pending_.size();
+    while (at > 0 && key < pending_[at - 1].key) --at;
+    Pending& slot = pending_.insert_slot(at);
+    slot.key = key;
+    slot.payload = std::move(payload);
     return {Fate::kScheduled, first_arrival - stamp};
   }
 
   // The earliest scheduled release, for a real-time loop to sleep until.
   std::optional<TimeNs> next_release() const {
     if (pending_.empty()) return std::nullopt;
-    return pending_.begin()->first.release_at;
+    return pending_.front().key.release_at;
   }
 
   // Appends every pending sample with release_at <= now to `out`, in stamp order.
   void release_due(TimeNs now, std::vector<Released>& out) {
     advance_clock(now);
     const std::size_t first = out.size();
-    while (!pending_.empty() && pending_.begin()->first.release_at <= now) {
-      auto node = pending_.extract(pending_.begin());
-      out.push_back(Released{node.key().stamp, std::move(node.mapped()), node.key().release_at});
-      spare_.push_back(std::move(node));  // kept for a later offer
+    while (!pending_.empty() && pending_.front().key.release_at <= now) {
+      Pending& due = pending_.front();
+      out.push_back(Released{due.key.stamp, std::move(due.payload), due.key.release_at});
+      pending_.pop_front();
     }
     std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
               [](const Released& a, const Released& b) { return a.stamp < b.stamp; });
@@ -330,16 +327,12 @@ class PlayoutBuffer {
 
   // The caller's actual minus scheduled release time of a released sample [ns].
   void record_release_error(TimeNs error) { release_errors_.add(error); }
-  // Real time, before the first offer: the release-error histogram, and the nodes of
+  // Real time, before the first offer: the release-error histogram, and room for
   // `samples` pending samples (a link holds at most hold / period + 1 at once), so that
   // neither the first release nor a new high of pending samples allocates.
   void prepare_realtime(std::size_t samples) {
     release_errors_.prepare();
-    spare_.reserve(samples);
-    for (std::size_t i = spare_.size(); i < samples; ++i) {
-      const TimeNs unique = std::numeric_limits<TimeNs>::min() + static_cast<TimeNs>(i);
-      spare_.push_back(pending_.extract(pending_.emplace(Key{unique, unique}, Payload{}).first));
-    }
+    pending_.reserve(samples);
   }
 
   LinkStats stats() const {
@@ -405,10 +398,14 @@ class PlayoutBuffer {
 
   LinkParams params_;
   Impairment impairment_;
-  // By scheduled release, then stamp. A released sample's node goes to spare_ and is
-  // reused by a later offer, so that a link in steady state allocates nothing.
-  std::map<Key, Payload> pending_;
-  std::vector<typename std::map<Key, Payload>::node_type> spare_;
+  struct Pending {
+    Key key;
+    Payload payload;
+  };
+  // Sorted by key: by scheduled release, then stamp. A ring, not a std::map: a new
+  // sample nearly always goes at the back and the front is released first, so both are
+  // O(1) with no tree to rebalance, and a link in steady state allocates nothing.
+  RingDeque<Pending> pending_;
   RingDeque<Seen> seen_;  // offered stamps in the window, sorted
   TimeNs horizon_ = std::numeric_limits<TimeNs>::min();  // stamps below it are forgotten
   TimeNs forgotten_max_arrival_ = kNoArrival;
