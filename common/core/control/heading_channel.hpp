@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 
 #include "core/base/time.hpp"
+#include "core/control/signals.hpp"
 #include "core/design/design.hpp"
 
 namespace ddmr::core {
@@ -31,5 +32,16 @@ class HeadingChannel {
   Eigen::Matrix3d phi_full_, phi_half_;
   Eigen::Vector3d gamma_full_, gamma_half_;
 };
+
+// A channel state as the delayed heading layer 2 uses (psi5, psi6, phi''), from the
+// sample stamped `anchor`.
+inline DelayedHeading as_delayed_heading(const HeadingChannel::State& z, TimeNs anchor) {
+  DelayedHeading d;
+  d.psi5 = z[0];
+  d.psi6 = z[1];
+  d.phi_ddot = z[2];
+  d.stamp = anchor;
+  return d;
+}
 
 }  // namespace ddmr::core

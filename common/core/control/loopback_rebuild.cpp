@@ -81,12 +81,7 @@ DelayedHeading LoopbackRebuild::at(TimeNs now, TimeNs stamp, const HeadingSample
     cursor_ = grid;
   }
   const State z = advance(z_cursor_, cursor_, target);
-  DelayedHeading d;
-  d.psi5 = z[0];
-  d.psi6 = z[1];
-  d.phi_ddot = z[2];
-  d.stamp = anchor_stamp_;
-  return d;
+  return as_delayed_heading(z, anchor_stamp_);
 }
 
 }  // namespace ddmr::core

@@ -101,12 +101,7 @@ DelayedHeading UplinkRebuild::at(TimeNs tick, const HeadingHistory::Entry* newes
   const TimeNs grid = (target / p_.inner) * p_.inner;
   if (grid > cursor_) advance_to(grid);
   const State z = target > cursor_ ? channel_.step(z_, target - cursor_, w2_of_step(cursor_)) : z_;
-  DelayedHeading d;
-  d.psi5 = z[0];
-  d.psi6 = z[1];
-  d.phi_ddot = z[2];
-  d.stamp = anchor_stamp_;
-  return d;
+  return as_delayed_heading(z, anchor_stamp_);
 }
 
 }  // namespace ddmr::core
