@@ -82,6 +82,15 @@ err=$("$py" "$tools" json "$tmp/low/summary.json" max_abs_err_y2)
 check "100 Hz, model holds, 10 % loss: max |y2 - y_m| = $err rad <= 1e-5" awk -v e="$err" 'BEGIN { exit !(e <= 1e-5) }'
 lost=$("$py" "$tools" netem_stat "$tmp/low/netem_summary.json" downlink lost)
 check "100 Hz, model holds, 10 % loss: commands were lost (downlink lost $lost)" test "${lost:-0}" -gt 0
+# And 250 Hz without loss.
+mid=(--set rates.sensor=250 --set rates.operator=250 --set rates.record=250
+  --set schemes.loopback_hold=model --set schemes.downlink_hold=model --set schemes.uplink_hold=model)
+launch "$tmp/mid" "$paper" lockstep "${mid[@]}"
+check "250 Hz, model holds, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
+simulate "$tmp/simmid" "$paper" "${mid[@]}"
+check "250 Hz, model holds: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/mid/run.csv" "$tmp/simmid/run.csv"
+err=$("$py" "$tools" json "$tmp/mid/summary.json" max_abs_err_y2)
+check "250 Hz, model holds: max |y2 - y_m| = $err rad <= 1e-5" awk -v e="$err" 'BEGIN { exit !(e <= 1e-5) }'
 
 # 6. Model and sensor error: the robot process's plant is the true robot and its sensor
 #    quantizes and biases the heading, exactly as in the simulator.

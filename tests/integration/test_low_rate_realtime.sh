@@ -26,13 +26,18 @@ for case in exact lossy; do
   echo "  measured: max |err_y2| = $err rad ($case)"
   check "100 Hz, model holds, $case: max |err_y2| = $err rad <= 1e-4 rad" le "$err" 1e-4
 done
-# 250 Hz with the loss: its bound is 1e-5 rad (tau_down and the lead: one 4 ms period).
-launch "$tmp/250" "$paper" realtime "${low[@]}" "${loss[@]}" --set rates.sensor=250 --set rates.operator=250 \
-  --set rates.record=250 --set links.tau_up=0.296 --set links.tau_down=0.004 --set run.release_lead=0.004
-check "250 Hz, model holds, lossy: all three exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
-err=$("$py" "$tools" json "$tmp/250/summary.json" max_abs_err_y2)
-echo "  measured: max |err_y2| = $err rad (250 Hz, lossy)"
-check "250 Hz, model holds, lossy: max |err_y2| = $err rad <= 1e-5 rad" le "$err" 1e-5
+# 250 Hz: its bound is 1e-5 rad (tau_down and the lead: one 4 ms period).
+at250=(--set rates.sensor=250 --set rates.operator=250 --set rates.record=250
+  --set links.tau_up=0.296 --set links.tau_down=0.004 --set run.release_lead=0.004)
+for case in exact lossy; do
+  extra=()
+  [ "$case" = lossy ] && extra=("${loss[@]}")
+  launch "$tmp/250$case" "$paper" realtime "${low[@]}" "${extra[@]}" "${at250[@]}"
+  check "250 Hz, model holds, $case: all three exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
+  err=$("$py" "$tools" json "$tmp/250$case/summary.json" max_abs_err_y2)
+  echo "  measured: max |err_y2| = $err rad (250 Hz, $case)"
+  check "250 Hz, model holds, $case: max |err_y2| = $err rad <= 1e-5 rad" le "$err" 1e-5
+done
 
 lost=$("$py" "$tools" netem_stat "$tmp/lossy/netem_summary.json" downlink lost)
 check "lossy: commands were lost (downlink lost $lost)" test "${lost:-0}" -gt 0

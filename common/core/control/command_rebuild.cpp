@@ -111,12 +111,8 @@ double CommandRebuild::w2_tilde(TimeNs at, TimeNs stamp, const CommandSample& c)
       move(delayed_, c.reference_delayed, cursor_, grid);
       cursor_ = grid;
     }
-    now_rest_.x = now_.x;
-    now_rest_.input = now_.input;
-    now_rest_.next_change = now_.next_change;
-    delayed_rest_.x = delayed_.x;
-    delayed_rest_.input = delayed_.input;
-    delayed_rest_.next_change = delayed_.next_change;
+    now_rest_ = now_;  // same sizes: Eigen copies in place, no allocation
+    delayed_rest_ = delayed_;
     move(now_rest_, c.reference_now, cursor_, target);
     move(delayed_rest_, c.reference_delayed, cursor_, target);
     g_change = g_.value(now_rest_.x, now_rest_.input, delayed_rest_.x, delayed_rest_.input) - g_anchor_;
