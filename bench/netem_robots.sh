@@ -7,6 +7,9 @@
 # largest N whose worst p99 stays within the bound. With K processes, K netem processes
 # share the robots (deploy/netem-pool.sh). ROBOTS: the largest N (then N = 1, 2, 4, ...
 # up to it), or the list of N to try, comma-separated (e.g. 1,4,16).
+# On a host of two CPUs or more the load runs on CPU 0 and the netem processes on the
+# others (as a deployment would keep the netem off the robots' cores); DDMR_BENCH_PIN=0
+# leaves all on any CPU.
 #   bench/netem_robots.sh [ROBOTS] [duration_s] [bound_us] [K]     (defaults 32 5 100 1)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -19,6 +22,11 @@ else
   for ((n = 1; n <= robots; n *= 2)); do counts+=("$n"); done
 fi
 domain=70
+load_pin=() pool_pin=()
+if [ "${DDMR_BENCH_PIN:-1}" != 0 ] && [ "$(nproc)" -ge 2 ]; then
+  load_pin=(--cpu 0)
+  pool_pin=(--cpus "$(seq -s, 1 $(($(nproc) - 1)))")
+fi
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 
@@ -37,11 +45,11 @@ for n in "${counts[@]}"; do
     scenario "$k" "$tmp/r$k.yaml"
     files+=("$tmp/r$k.yaml")
   done
-  "$root/deploy/netem-pool.sh" "$processes" "${files[@]}" -- --domain "$domain" --duration "$duration" \
+  "$root/deploy/netem-pool.sh" "${pool_pin[@]}" "$processes" "${files[@]}" -- --domain "$domain" --duration "$duration" \
     --quiet > "$tmp/netem.log" 2>&1 &
   netem=$!
   "$build/bench/bench_netem_load" --scenario "$tmp/r1.yaml" --robots "$n" --domain "$domain" --duration "$duration" \
-    --quiet > "$tmp/load.log" 2>&1 || {
+    "${load_pin[@]}" --quiet > "$tmp/load.log" 2>&1 || {
     printf "%8d  failed: %s\n" "$n" "$(tail -n 1 "$tmp/load.log")"
     kill "$netem" 2> /dev/null
     wait "$netem" 2> /dev/null

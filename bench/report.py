@@ -357,7 +357,8 @@ def markdown(r, d, plots):
 
     lines += ["### Robots per netem", "",
               "`bench/netem_robots.sh 1,4,16 D BOUND K`: K netem processes share N robots "
-              "(`deploy/netem-pool.sh`), fed by `bench_netem_load`; paper-network links. Worst and median "
+              "(`deploy/netem-pool.sh`), fed by `bench_netem_load`; paper-network links; on two CPUs or more "
+              "the load runs on CPU 0 and the netem processes on the others (`--cpu`). Worst and median "
               "release-error p99 over every robot and link [µs], ratio of the worst to cyclictest p99, late "
               "samples at the default lead.", "",
               "| robots | netem processes | worst p99 | median p99 | ratio | late | late fraction | within bound | peak RSS per netem [MB] |",
