@@ -74,23 +74,26 @@ low=(--set rates.sensor=100 --set rates.operator=100 --set rates.record=100
   --set links.uplink.loss_model=bernoulli --set links.uplink.loss=0.1
   --set links.loopback.loss_model=bernoulli --set links.loopback.loss=0.1
   --set links.downlink.loss_model=bernoulli --set links.downlink.loss=0.1)
-launch "$tmp/low" "$paper" lockstep "${low[@]}"
-check "100 Hz, model holds, 10 % loss, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
-simulate "$tmp/simlow" "$paper" "${low[@]}"
-check "100 Hz, model holds, 10 % loss: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/low/run.csv" "$tmp/simlow/run.csv"
-err=$("$py" "$tools" json "$tmp/low/summary.json" max_abs_err_y2)
-check "100 Hz, model holds, 10 % loss: max |y2 - y_m| = $err rad <= 1e-5" awk -v e="$err" 'BEGIN { exit !(e <= 1e-5) }'
+# NAME DIR BOUND ARGS...: ARGS in lockstep and in ddmr-sim; exit 0, run.csv byte-identical,
+# max |y2 - y_m| <= BOUND.
+model_holds_equal_the_simulator() {
+  local name=$1 dir=$2 bound=$3
+  shift 3
+  launch "$tmp/$dir" "$paper" lockstep "$@"
+  check "$name, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
+  simulate "$tmp/sim$dir" "$paper" "$@"
+  check "$name: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/$dir/run.csv" "$tmp/sim$dir/run.csv"
+  local err
+  err=$("$py" "$tools" json "$tmp/$dir/summary.json" max_abs_err_y2)
+  check "$name: max |y2 - y_m| = $err rad <= $bound" awk -v e="$err" -v b="$bound" 'BEGIN { exit !(e <= b) }'
+}
+model_holds_equal_the_simulator "100 Hz, model holds, 10 % loss" low 1e-5 "${low[@]}"
 lost=$("$py" "$tools" netem_stat "$tmp/low/netem_summary.json" downlink lost)
 check "100 Hz, model holds, 10 % loss: commands were lost (downlink lost $lost)" test "${lost:-0}" -gt 0
 # And 250 Hz without loss.
-mid=(--set rates.sensor=250 --set rates.operator=250 --set rates.record=250
-  --set schemes.loopback_hold=model --set schemes.downlink_hold=model --set schemes.uplink_hold=model)
-launch "$tmp/mid" "$paper" lockstep "${mid[@]}"
-check "250 Hz, model holds, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
-simulate "$tmp/simmid" "$paper" "${mid[@]}"
-check "250 Hz, model holds: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/mid/run.csv" "$tmp/simmid/run.csv"
-err=$("$py" "$tools" json "$tmp/mid/summary.json" max_abs_err_y2)
-check "250 Hz, model holds: max |y2 - y_m| = $err rad <= 1e-5" awk -v e="$err" 'BEGIN { exit !(e <= 1e-5) }'
+model_holds_equal_the_simulator "250 Hz, model holds" mid 1e-5 --set rates.sensor=250 --set rates.operator=250 \
+  --set rates.record=250 --set schemes.loopback_hold=model --set schemes.downlink_hold=model \
+  --set schemes.uplink_hold=model
 
 # 6. Model and sensor error: the robot process's plant is the true robot and its sensor
 #    quantizes and biases the heading, exactly as in the simulator.
