@@ -66,7 +66,10 @@ class Ports final : public core::NetemPorts {
 
   void uplink(const core::HeadingMessage& m) override { io_.uplink.write(dds::to_wire(m)); }
   void loopback(const core::HeadingMessage& m) override { io_.loopback.write(dds::to_wire(m)); }
-  void downlink(const core::CommandMessage& m) override { io_.downlink.write(dds::to_wire(m)); }
+  void downlink(const core::CommandMessage& m) override {
+    dds::to_wire(m, downlink_wire_);  // reused: no allocation on the release path
+    io_.downlink.write(downlink_wire_);
+  }
   void marker(core::MarkerSource link, const core::StepPromise& p) override {
     io_.step_markers.write(dds::to_wire(core::MarkerMessage{id_, link, p}));
   }
@@ -99,6 +102,7 @@ class Ports final : public core::NetemPorts {
  private:
   Endpoints& io_;
   std::uint32_t id_;
+  ::ddmr::Command downlink_wire_;
   std::unique_ptr<app::BackgroundCsv<4>> samples_;
 };
 

@@ -70,7 +70,10 @@ class Ports final : public core::OperatorPorts {
   // Real time: the records go through `thread` (null: recorded here, as lockstep does).
   void record_through(RecordThread* thread) { thread_ = thread; }
 
-  void command(const core::CommandMessage& m) override { io_.command.write(dds::to_wire(m)); }
+  void command(const core::CommandMessage& m) override {
+    dds::to_wire(m, command_wire_);  // reused: no allocation on the loop
+    io_.command.write(command_wire_);
+  }
   void telemetry(core::TimeNs t, const core::OuterLayerOutput& out, const core::DelayedHeading& psi) override {
     const ::ddmr::OperatorTelemetry w = dds::to_wire(id_, t, out, psi);
     io_.telemetry.write(w);
@@ -91,6 +94,7 @@ class Ports final : public core::OperatorPorts {
   Recorder& recorder_;
   std::uint32_t id_;
   RecordThread* thread_ = nullptr;
+  ::ddmr::Command command_wire_;
 };
 
 // Everything received so far: the netem's state and samples into the core, what the

@@ -32,17 +32,17 @@ inline core::HeadingMessage from_wire(const ::ddmr::HeadingSample& w) {
 }
 
 // Commands --------------------------------------------------------------------------
-inline ::ddmr::ModelPoint to_wire(const core::ModelPoint& p) {
-  ::ddmr::ModelPoint w;
+// Into `w` in place: a wire object reused for every write keeps its sequences' capacity,
+// so that a writer of commands with model points allocates nothing of its own.
+inline void to_wire(const core::ModelPoint& p, ::ddmr::ModelPoint& w) {
   w.x().assign(p.x.begin(), p.x.begin() + p.order);
   w.input(p.input);
+  w.changes().resize(static_cast<std::size_t>(p.change_count));
   for (int i = 0; i < p.change_count; ++i) {
-    ::ddmr::InputChange c;
+    ::ddmr::InputChange& c = w.changes()[static_cast<std::size_t>(i)];
     c.after_ns(p.changes[static_cast<std::size_t>(i)].after);
     c.input(p.changes[static_cast<std::size_t>(i)].input);
-    w.changes().push_back(c);
   }
-  return w;
 }
 // The IDL bounds the sequences at kMaxCarriedModelOrder and kCarriedInputChanges, so they always fit.
 inline core::ModelPoint from_wire(const ::ddmr::ModelPoint& w) {
@@ -57,8 +57,7 @@ inline core::ModelPoint from_wire(const ::ddmr::ModelPoint& w) {
   }
   return p;
 }
-inline ::ddmr::Command to_wire(const core::CommandMessage& m) {
-  ::ddmr::Command w;
+inline void to_wire(const core::CommandMessage& m, ::ddmr::Command& w) {  // in place, as for ModelPoint
   w.robot_id(m.robot_id);
   w.seq(m.seq);
   w.stamp_ns(m.stamp);
@@ -72,8 +71,12 @@ inline ::ddmr::Command to_wire(const core::CommandMessage& m) {
   w.y_m(m.y_m);
   w.g(m.g);
   w.heading_stamp_ns(m.command.heading_stamp ? *m.command.heading_stamp : -1);
-  w.reference_now(to_wire(m.command.reference_now));
-  w.reference_delayed(to_wire(m.command.reference_delayed));
+  to_wire(m.command.reference_now, w.reference_now());
+  to_wire(m.command.reference_delayed, w.reference_delayed());
+}
+inline ::ddmr::Command to_wire(const core::CommandMessage& m) {
+  ::ddmr::Command w;
+  to_wire(m, w);
   return w;
 }
 inline core::CommandMessage from_wire(const ::ddmr::Command& w) {

@@ -70,7 +70,7 @@ void check_allocations_per_write(const char* type, const TopicSpec<PubSubType>& 
   std::uint64_t seq = 0;
   const auto write_some = [&](std::uint64_t n) {
     for (std::uint64_t i = 0; i < n; ++i) {
-      const auto sample = make(++seq);
+      const auto& sample = make(++seq);  // a temporary, or a wire object the maker reuses
       EXPECT_TRUE(writer.write(sample));
       next += 1ms;
       std::this_thread::sleep_until(next);
@@ -111,6 +111,32 @@ TEST(DdsWriteAllocations, a_command_write_allocates_within_the_measured_bound) {
         const auto t = static_cast<ddmr::core::TimeNs>(seq) * 1'000'000;
         return to_wire(ddmr::core::CommandMessage{
             1, seq, t, ddmr::core::CommandSample{0.5, 1.0, 0.1, 0.0, t - 300'000'000, 0.0}, 1.2, 1.1, 1.0});
+      },
+      kWarmUp, kCounted, kPerWriteBound);
+}
+
+// With the model-based downlink a command carries two reference-model points: filled into
+// one reused wire object (as the netem's and the operator's ports do), their sequences
+// keep their capacity and add nothing to Fast DDS's own allocations.
+TEST(DdsWriteAllocations, a_command_with_model_points_written_from_a_reused_wire_object_allocates_no_more) {
+  ::ddmr::Command wire;
+  check_allocations_per_write(
+      "Command with model points", topic::kCommandDownlink,
+      [&wire](std::uint64_t seq) -> const ::ddmr::Command& {
+        const auto t = static_cast<ddmr::core::TimeNs>(seq) * 1'000'000;
+        ddmr::core::CommandMessage m{
+            1, seq, t, ddmr::core::CommandSample{0.5, 1.0, 0.1, 0.0, t - 300'000'000, 0.0}, 1.2, 1.1, 1.0};
+        for (ddmr::core::ModelPoint* p : {&m.command.reference_now, &m.command.reference_delayed}) {
+          p->order = 3;
+          p->x = {0.1, 0.2, 0.3};
+          p->input = 0.5;
+          p->change_count = 1 + static_cast<int>(seq % 3);  // the count varies from command to command
+          for (int i = 0; i < p->change_count; ++i) {
+            p->changes[static_cast<std::size_t>(i)] = ddmr::core::InputChange{(i + 1) * 1'000'000, 0.6};
+          }
+        }
+        to_wire(m, wire);
+        return wire;
       },
       kWarmUp, kCounted, kPerWriteBound);
 }
