@@ -17,6 +17,15 @@ for link in uplink loopback downlink; do
   loss+=(--set "links.$link.loss_model=bernoulli" --set "links.$link.loss=0.1")
 done
 
+# What a large error would come from: commands late at the netem (dropped), the robot's
+# mode changes, and what the rebuilds could not use.
+explain() {
+  echo "  late commands $("$py" "$tools" netem_stat "$1/netem_summary.json" downlink late)," \
+    "robot mode changes $("$py" "$tools" json "$1/robot_summary.json" mode_changes)," \
+    "robot rebuilds $("$py" "$tools" json "$1/robot_summary.json" rebuilds.late_samples rebuilds.late_commands)," \
+    "operator rebuild late $("$py" "$tools" json "$1/summary.json" operator.rebuilds.late_samples)"
+}
+
 for case in exact lossy; do
   extra=()
   [ "$case" = lossy ] && extra=("${loss[@]}")
@@ -24,6 +33,7 @@ for case in exact lossy; do
   check "100 Hz, model holds, $case: all three exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
   err=$("$py" "$tools" json "$tmp/$case/summary.json" max_abs_err_y2)
   echo "  measured: max |err_y2| = $err rad ($case)"
+  explain "$tmp/$case"
   check "100 Hz, model holds, $case: max |err_y2| = $err rad <= 1e-4 rad" le "$err" 1e-4
 done
 # 250 Hz: its bound is 1e-5 rad (tau_down and the lead: one 4 ms period).
@@ -36,6 +46,7 @@ for case in exact lossy; do
   check "250 Hz, model holds, $case: all three exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
   err=$("$py" "$tools" json "$tmp/250$case/summary.json" max_abs_err_y2)
   echo "  measured: max |err_y2| = $err rad (250 Hz, $case)"
+  explain "$tmp/250$case"
   check "250 Hz, model holds, $case: max |err_y2| = $err rad <= 1e-5 rad" le "$err" 1e-5
 done
 

@@ -132,6 +132,27 @@ TEST(ModelHolds, hold_with_30_percent_loss_on_each_link_at_100_hz) {
   EXPECT_LE(model_holds_error(100.0, Lossy::kAll, 0.3), kModelHoldsBound);
 }
 
+// A burst of lost or late commands across the step of r (a stalled operator or netem in
+// real time): the commands before it announced the step, as far ahead as the robot may
+// rebuild from them, so the burst costs nothing while the watchdog stays in closed loop
+// (overdue after 50 ms). Announcing only four periods ahead cost 0.048 rad at 30 ms.
+TEST(ModelHolds, bridge_a_downlink_outage_across_the_step_of_r_at_250_hz) {
+  for (const double outage : {0.03, 0.038}) {  // the newest command then ages to 46 ms
+    Scenario s = paper();
+    s.rates.sensor = s.rates.outer = s.rates.record = 250.0;
+    s.links.tau_up = 0.296;
+    s.links.tau_down = 0.004;
+    s.schemes.loopback_hold = LoopbackHold::kModel;
+    s.schemes.downlink_hold = DownlinkHold::kModel;
+    s.schemes.uplink_hold = UplinkHold::kModel;
+    s.links.downlink.episodes = {LinkEpisode{LinkEpisode::Kind::kOutage, 0.48, outage, 0.0}};
+    s.validate();
+    const SimulationSummary r = simulate(s);
+    EXPECT_EQ(r.mode_changes, 0) << outage << " s";
+    EXPECT_LE(r.max_abs_err_y2, kModelHoldsBound) << outage << " s outage";
+  }
+}
+
 TEST(ModelLoopback, is_no_worse_than_the_polynomial_hold_at_1_khz) {
   EXPECT_LE(max_error(1000.0, HoldOrder::kSecond, 0.0, LoopbackHold::kModel),
             max_error(1000.0, HoldOrder::kSecond, 0.0, LoopbackHold::kHeadingHold));

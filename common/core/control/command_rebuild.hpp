@@ -18,8 +18,8 @@
 // The operator's value stays the anchor: an error in the heading the operator used stays
 // in w2~ as an offset, it is not replaced by the robot's own view. With an exact
 // loop-back heading the rebuild is exact whatever the span (a lost command costs
-// nothing), but for a step of r that the command could not announce (more than
-// kCarriedInputChanges operator periods ahead, or not known to the operator).
+// nothing), but for a step of r that the command could not announce (beyond the
+// watchdog's overdue time, past kCarriedInputChanges steps, or not known to the operator).
 #include <array>
 #include <cstdint>
 #include <vector>

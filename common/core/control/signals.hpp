@@ -28,9 +28,9 @@ struct ModelPoint {
   std::array<double, kMaxCarriedModelOrder> x{};  // the state; the first `order` entries count
   int order = 0;
   double input = 0.0;  // [rad] the reference r in force there
-  // The input's next steps within kCarriedInputChanges operator periods, as far as the
-  // operator knows them (in increasing `after`): a lost command then costs nothing at a
-  // step of r.
+  // The input's next steps (at most kCarriedInputChanges, in increasing `after`) over as
+  // long as the robot may rebuild from this command, as far as the operator knows them: a
+  // lost or late command then costs nothing at a step of r.
   std::array<InputChange, kCarriedInputChanges> changes{};
   int change_count = 0;
 };

@@ -22,22 +22,35 @@ std::uint64_t splitmix64(std::uint64_t x) {
 double unit_interval(std::uint64_t bits) {  // (0, 1], never 0 (log below)
   return (static_cast<double>(bits >> 11) + 1.0) * 0x1.0p-53;
 }
-// The steps of r at the operator's ticks in (instant, instant + kCarriedInputChanges
-// periods], from its schedule: what a command announces to the model-based downlink. For
-// the delayed point these ticks are past; for the point at the tick they are the
-// schedule's next steps, which this operator knows ahead.
-void announce_input_changes(ModelPoint& p, TimeNs instant, TimeNs period, const StepSchedule& schedule,
-                            double resting_r) {
+// The steps of r at the operator's ticks in (instant, instant + horizon], from its
+// schedule, at most kCarriedInputChanges of them: what a command announces to the
+// model-based downlink. For the delayed point these ticks are past; for the point at the
+// tick they are the schedule's next steps, which this operator knows ahead. Walks the
+// schedule's steps, not the ticks, and finds for each the first tick that sees it, as
+// the operator's own value_at does.
+void announce_input_changes(ModelPoint& p, TimeNs instant, TimeNs period, TimeNs horizon,
+                            const StepSchedule& schedule, double resting_r) {
   p.change_count = 0;
   double current = p.input;
   const TimeNs first_tick = instant < 0 ? 0 : (instant / period + 1) * period;  // ticks are k periods, k >= 0
-  for (TimeNs tick = first_tick; tick <= instant + kCarriedInputChanges * period; tick += period) {
+  for (const StepSchedule::Step& step : schedule.steps) {
+    if (p.change_count == kCarriedInputChanges) break;
+    TimeNs tick = std::max(first_tick, (static_cast<TimeNs>(step.at * 1e9) / period - 1) * period);
+    while (to_seconds(tick) < step.at) tick += period;
+    if (tick > instant + horizon) break;
     const double r = schedule.value_at(to_seconds(tick), resting_r);
     if (r != current) {
       p.changes[static_cast<std::size_t>(p.change_count++)] = InputChange{tick - instant, r};
       current = r;
     }
   }
+}
+
+// How long after its instant a command or a sample can still be rebuilt from: until the
+// watchdog would leave closed loop for it anyway (overdue_after + grace), and a period.
+TimeNs rebuild_memory(const Scenario& s, const RunTiming& timing) {
+  return seconds_to_ns(s.safety.watchdog.overdue_after + s.safety.watchdog.grace, "safety.watchdog") +
+         std::max(timing.outer, timing.sensor);
 }
 
 }  // namespace
@@ -105,10 +118,7 @@ RobotStation::RobotStation(const Scenario& scenario, TimeNs join)
       tau_up_(timing_.tau_up),
       join_(join),
       safe_mode_(scenario.safety, gains_.layer2, join > 0 ? RobotMode::kStopping : RobotMode::kClosedLoop, join) {
-  // A sample or a command the rebuilds can still use exactly as long as it is not overdue:
-  // past that the watchdog leaves closed loop.
-  const TimeNs memory = seconds_to_ns(scenario.safety.watchdog.overdue_after + scenario.safety.watchdog.grace,
-                                      "safety.watchdog") + std::max(timing_.outer, timing_.sensor);
+  const TimeNs memory = rebuild_memory(scenario, timing_);
   if (schemes_.loopback_hold == LoopbackHold::kModel) rebuild_.emplace(gains_.layer2, timing_.tau, timing_.inner, memory);
   if (schemes_.downlink_hold == DownlinkHold::kModel) {
     command_rebuild_.emplace(gains_.k1, gains_.k2,
@@ -198,7 +208,8 @@ OperatorStation::OperatorStation(const Scenario& scenario)
       outer_(scenario.design, model_, timing_.tau, resting_r_, scenario.schemes.command_hold,
              scenario.schemes.downlink_hold == DownlinkHold::kModel),
       uplink_(timing_.tau_up, resting_heading(scenario)),
-      period_(timing_.outer) {
+      period_(timing_.outer),
+      announce_horizon_(rebuild_memory(scenario, timing_)) {
   if (scenario.schemes.uplink_hold == UplinkHold::kModel) {
     const DesignGains gains = derive_gains(scenario.design);
     UplinkRebuildParams p;
@@ -227,9 +238,10 @@ OuterLayerOutput OperatorStation::tick(TimeNs t) {
   uplink_.forget_before(t, 2);
   OuterLayerOutput out = outer_.step(t, r, w1, last_heading_);
   if (scenario_.schemes.downlink_hold == DownlinkHold::kModel) {
-    announce_input_changes(out.command.reference_now, t, period_, scenario_.commands.heading, resting_r_);
-    announce_input_changes(out.command.reference_delayed, t - timing_.tau, period_, scenario_.commands.heading,
+    announce_input_changes(out.command.reference_now, t, period_, announce_horizon_, scenario_.commands.heading,
                            resting_r_);
+    announce_input_changes(out.command.reference_delayed, t - timing_.tau, period_, announce_horizon_,
+                           scenario_.commands.heading, resting_r_);
   }
   if (uplink_rebuild_) uplink_rebuild_->sent(t, out.command);
   return out;

@@ -108,6 +108,9 @@ class OperatorStation {
   HeadingHistory uplink_;
   std::optional<UplinkRebuild> uplink_rebuild_;  // schemes.uplink_hold: model
   TimeNs period_;
+  // How far ahead a command announces the steps of r: as long as the robot may rebuild
+  // from it (lost or late commands after it), up to kCarriedInputChanges steps.
+  TimeNs announce_horizon_;
   DelayedHeading last_heading_;
 };
 
