@@ -799,6 +799,17 @@ TEST(Scenario, apply_overrides_checks_the_rules_between_fields_once_all_are_set)
   expect_same(bad, original);
 }
 
+// A command carries the reference model's state in a fixed capacity (8): a larger model
+// is refused when the scenario is read, naming the key, not when the operator starts.
+TEST(Scenario, the_model_downlink_refuses_a_reference_model_above_order_8) {
+  Scenario s = load_scenario(kPaperPath);
+  apply_overrides(s, {{"reference_model.time_constants", "[0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01]"},
+                      {"schemes.downlink_hold", "model"}});  // order 8: accepted
+  EXPECT_CONFIG_ERROR(
+      override_error(s, "reference_model.time_constants", "[0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01]"),
+      "schemes.downlink_hold", "reference_model has order 9");
+}
+
 }  // namespace
 }  // namespace ddmr::core
 

@@ -9,6 +9,7 @@
 
 #include "core/base/config_error.hpp"
 #include "core/config/field_text.hpp"
+#include "core/control/signals.hpp"
 
 namespace ddmr::core {
 
@@ -208,6 +209,13 @@ void Scenario::validate() const {
     require(inner_ns % 2 == 0, "rates.inner",
             std::string("must give an even number of nanoseconds per period for ") + key + " model", rates.inner);
   }
+  // A command carries the reference model's state in a fixed capacity.
+  const int model_order = ReferenceModel(reference_model).realization().order();
+  require(schemes.downlink_hold != DownlinkHold::kModel || model_order <= kMaxCarriedModelOrder,
+          "schemes.downlink_hold",
+          "model needs a reference model of order at most " + std::to_string(kMaxCarriedModelOrder) +
+              " (a command carries its state); reference_model has order " + std::to_string(model_order),
+          "model");
   require(schemes.uplink_hold != UplinkHold::kModel || schemes.downlink_hold == DownlinkHold::kModel,
           "schemes.uplink_hold",
           "model needs schemes.downlink_hold model (the operator rebuilds the robot's w2 from the robot's rebuild of "
