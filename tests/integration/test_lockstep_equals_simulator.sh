@@ -90,10 +90,13 @@ model_holds_equal_the_simulator() {
 model_holds_equal_the_simulator "100 Hz, model holds, 10 % loss" low 1e-5 "${low[@]}"
 lost=$("$py" "$tools" netem_stat "$tmp/low/netem_summary.json" downlink lost)
 check "100 Hz, model holds, 10 % loss: commands were lost (downlink lost $lost)" test "${lost:-0}" -gt 0
-# And 250 Hz without loss.
-model_holds_equal_the_simulator "250 Hz, model holds" mid 1e-5 --set rates.sensor=250 --set rates.operator=250 \
-  --set rates.record=250 --set schemes.loopback_hold=model --set schemes.downlink_hold=model \
-  --set schemes.uplink_hold=model
+# And the other cases of the two rates: 100 Hz without loss, 250 Hz without and with it.
+holds=(--set schemes.loopback_hold=model --set schemes.downlink_hold=model --set schemes.uplink_hold=model)
+at250=(--set rates.sensor=250 --set rates.operator=250 --set rates.record=250)
+model_holds_equal_the_simulator "100 Hz, model holds" exact100 1e-5 \
+  --set rates.sensor=100 --set rates.operator=100 --set rates.record=100 "${holds[@]}"
+model_holds_equal_the_simulator "250 Hz, model holds" mid 1e-5 "${at250[@]}" "${holds[@]}"
+model_holds_equal_the_simulator "250 Hz, model holds, 10 % loss" mid_lossy 1e-5 "${low[@]}" "${at250[@]}"
 
 # 6. Model and sensor error: the robot process's plant is the true robot and its sensor
 #    quantizes and biases the heading, exactly as in the simulator.

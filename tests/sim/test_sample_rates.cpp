@@ -153,6 +153,14 @@ TEST(ModelHolds, bridge_a_downlink_outage_across_the_step_of_r_at_250_hz) {
   }
 }
 
+// The goal's third part: at 1 kHz the three model holds are no worse than the default
+// schemes (1.5e-6 against 2.2e-6 rad).
+TEST(ModelHolds, are_no_worse_than_the_default_schemes_at_1_khz) {
+  Scenario s = paper();
+  s.validate();
+  EXPECT_LE(model_holds_error(1000.0, Lossy::kNone), simulate(s).max_abs_err_y2);
+}
+
 TEST(ModelLoopback, is_no_worse_than_the_polynomial_hold_at_1_khz) {
   EXPECT_LE(max_error(1000.0, HoldOrder::kSecond, 0.0, LoopbackHold::kModel),
             max_error(1000.0, HoldOrder::kSecond, 0.0, LoopbackHold::kHeadingHold));
