@@ -31,6 +31,15 @@ links:
     delay: 0.001                    # [s]
   seed: 1
 
+# The model-based holds (docs/holds.md): each receiver moves its newest sample on through
+# the heading channel instead of extrapolating it. They keep the heading exact when a
+# burst of samples arrives late at the netem, which the host's timer stalls cause now
+# and then (docs/realtime.md); the polynomial holds of paper.yaml then miss a step of r.
+schemes:
+  loopback_hold: model
+  downlink_hold: model
+  uplink_hold: model
+
 commands:                           # the paper's steps, at 0.5 s
   linear_velocity:
     - {at: 0.0, value: 0.5}

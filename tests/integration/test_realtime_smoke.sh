@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # The paper scenario in real time, 3 s, tau split 0.295 up / 0.005 down (real time
-# cannot run tau_down = 0: a sample cannot arrive before it is sent). Tolerances are
-# those of a loaded 2-core machine; the measured values are printed.
+# cannot run tau_down = 0: a sample cannot arrive before it is sent), with the model-based
+# holds of the main job: a burst of commands late at the netem (a stall of the host's
+# timer) then costs nothing, where the polynomial holds can miss the step of r by 0.1 rad.
+# Tolerances are those of a loaded 2-core machine; the measured values are printed.
 #   tests/integration/test_realtime_smoke.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 launch "$tmp/rt" "$paper" realtime --duration 3 --set links.tau_up=0.295 --set links.tau_down=0.005 --timeout 60 \
-  --record-all
+  --set schemes.loopback_hold=model --set schemes.downlink_hold=model --set schemes.uplink_hold=model --record-all
 out="$tmp/rt"
 check "real time: all three exit 0 (${launch_wall} s wall for 3 s)" test "$launch_rc" -eq 0
 rows=$(($(wc -l < "$out/run.csv") - 1))

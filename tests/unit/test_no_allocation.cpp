@@ -25,9 +25,13 @@ constexpr TimeNs kCounted = 2'000 * kMs;  // 2000 cycles
 
 // The main job's scenario: real time, tau_up 0.295 s, tau_down 0.005 s, a jittery lossy
 // uplink and loop-back (every sample reordered), 1 kHz sensor and operator, 10 kHz inner loop.
+// Its model-based holds are switched back to the polynomial ones: the tests below choose.
 Scenario network(double duration) {
   Scenario s = load_scenario(DDMR_SOURCE_DIR "/deploy/scenarios/paper-network.yaml");
   s.duration = duration;
+  s.schemes.loopback_hold = LoopbackHold::kHeadingHold;
+  s.schemes.downlink_hold = DownlinkHold::kCommandHold;
+  s.schemes.uplink_hold = UplinkHold::kHeadingHold;
   return s;
 }
 
