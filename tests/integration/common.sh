@@ -22,6 +22,10 @@ tools="$root/tests/integration/csvtools.py"
 paper="$root/deploy/scenarios/paper.yaml"
 stability="$root/deploy/scenarios/stability.yaml"
 launch="$root/deploy/launch.sh"
+# The main job's holds (deploy/scenarios/paper-network.yaml), for real-time runs of paper.yaml:
+# with them a burst of samples late at the netem (a stall of the host's timer) costs
+# nothing, where the polynomial holds can miss the step of r by 0.1 rad.
+model_holds=(--set schemes.loopback_hold=model --set schemes.downlink_hold=model --set schemes.uplink_hold=model)
 
 tmp="$(mktemp -d)"
 started_pids=()  # every background process this test started (killed on exit if still alive)

@@ -8,7 +8,7 @@
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 launch "$tmp/rt" "$paper" realtime --duration 3 --set links.tau_up=0.295 --set links.tau_down=0.005 --timeout 60 \
-  --set schemes.loopback_hold=model --set schemes.downlink_hold=model --set schemes.uplink_hold=model --record-all
+  "${model_holds[@]}" --record-all
 out="$tmp/rt"
 check "real time: all three exit 0 (${launch_wall} s wall for 3 s)" test "$launch_rc" -eq 0
 rows=$(($(wc -l < "$out/run.csv") - 1))

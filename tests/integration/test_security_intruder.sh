@@ -23,7 +23,7 @@ creds="$tmp/credentials"
 check "make-credentials.sh makes the credentials for robots 1 and 2" \
   "$root/deploy/security/make-credentials.sh" --out "$creds" --robots 1,2 --days 2
 tau=(--set links.tau_up=0.295 --set links.tau_down=0.005)
-rt=(--duration 3 "${tau[@]}")
+rt=(--duration 3 "${tau[@]}" "${model_holds[@]}")
 topics=(ddmr/command/raw ddmr/command/downlink ddmr/heading/raw ddmr/heading/loopback ddmr/heading/uplink)
 
 # intrude LOG [options...]: ddmr-intruder in the background, started just before the

@@ -13,7 +13,7 @@ creds="$tmp/credentials"
 check "make-credentials.sh makes the credentials" "$root/deploy/security/make-credentials.sh" --out "$creds" --days 2
 intruder="$build/tests/intruder/ddmr-intruder"
 tau=(--set links.tau_up=0.295 --set links.tau_down=0.005)
-rt=(--duration 3 "${tau[@]}" --timeout 60)
+rt=(--duration 3 "${tau[@]}" "${model_holds[@]}" --timeout 60)
 for level in auth sign encrypt; do
   out="$tmp/$level"
   timeout --kill-after=5 60 "$intruder" --scenario "$paper" --domain "$domain" --clock realtime "${tau[@]}" \

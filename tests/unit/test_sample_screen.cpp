@@ -87,6 +87,19 @@ TEST(SampleScreen, without_a_clock_skips_the_timing_rules_but_not_the_duplicates
   EXPECT_EQ(screen.check(10'000 * kMs, good, std::nullopt), Rejection::kDuplicate);
 }
 
+// An intruder that guesses stamps before the run has begun stamps them below 0. Such a
+// sample once reached the model-based uplink rebuild, which indexed its ring with it.
+TEST(SampleScreen, rejects_a_stamp_before_the_run_began_as_stale_with_a_clock_or_without) {
+  SampleScreen screen(ScreenParams{}, 5 * kMs);
+  const HeadingSample good{1.0, 0.0};
+  EXPECT_EQ(screen.check(-kMs, good, 2 * kMs), Rejection::kStale);  // within stale_after of now: still stale
+  EXPECT_EQ(screen.check(-1, good, std::nullopt), Rejection::kStale);
+  const CommandSample command{0.5, 1.0, 0.0, 0.0, std::nullopt};
+  EXPECT_EQ(screen.check(-kMs, command, 0), Rejection::kStale);
+  EXPECT_EQ(screen.check(0, good, 0), Rejection::kNone);  // the run's first instant is fine
+  EXPECT_EQ(screen.counts().stale, 3u);
+}
+
 TEST(ScreenParams, each_rule_names_its_field) {
   ScreenParams p;
   p.max_abs_heading_rate = 0.0;

@@ -33,16 +33,21 @@ UplinkRebuild::UplinkRebuild(const UplinkRebuildParams& params, const Precompens
 
 void UplinkRebuild::sent(TimeNs stamp, const CommandSample& command) { sent_.insert(stamp, command); }
 
-UplinkRebuild::State& UplinkRebuild::slot(TimeNs grid_time) {
+std::size_t UplinkRebuild::ring_index(TimeNs grid_time) const {
+  // Floor modulo: a time before the run (a stamp < 0, which the screens reject, but the
+  // rebuild must not trust them) still maps into the ring.
   const auto size = static_cast<std::int64_t>(ring_.size());
-  return ring_[static_cast<std::size_t>((grid_time / p_.inner) % size)];
+  const std::int64_t k = (grid_time / p_.inner) % size;
+  return static_cast<std::size_t>(k < 0 ? k + size : k);
 }
+
+UplinkRebuild::State& UplinkRebuild::slot(TimeNs grid_time) { return ring_[ring_index(grid_time)]; }
 
 UplinkRebuild::State UplinkRebuild::trajectory_at(TimeNs theta) const {
   if (!started_ || theta < start_) return State(p_.resting.phi, p_.resting.phi_rate, 0.0);
-  const TimeNs grid = (theta / p_.inner) * p_.inner;  // theta >= start_ >= 0
-  const auto size = static_cast<std::int64_t>(ring_.size());
-  const State& z = ring_[static_cast<std::size_t>((grid / p_.inner) % size)];
+  TimeNs grid = (theta / p_.inner) * p_.inner;
+  if (grid > theta) grid -= p_.inner;  // division truncates towards zero: before 0, round down
+  const State& z = ring_[ring_index(grid)];
   // Within an inner step (at most half of one: the evaluation offset): Taylor, exact to O(h^3).
   const double d = to_seconds(theta - grid);
   return State(z[0] + d * (z[1] + 0.5 * d * z[2]), z[1] + d * z[2], z[2]);

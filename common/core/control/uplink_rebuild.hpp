@@ -58,6 +58,7 @@ class UplinkRebuild {
   void advance_to(TimeNs grid);           // the trajectory, whole inner steps up to `grid`
   double w2_of_step(TimeNs step_start);   // the robot's w2 over [step_start, + inner)
   State trajectory_at(TimeNs theta) const;  // phi, phi', phi'' at theta <= cursor
+  std::size_t ring_index(TimeNs grid_time) const;
   State& slot(TimeNs grid_time);
 
   UplinkRebuildParams p_;

@@ -99,6 +99,9 @@ Rejection SampleScreen::count(Rejection r) {
 }
 
 Rejection SampleScreen::timing(TimeNs stamp, std::optional<TimeNs> now) {
+  // The run's clock starts at 0: nobody genuine stamps a sample before it, with a clock
+  // or without (an intruder guessing stamps before the run has begun does).
+  if (stamp < 0) return Rejection::kStale;
   if (now && stamp > *now + future_) return Rejection::kFuture;
   if (now && stamp < *now - hold_ - stale_) return Rejection::kStale;
   // Samples come in stamp order from the playout: the same stamp again is a duplicate.

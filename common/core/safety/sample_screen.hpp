@@ -19,7 +19,7 @@ struct ScreenParams {
   double max_abs_heading_command = 1.0e4;  // [rad] |w2_tilde|
   double max_abs_command_rate = 1.0e6;  // [rad/s], [rad/s^2] |w2_tilde'|, |w2_tilde''|
   double future_tolerance = 0.01;       // [s] a stamp beyond now + this is from the future
-  double stale_after = 1.0;             // [s] a stamp before now - hold - this is stale
+  double stale_after = 1.0;             // [s] a stamp before now - hold - this is stale (and one before 0)
   void validate() const;                // every bound finite and > 0 (tolerances >= 0)
 };
 
@@ -40,7 +40,8 @@ class SampleScreen {
 
   // The verdict for a sample stamped `stamp` received at `now` (both on the run's clock).
   // Without `now` (lockstep: a sample may legitimately arrive long before it is due, and
-  // never after) the future and stale rules are skipped.
+  // never after) the future and stale rules are skipped, but for a stamp before the run's
+  // start (< 0), which is stale either way.
   Rejection check(TimeNs stamp, const HeadingSample& s, std::optional<TimeNs> now);
   Rejection check(TimeNs stamp, const CommandSample& c, std::optional<TimeNs> now);
 
