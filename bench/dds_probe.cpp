@@ -88,6 +88,9 @@ const char* participant_profile(const ProbeOptions& o) {
 // `cpu`: the CPU this process spent from the first sample to the last [us].
 void report(const ProbeOptions& o, std::vector<double> us, std::uint32_t expected, double cpu) {
   if (us.empty()) throw std::runtime_error("no sample received");
+  // Where the slowest sample came (the n-th received, from 1): a stall at the start is
+  // the reliable protocol repairing what was sent before both sides had matched.
+  const auto slowest = static_cast<std::size_t>(std::max_element(us.begin(), us.end()) - us.begin()) + 1;
   std::sort(us.begin(), us.end());
   const double n = static_cast<double>(us.size());
   double sum = 0.0, sq = 0.0;
@@ -97,15 +100,23 @@ void report(const ProbeOptions& o, std::vector<double> us, std::uint32_t expecte
   const auto at = [&](double q) { return us[std::min(us.size() - 1, static_cast<std::size_t>(q * n))]; };
   fmt::print(
       "{{\"layer\": \"{}\", \"transport\": \"{}\", \"type\": \"{}\", \"received\": {}, \"expected\": {}, \"min_us\": {:.1f}, "
-      "\"mean_us\": {:.1f}, \"sd_us\": {:.1f}, \"p50_us\": {:.1f}, \"p99_us\": {:.1f}, \"max_us\": {:.1f}, \"reader_cpu_us\": {:.0f}}}\n",
+      "\"mean_us\": {:.1f}, \"sd_us\": {:.1f}, \"p50_us\": {:.1f}, \"p99_us\": {:.1f}, \"max_us\": {:.1f}, \"max_at_sample\": {}, "
+      "\"reader_cpu_us\": {:.0f}}}\n",
       o.layer, o.transport, o.type, us.size(), expected, us.front(), mean, std::sqrt(sq / n), at(0.5), at(0.99),
-      us.back(), cpu);
+      us.back(), slowest, cpu);
 }
 
 // Writes the samples at the period; `write(stamp, seq)` writes one.
 // Prints the CPU the writing took as {"writer_cpu_us": ...}.
+// The writer has matched the reader; the reader may not have matched the writer yet, and
+// what it gets before that waits for the reliable protocol's repair: the first sample
+// then came 80 ms late (measured, in one run of two, raw and common/dds alike), which
+// made the hop's p99 that of the start-up. So the writer lets discovery settle first.
+constexpr std::chrono::milliseconds kSettleAfterMatch{500};
+
 template <class Write>
 void write_paced(const ProbeOptions& o, Write write) {
+  std::this_thread::sleep_for(kSettleAfterMatch);
   const double cpu_start = cpu_us();
   const auto period = std::chrono::microseconds(o.period_us);
   auto next = std::chrono::steady_clock::now();
