@@ -48,6 +48,10 @@ struct SyntheticRobot {
 
 int load_main(int argc, char** argv) {
   app::NodeOptions options;
+  // Not SCHED_FIFO by default: 16 synthetic robots overload their core, and a FIFO load
+  // that never sleeps starved that core, and with the netem on the other, the whole
+  // 2-core host (measured: bench/run.sh hung for 15 min, `ps` with it).
+  options.realtime.priority = 0;
   std::uint32_t robots = 1;
   return app::run_node(
       "bench_netem_load", argc, argv, "bench_netem_load: N synthetic robots and operators for one netem",
@@ -58,6 +62,9 @@ int load_main(int argc, char** argv) {
       [&] {
         const core::Scenario s = app::resolve_scenario(options);
         const auto timeout = app::discovery_timeout(s);
+        // --cpu and the memory lock as for a node (before DDS starts its threads, which
+        // inherit them); the scheduler stays the normal one unless --rt-priority asks.
+        app::enter_realtime(options.realtime, true, "bench_netem_load");
         dds::Participant participant(dds::node_participant(options, s, "bench-load"));
         dds::Inbox inbox;
         std::vector<std::unique_ptr<SyntheticRobot>> fleet;

@@ -156,6 +156,13 @@ def collect(out):
                      "rss": {p: rss_of(os.path.join(out, "rss", "realtime"), p) for p in ("robot", "netem", "operator")}}
     inproc = read_json(os.path.join(out, "tau", "paper-inprocess", "summary.json"))
     r["realtime"]["inprocess_max_abs_err_y2"] = inproc["max_abs_err_y2"]
+    # The scheduler the nodes ran on, as the netem's log names it ("netem: real time:
+    # SCHED_FIFO 20, ..." or "netem: real time: normal scheduler, ...").
+    with open(os.path.join(rt, "logs", "netem.log")) as f:
+        m = re.search(r"netem: real time: (SCHED_FIFO \d+|normal scheduler)", f.read())
+    if not m:
+        fail("%s: the netem's log does not say which scheduler it ran on" % os.path.join(rt, "logs", "netem.log"))
+    r["realtime"]["scheduler"] = "SCHED_OTHER" if m.group(1) == "normal scheduler" else m.group(1)
 
     with open(os.path.join(out, "lockstep_speed.txt")) as f:
         text = f.read()
@@ -241,11 +248,19 @@ def derive(r):
     links = r["realtime"]["links"]
     d["realtime_link_ratio"] = {name: l["p99_us"] / floor["p99_us"] for name, l in links.items()}
     d["realtime_late"] = sum(l["late"] for l in links.values())
-    d["lead_condition"] = floor["max_us"] < LEAD_US
+    # The lead against the timer of the scheduler the nodes ran on: SCHED_FIFO where
+    # permitted (their default priority 20; cyclictest measures that floor at 80, above
+    # nothing else that runs here), else the normal one.
+    fifo_nodes = r["realtime"]["scheduler"].startswith("SCHED_FIFO") and "fifo" in r["cyclictest"]
+    d["lead_floor"] = r["cyclictest"]["fifo"] if fifo_nodes else floor
+    d["lead_floor_name"] = "SCHED_FIFO, as the nodes ran" if fifo_nodes else "SCHED_OTHER, as the nodes ran"
+    d["lead_condition"] = d["lead_floor"]["max_us"] < LEAD_US
     one = r["netem"][min(r["netem"])]["rows"][0]
     d["late_at_lead"] = d["realtime_late"] + one["late"]
     d["late_target_met"] = (not d["lead_condition"]) or d["late_at_lead"] == 0
     d["netem_1robot_ratio"] = one["ratio_to_cyclictest"]
+    if "fifo" in r["cyclictest"]:
+        d["netem_1robot_ratio_fifo"] = one["worst_p99_us"] / r["cyclictest"]["fifo"]["p99_us"]
     d["netem_target_met"] = one["worst_p99_us"] <= bound
     # Lockstep's floor (the issue's): with tau_down = 0 the robot needs the command of its
     # own period, 2 hops away (operator -> netem -> robot); were each period to wait for
@@ -294,15 +309,18 @@ def markdown(r, d, plots):
 
     lines += ["### Targets", "", "| target | measured | |", "|---|---|---|"]
     one = r["netem"][min(r["netem"])]["rows"][0]
-    lines.append("| netem release error p99 ≤ 1.2× cyclictest p99 (1 robot) | %.1f µs = %.2f× of %d µs | %s |" %
-                 (one["worst_p99_us"], d["netem_1robot_ratio"], c["p99_us"], yes(d["netem_target_met"])))
+    lines.append("| netem release error p99 ≤ 1.2× cyclictest p99 (1 robot) | %.1f µs = %.2f× of %d µs (SCHED_OTHER)%s | %s |" %
+                 (one["worst_p99_us"], d["netem_1robot_ratio"], c["p99_us"],
+                  "; %.2f× of the SCHED_FIFO floor's %d µs" % (d["netem_1robot_ratio_fifo"], r["cyclictest"]["fifo"]["p99_us"])
+                  if "netem_1robot_ratio_fifo" in d else "", yes(d["netem_target_met"])))
     lines.append("| one DDS hop ≤ 1.5× raw Fast DDS (median; UDP as in real time) | HeadingSample %.2f×, Command %.2f× "
                  "(means %.2f×, %.2f×) | %s |" %
                  (d["hop_p50_to_raw"]["heading"], d["hop_p50_to_raw"]["command"], d["hop_mean_to_raw"]["heading"],
                   d["hop_mean_to_raw"]["command"], yes(d["hop_target_met"])))
-    lines.append("| no late sample at the default lead (2 ms) when cyclictest max < lead | cyclictest max %d µs (%s); "
+    lines.append("| no late sample at the default lead (2 ms) when cyclictest max < lead | cyclictest max %d µs (%s: %s); "
                  "late: %d in the main job, %d in the 1-robot netem run | %s |" %
-                 (c["max_us"], "below the lead" if d["lead_condition"] else "above the lead: the condition does not hold",
+                 (d["lead_floor"]["max_us"], d["lead_floor_name"],
+                  "below the lead" if d["lead_condition"] else "above the lead: the condition does not hold",
                   d["realtime_late"], one["late"],
                   yes(d["late_target_met"]) if d["lead_condition"] else "not testable on this host (none late)"
                   if d["late_at_lead"] == 0 else "not testable on this host"))
@@ -351,8 +369,9 @@ def markdown(r, d, plots):
                      (name, f1(l["min_us"]), f1(l["mean_us"]), f1(l["p99_us"]), f1(l["max_us"]),
                       d["realtime_link_ratio"][name], l["late"], l["received"]))
     lines += ["", "The main job: `deploy/launch.sh --scenario deploy/scenarios/paper-network.yaml` in real time "
-              "(τ split 0.295 / 0.005 s); max |y2 − y_m| = %.3g rad (in process, same split: %.3g rad, ratio %.2f)." %
-              (rt["max_abs_err_y2"], rt["inprocess_max_abs_err_y2"],
+              "(τ split 0.295 / 0.005 s, the model-based holds), the nodes on %s; max |y2 − y_m| = %.3g rad "
+              "(`ddmr-sim` on the same scenario: %.3g rad, ratio %.2f)." %
+              (rt["scheduler"], rt["max_abs_err_y2"], rt["inprocess_max_abs_err_y2"],
                rt["max_abs_err_y2"] / rt["inprocess_max_abs_err_y2"]), ""]
 
     lines += ["### Robots per netem", "",

@@ -137,7 +137,7 @@ done
 # 4. The main job in real time.
 log "main job (paper-network), real time, ${rt_s} s"
 DDMR_BENCH_RSS="$out/rss" "$root/deploy/launch.sh" --scenario "$root/deploy/scenarios/paper-network.yaml" \
-  --domain "$domain" --duration "$rt_s" --output "$out/realtime" --timeout 120 --quiet > "$out/realtime.log" 2>&1 ||
+  --domain "$domain" --duration "$rt_s" --output "$out/realtime" --timeout 120 > "$out/realtime.log" 2>&1 ||
   { echo "run.sh: the main job failed: $(tail -n 3 "$out/realtime.log")" >&2; exit 1; }
 mkdir -p "$out/rss/realtime"
 mv "$out"/rss/{robot,netem,operator,sim}.* "$out/rss/realtime/" 2> /dev/null || true
@@ -163,9 +163,10 @@ for tau in 0.05 0.1 0.2 0.3 0.4 0.45; do
     --set "links.tau_up=$tau" > "$out/tau_$tau.log" 2>&1 ||
     { echo "run.sh: ddmr-sim at tau_up = $tau failed: $(tail -n 1 "$out/tau_$tau.log")" >&2; exit 1; }
 done
-"$build/tools/sim/ddmr-sim" --scenario "$root/deploy/scenarios/paper.yaml" --output "$out/tau/paper-inprocess" \
-  --quiet --set links.tau_up=0.295 --set links.tau_down=0.005 > "$out/tau_split.log" 2>&1 ||
-  { echo "run.sh: ddmr-sim with the real-time split failed: $(tail -n 1 "$out/tau_split.log")" >&2; exit 1; }
+# The main job's scenario in process: what real time adds to the error.
+"$build/tools/sim/ddmr-sim" --scenario "$root/deploy/scenarios/paper-network.yaml" --output "$out/tau/paper-inprocess" \
+  --quiet --duration "$rt_s" > "$out/tau_split.log" 2>&1 ||
+  { echo "run.sh: ddmr-sim on the main job's scenario failed: $(tail -n 1 "$out/tau_split.log")" >&2; exit 1; }
 
 echo "uptime_end: $(uptime)" >> "$out/host.txt"
 echo "wall_s: $(($(date +%s) - start))" >> "$out/host.txt"
