@@ -4,6 +4,7 @@
 // delay in the past, the operator commands as if it had never come.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/config/scenario_yaml.hpp"
