@@ -33,6 +33,16 @@ HeadingSample ramp(TimeNs stamp) {
   return HeadingSample{1.0 + 0.1 * t, 0.1, 0.0};
 }
 
+// What the rebuilds index their rings by: the grid point at or before t, also for t < 0.
+TEST(FloorToGrid, rounds_down_on_both_sides_of_zero) {
+  EXPECT_EQ(floor_to_grid(250, 100), 200);
+  EXPECT_EQ(floor_to_grid(200, 100), 200);
+  EXPECT_EQ(floor_to_grid(0, 100), 0);
+  EXPECT_EQ(floor_to_grid(-1, 100), -100);
+  EXPECT_EQ(floor_to_grid(-100, 100), -100);
+  EXPECT_EQ(floor_to_grid(-150, 100), -200);
+}
+
 TEST(UplinkRebuild, a_sample_stamped_before_the_run_is_forgotten_once_it_is_a_loop_delay_old) {
   const Scenario s = model_holds();
   OperatorStation clean(s), given_one(s);

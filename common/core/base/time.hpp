@@ -12,6 +12,13 @@ constexpr TimeNs kNsPerSecond = 1'000'000'000;
 
 constexpr double to_seconds(TimeNs t) { return static_cast<double>(t) * 1e-9; }
 
+// The point of the grid k * period (period > 0) at or before t. Integer division rounds
+// towards zero, which for t < 0 would give the point after t.
+constexpr TimeNs floor_to_grid(TimeNs t, TimeNs period) {
+  const TimeNs g = t / period * period;
+  return g > t ? g - period : g;
+}
+
 // Nearest whole nanosecond; throws ConfigError(field) if `seconds` is not finite or
 // does not fit in TimeNs.
 TimeNs seconds_to_ns(double seconds, const char* field);

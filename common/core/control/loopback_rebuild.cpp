@@ -28,11 +28,7 @@ void LoopbackRebuild::record(TimeNs t, double w2) {
   }
 }
 
-TimeNs LoopbackRebuild::grid_at_or_before(TimeNs t) const {
-  TimeNs k = (t - origin_) / inner_;
-  if (origin_ + k * inner_ > t) --k;  // division truncates towards zero: before the origin, round down
-  return origin_ + k * inner_;
-}
+TimeNs LoopbackRebuild::grid_at_or_before(TimeNs t) const { return origin_ + floor_to_grid(t - origin_, inner_); }
 
 bool LoopbackRebuild::recorded_from(TimeNs t) const {
   return started_ && t >= origin_ && (t - origin_) / inner_ >= first_;

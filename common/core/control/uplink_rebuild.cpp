@@ -45,8 +45,7 @@ UplinkRebuild::State& UplinkRebuild::slot(TimeNs grid_time) { return ring_[ring_
 
 UplinkRebuild::State UplinkRebuild::trajectory_at(TimeNs theta) const {
   if (!started_ || theta < start_) return State(p_.resting.phi, p_.resting.phi_rate, 0.0);
-  TimeNs grid = (theta / p_.inner) * p_.inner;
-  if (grid > theta) grid -= p_.inner;  // division truncates towards zero: before 0, round down
+  const TimeNs grid = floor_to_grid(theta, p_.inner);
   const State& z = ring_[ring_index(grid)];
   // Within an inner step (at most half of one: the evaluation offset): Taylor, exact to O(h^3).
   const double d = to_seconds(theta - grid);
@@ -103,7 +102,7 @@ DelayedHeading UplinkRebuild::at(TimeNs tick, const HeadingHistory::Entry* newes
     }
   }
   const TimeNs target = tick - p_.tau_up;
-  const TimeNs grid = (target / p_.inner) * p_.inner;
+  const TimeNs grid = floor_to_grid(target, p_.inner);
   if (grid > cursor_) advance_to(grid);
   const State z = target > cursor_ ? channel_.step(z_, target - cursor_, w2_of_step(cursor_)) : z_;
   return as_delayed_heading(z, anchor_stamp_);
