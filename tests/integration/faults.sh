@@ -101,6 +101,17 @@ check_exit_codes_after_kill() {
   check "restarted $victim exits 0 (got ${rc[$victim]}; $wall s wall for the whole test run)" test "${rc[$victim]}" -eq 0
 }
 
+# largest_stall_ms RUN_DIR: the longest the host held a node back in a launch run, in ms:
+# the largest of the netem's release error maxima (each link) and the loop timing maxima
+# of the operator and the robot, from RUN_DIR/logs. A hold-up longer than the watchdog's
+# overdue_after makes an input overdue however right the code is; the tests that time a
+# watchdog instant read this to tell the host's doing from the code's.
+largest_stall_ms() {
+  cat "$1/logs/netem.log" "$1/logs/operator.log" |
+    sed -nE 's/.*(release error|loop timing).* max ([0-9.]+) us.*/\2/p' |
+    awk 'BEGIN { m = -1 } { if ($1 > m) m = $1 } END { if (m < 0) exit 1; printf "%.1f", m / 1000 }'
+}
+
 # check_voltages FILE...: |voltage_l|, |voltage_r| <= vlimit in every FILE.
 check_voltages() {
   local f c m
