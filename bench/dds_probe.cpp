@@ -5,7 +5,7 @@
 // the sample in hand and prints the one-way latency's min, mean, sd, p50, p99, max [us]
 // as one JSON line. Two layers, the same transport and QoS (deploy/dds/profiles.xml, the
 // "stream" endpoint profile; --transport udp: the real-time nodes' participant, UDP on
-// loopback, no data sharing; shm: the lockstep nodes', shared memory and data sharing):
+// loopback; shm: the lockstep nodes', shared memory):
 //   raw   Fast DDS directly: the latency is taken in the middleware's listener callback,
 //         the floor a sample cannot arrive below;
 //   ddmr  through the project's wrappers (common/dds: Participant, Writer, Reader, Inbox):
@@ -199,7 +199,6 @@ int run_raw(const ProbeOptions& o) {
     fdds::DataWriterQos qos;
     if (pub->get_datawriter_qos_from_profile(ddmr::dds::profile::kStream, qos) != ReturnCode::RETCODE_OK)
       throw std::runtime_error("no data_writer profile 'stream'");
-    if (!shm(o)) qos.data_sharing().off();  // as every real-time node (dds::ParticipantOptions::data_sharing)
     RawWriterListener listener;
     fdds::DataWriter* writer = pub->create_datawriter(topic, qos, &listener);
     if (writer == nullptr) throw std::runtime_error("create_datawriter failed");
@@ -218,7 +217,6 @@ int run_raw(const ProbeOptions& o) {
     fdds::DataReaderQos qos;
     if (sub->get_datareader_qos_from_profile(ddmr::dds::profile::kStream, qos) != ReturnCode::RETCODE_OK)
       throw std::runtime_error("no data_reader profile 'stream'");
-    if (!shm(o)) qos.data_sharing().off();
     RawReaderListener<PubSubType> listener(o.samples);
     fdds::DataReader* reader = sub->create_datareader(topic, qos, &listener);
     if (reader == nullptr) throw std::runtime_error("create_datareader failed");
@@ -240,7 +238,6 @@ int run_ddmr(const ProbeOptions& o) {
   po.domain_id = o.domain;
   po.profiles_file = o.profiles;
   po.participant_profile = participant_profile(o);  // as a real-time (udp) or lockstep (shm) node
-  po.data_sharing = shm(o);
   po.name = "bench-probe-" + o.role;
   ddmr::dds::Participant participant(po);
   const std::string name = topic_name(o);

@@ -403,7 +403,7 @@ def markdown(r, d, plots):
                d["lockstep_to_serial_floor"]), "",
               "Lockstep's floor: τ_down = 0 makes the robot need the operator's command of its own period, two "
               "DDS hops away (operator → netem → robot). Were each period to wait for them, it would take two "
-              "hops (median %.0f µs each over shared memory with data sharing, as in lockstep): %.1f× real time. "
+              "hops (median %.0f µs each over shared memory, as in lockstep): %.1f× real time. "
               "A ratio above 1 shows the hops overlap: the operator runs up to τ_up ahead of the robot (its "
               "uplink is held τ_up), so the robot finds its commands waiting; it still waited on its inputs %s "
               "times per period, for the netem and the operator, which carry the load. The ceiling is the "

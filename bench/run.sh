@@ -98,7 +98,7 @@ else
 fi
 
 # 2. One DDS hop, raw and through common/dds, for both sample types; the lockstep
-# transport (shared memory, data sharing) for the heading. Each prints its CPU over the
+# transport (shared memory) for the heading. Each prints its CPU over the
 # samples (writer: the writing; reader: first sample to last).
 probe() {  # LAYER TYPE TRANSPORT
   local name="probe_$1_$2_$3"

@@ -35,7 +35,6 @@ inline ParticipantOptions node_participant(const app::NodeOptions& options, cons
   po.profiles_file = resolve_profiles_path(options.dds_profiles);
   po.name = "ddmr-" + node + "-" + std::to_string(scenario.run.robot_id);
   po.partition = robot_partition(scenario.run.robot_id);  // a netem serving several robots names each one's
-  po.data_sharing = scenario.run.clock == core::ClockMode::kLockstep;    // see ParticipantOptions
   po.infinite_lease = scenario.run.clock == core::ClockMode::kLockstep;  // see ParticipantOptions
   po.security = resolve_security(options.security_dir, options.security_level);
   // By clock: lockstep on shared memory (fastest); real time on UDP over loopback, because

@@ -36,15 +36,6 @@ struct ParticipantOptions {
   std::string name = "ddmr";                                  // shown by discovery tools
   std::string topic_suffix;                                   // appended to every topic name (test isolation)
   std::string partition;  // of the endpoints that name none; "" is DDS's default partition
-  // Data sharing (samples handed over in shared memory) as the profiles say; off: never.
-  // A data-sharing writer reuses a pool slot only once every matched reader has released
-  // it, so a reader killed with SIGKILL stalls the writer until its participant's lease
-  // runs out (measured: 2 s stalls of the robot's loop). Real-time runs, which must ride
-  // out a killed peer, turn it off; lockstep keeps it (~15 % faster, and a killed peer
-  // stops a lockstep run anyway).
-  bool data_sharing = true;
-  // Whether endpoints may use data sharing: the one-host profile, and not turned off.
-  bool data_sharing_allowed() const { return data_sharing && participant_profile == profile::kParticipantDefault; }
   // Announce an infinite lease instead of the profile's (2 s), so that no peer ever runs
   // a lease check on this participant. Fast DDS 2.9.1 aborts a process when its lease
   // check of a peer runs while that peer's orderly leave is processed on another thread:

@@ -64,10 +64,6 @@ class Reader {
     if (sub.get_datareader_qos_from_profile(spec.profile, qos) != ReturnCode_t::RETCODE_OK)
       throw DdsError("DDS: data_reader profile '" + std::string(spec.profile) + "' not found (topic " + topic_name_ +
                      ")");
-    // Only the one-host participant may hand samples over in shared memory; the UDP ones
-    // (containers, several hosts) must not, nor a real-time run (ParticipantOptions): data
-    // sharing is an endpoint QoS, so it is switched off here.
-    if (!participant.options().data_sharing_allowed()) qos.data_sharing().off();
     if (deadline) {
       const auto s = std::chrono::duration_cast<std::chrono::seconds>(*deadline);
       qos.deadline().period = eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(s.count()),

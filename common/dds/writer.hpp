@@ -45,10 +45,6 @@ class Writer {
     if (pub.get_datawriter_qos_from_profile(spec.profile, qos) != ReturnCode_t::RETCODE_OK)
       throw DdsError("DDS: data_writer profile '" + std::string(spec.profile) + "' not found (topic " + topic_name_ +
                      ")");
-    // Only the one-host participant may hand samples over in shared memory; the UDP ones
-    // (containers, several hosts) must not, nor a real-time run (ParticipantOptions): data
-    // sharing is an endpoint QoS, so it is switched off here.
-    if (!participant.options().data_sharing_allowed()) qos.data_sharing().off();
     publisher_ = &pub;
     writer_ = pub.create_datawriter(&participant.topic(spec), qos, &listener_);
     if (writer_ == nullptr)

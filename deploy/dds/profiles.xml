@@ -91,7 +91,7 @@
 
     <participant profile_name="ddmr_udp_only">
       <rtps>
-        <!-- UDPv4 only, no SHM: containers and separate hosts do not share /dev/shm (the DDS layer also switches data sharing off). -->
+        <!-- UDPv4 only, no SHM: containers and separate hosts do not share /dev/shm. -->
         <userTransports>
           <transport_id>ddmr_udpv4</transport_id>
         </userTransports>
@@ -162,9 +162,9 @@
         <publishMode>
           <kind>SYNCHRONOUS</kind>
         </publishMode>
-        <!-- Data sharing AUTOMATIC: between processes on one host the sample is handed over in shared memory, not copied through a transport; lockstep runs ~15 % faster. Fast DDS falls back to the transport across hosts and for unbounded types. -->
+        <!-- Data sharing OFF: Fast DDS 2.9 never shares a keyed type (AUTOMATIC silently stays off), and every type of ours is keyed by robot_id; on one host the samples go through the shared-memory transport instead. As a trial with the stream keys removed, data sharing did engage (fast_datasharing_* segments in /dev/shm) and made lockstep slower: 4.9x real time against 8.7x (2026-12-24, bench/lockstep_speed.sh 5 12). -->
         <data_sharing>
-          <kind>AUTOMATIC</kind>
+          <kind>OFF</kind>
         </data_sharing>
       </qos>
       <times>
@@ -206,9 +206,9 @@
         <durability>
           <kind>VOLATILE</kind>
         </durability>
-        <!-- Data sharing AUTOMATIC, as the writer. -->
+        <!-- Data sharing OFF, as the writer. -->
         <data_sharing>
-          <kind>AUTOMATIC</kind>
+          <kind>OFF</kind>
         </data_sharing>
       </qos>
     </data_reader>
@@ -300,9 +300,9 @@
         <publishMode>
           <kind>SYNCHRONOUS</kind>
         </publishMode>
-        <!-- Data sharing AUTOMATIC, as for the stream (unbounded types, e.g. events, fall back to the transport). -->
+        <!-- Data sharing OFF, as for the stream. -->
         <data_sharing>
-          <kind>AUTOMATIC</kind>
+          <kind>OFF</kind>
         </data_sharing>
       </qos>
       <times>
@@ -337,9 +337,9 @@
         <durability>
           <kind>VOLATILE</kind>
         </durability>
-        <!-- Data sharing AUTOMATIC, as for the stream (unbounded types, e.g. events, fall back to the transport). -->
+        <!-- Data sharing OFF, as for the stream. -->
         <data_sharing>
-          <kind>AUTOMATIC</kind>
+          <kind>OFF</kind>
         </data_sharing>
       </qos>
     </data_reader>

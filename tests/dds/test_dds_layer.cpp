@@ -192,11 +192,11 @@ TEST(DdsLayer, profiles_set_the_documented_qos) {
   EXPECT_EQ(sw.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
   EXPECT_EQ(sw.resource_limits().max_samples_per_instance, 5000);
   EXPECT_EQ(sw.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
-  EXPECT_EQ(sw.data_sharing().kind(), fdds::AUTO);
+  EXPECT_EQ(sw.data_sharing().kind(), fdds::OFF);  // keyed types never share in 2.9 (profiles.xml)
   const fdds::DataReaderQos sr = stream_r.native().get_qos();
   EXPECT_EQ(sr.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(sr.history().kind, fdds::KEEP_ALL_HISTORY_QOS);
-  EXPECT_EQ(sr.data_sharing().kind(), fdds::AUTO);
+  EXPECT_EQ(sr.data_sharing().kind(), fdds::OFF);
 
   const fdds::DataWriterQos tw = state_w.native().get_qos();
   EXPECT_EQ(tw.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
@@ -510,7 +510,6 @@ ParticipantOptions robot1_options(const std::string& name, const std::string& id
   o.topic_suffix.clear();
   o.partition = ddmr::dds::robot_partition(1);
   o.participant_profile = ddmr::dds::profile::kParticipantUdpLoopback;
-  o.data_sharing = false;
   if (!identity.empty()) o.security.dir = test_credentials() + "/" + identity;
   return o;
 }

@@ -1,9 +1,9 @@
 // What a DDS write of our sample types allocates on the writing thread (the loops' and
 // the netem release path's cost), in steady state: two participants on the real-time
-// profile (UDP over loopback, no data sharing), a reliable keep-all writer as the nodes
-// use, a warm-up, then every heap allocation of the writer's thread counted over many
-// writes. Our layer (Writer::write, dds::to_wire) adds nothing; the figure is Fast
-// DDS 2.9's own, printed, and held to what was measured so that a change shows.
+// profile (UDP over loopback), a reliable keep-all writer as the nodes use, a warm-up,
+// then every heap allocation of the writer's thread counted over many writes. Our layer
+// (Writer::write, dds::to_wire) adds nothing; the figure is Fast DDS 2.9's own, printed,
+// and held to what was measured so that a change shows.
 #include <unistd.h>
 
 #include <chrono>
@@ -36,7 +36,6 @@ ParticipantOptions options(const std::string& name) {
   o.domain_id = static_cast<std::uint32_t>(200 + getpid() % 30);
   o.profiles_file = DDMR_SOURCE_DIR "/deploy/dds/profiles.xml";
   o.participant_profile = ddmr::dds::profile::kParticipantUdpLoopback;
-  o.data_sharing = false;  // as in real time
   o.name = name;
   o.topic_suffix = "_alloc" + std::to_string(getpid());
   return o;
