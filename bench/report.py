@@ -264,11 +264,15 @@ def derive(r):
     d["netem_target_met"] = one["worst_p99_us"] <= bound
     # Lockstep's floor (the issue's): with tau_down = 0 the robot needs the command of its
     # own period, 2 hops away (operator -> netem -> robot); were each period to wait for
-    # them, one period would take 2 median hops (common/dds over shared memory with data
-    # sharing, as in lockstep). Its ceiling: the in-process simulator, the same work
-    # without DDS.
+    # them, one period would take 2 median hops (common/dds over shared memory, as in
+    # lockstep). Its ceiling: the in-process simulator, the same work without DDS.
     rates = r["lockstep"]["rates"]
-    d["lockstep_samples_per_period"] = (3 * rates["sensor"] + 2 * rates["operator"] + 2 * rates["record"]) / rates["sensor"]
+    # The robot batches its telemetry rows: 10 ms of them per sample, 1 to 16
+    # (robot/robot_io.hpp, telemetry_rows_per_sample). The operator's own telemetry is
+    # written each tick; no process of the run reads it.
+    d["lockstep_telemetry_rows_per_sample"] = min(16, max(1, int(0.01 * rates["record"] + 1e-9)))
+    d["lockstep_samples_per_period"] = (3 * rates["sensor"] + 2 * rates["operator"] + rates["operator"] +
+                                        rates["record"] / d["lockstep_telemetry_rows_per_sample"]) / rates["sensor"]
     hop_shm = r["hop"]["ddmr_heading_shm"]["p50_us"]
     d["lockstep_serial_floor_x"] = 1e6 / rates["sensor"] / (2 * hop_shm)
     d["lockstep_to_serial_floor"] = r["lockstep"]["median_x"] / d["lockstep_serial_floor_x"]
@@ -408,12 +412,13 @@ def markdown(r, d, plots):
               "uplink is held τ_up), so the robot finds its commands waiting; it still waited on its inputs %s "
               "times per period, for the netem and the operator, which carry the load. The ceiling is the "
               "in-process speed (%.0f×): the same computation without DDS. So the time goes to DDS's "
-              "per-sample work: %.0f reliable samples per simulated period (3 heading links and 2 command "
-              "links, 2 telemetry rows), written and read by three processes on %s cores; CPU of the lockstep "
+              "per-sample work: %.1f reliable samples written per simulated period (3 heading links and 2 "
+              "command links; the operator's telemetry, which nothing reads; the robot's, %d rows a sample), "
+              "by three processes on %s cores; CPU of the lockstep "
               "runs (start-up and discovery included) [s]: %s, for %.2f s of stepping wall time." %
               (r["hop"]["ddmr_heading_shm"]["p50_us"], d["lockstep_serial_floor_x"],
                ", ".join("%.3f" % w for w in d["lockstep_waits_per_period"]) or "?", d["lockstep_compute_ceiling_x"],
-               d["lockstep_samples_per_period"], h["cpus"],
+               d["lockstep_samples_per_period"], d["lockstep_telemetry_rows_per_sample"], h["cpus"],
                ", ".join("%s %.2f" % (p, v) for p, v in sorted(d["lockstep_cpu_s"].items())),
                d["lockstep_stepping_wall_s"]), ""]
 

@@ -49,13 +49,15 @@ void Recorder::on_operator_model(const core::OuterLayerOutput& out, core::TimeNs
   recorder_.on_operator(core::OperatorReport{t, out.r, out.command.w1, out.g});
 }
 
-void Recorder::on_robot(const ::ddmr::RobotTelemetry& t) {
-  robot_.row(std::vector<double>{core::to_seconds(t.stamp_ns()), t.omega_l(), t.omega_r(), t.phi(), t.current_l(),
-                                 t.current_r(), t.pos_x(), t.pos_y(), t.v(), t.phi_rate(), t.voltage_l(),
-                                 t.voltage_r(), t.w1(), t.w2(), t.w2_tilde(), t.psi5(), t.psi6(),
-                                 static_cast<double>(t.mode())});
-  recorder_.on_robot(dds::from_wire(t));
-  ++robot_rows_;
+void Recorder::on_robot(const ::ddmr::RobotTelemetry& batch) {
+  for (const ::ddmr::RobotStateRow& t : batch.rows()) {
+    robot_.row(std::vector<double>{core::to_seconds(t.stamp_ns()), t.omega_l(), t.omega_r(), t.phi(), t.current_l(),
+                                   t.current_r(), t.pos_x(), t.pos_y(), t.v(), t.phi_rate(), t.voltage_l(),
+                                   t.voltage_r(), t.w1(), t.w2(), t.w2_tilde(), t.psi5(), t.psi6(),
+                                   static_cast<double>(t.mode())});
+    recorder_.on_robot(dds::from_wire(t));
+    ++robot_rows_;
+  }
   take_rows();
 }
 

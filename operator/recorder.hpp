@@ -21,7 +21,7 @@ class Recorder {
   // A tick before a restarted operator joined the run: only its model references (r, w1)
   // matter, to evaluate y_m and y1_model from the run's start; nothing is written.
   void on_operator_model(const core::OuterLayerOutput& out, core::TimeNs t);
-  void on_robot(const ::ddmr::RobotTelemetry& t);
+  void on_robot(const ::ddmr::RobotTelemetry& batch);  // its rows, in order
   void on_link_stats(const ::ddmr::LinkStats& s);
   void on_event(const ::ddmr::Event& e);
   void on_timing(const ::ddmr::LoopTiming& t);

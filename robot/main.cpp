@@ -65,7 +65,7 @@ int robot_main(int argc, char** argv) {
         // A real-time run in progress (the netem announces it) is joined, not restarted.
         const core::RobotStart start = realtime ? core::robot_start(scenario, config, app::steady_now())
                                                 : core::RobotStart{};
-        robot::Ports ports(io, id, robot::log_path(scenario.output, start.join));
+        robot::Ports ports(io, id, robot::log_path(scenario.output, start.join), core::resolve_timing(scenario).record);
         core::RobotNode node(scenario, ports, start.join);
         robot::Drain drain(io, node, id);
         const app::NodeTransport transport{

@@ -6,8 +6,10 @@
 
 #include <cstdio>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <stdexcept>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,26 +65,43 @@ inline std::string log_path(const std::string& output, core::TimeNs join) {
   return output + "/robot_log.joined-" + std::to_string(join / 1'000'000) + "ms.csv";  // a restart keeps the first
 }
 
+// Telemetry rows per DDS sample: 10 ms of them at the record period, 1 to 16 (the IDL's
+// bound). DDS's cost is per sample, so a sample per row was a sixth of the samples a
+// lockstep period moves; 10 ms is no delay worth the name to a recorder.
+inline std::size_t telemetry_rows_per_sample(core::TimeNs record_period) {
+  constexpr core::TimeNs kSpan = 10'000'000;  // [ns]
+  constexpr std::size_t kMaxRows = 16;         // sequence<RobotStateRow, 16>
+  if (record_period <= 0) throw std::invalid_argument("telemetry_rows_per_sample: record period must be > 0");
+  return std::clamp<std::size_t>(static_cast<std::size_t>(kSpan / record_period), 1, kMaxRows);
+}
+
 class Ports final : public core::RobotPorts {
  public:
-  Ports(Endpoints& io, std::uint32_t robot_id, const std::string& log)
+  Ports(Endpoints& io, std::uint32_t robot_id, const std::string& log, core::TimeNs record_period)
       : io_(io),
         id_(robot_id),
+        rows_per_sample_(telemetry_rows_per_sample(record_period)),
         log_(log, {"time", "mode", "v", "phi", "phi_rate", "voltage_l", "voltage_r", "current_l", "current_r", "w1",
-                   "w2", "w2_tilde", "psi5"}) {}
+                   "w2", "w2_tilde", "psi5"}) {
+    batch_.robot_id(robot_id);
+    batch_.rows().reserve(rows_per_sample_);  // reused: no allocation per row
+  }
 
   void heading(const core::HeadingMessage& m) override { io_.heading.write(dds::to_wire(m)); }
   void telemetry(const core::RobotReport& r, const core::DelayedHeading& psi) override {
     log_.row(std::array<double, 13>{core::to_seconds(r.t), static_cast<double>(r.mode), r.v, r.phi, r.phi_rate,
                                     r.voltage_l, r.voltage_r, r.current_l, r.current_r, r.w1, r.w2, r.w2_tilde,
                                     psi.psi5});
-    io_.telemetry.write(dds::to_wire(id_, r, psi));
+    batch_.rows().push_back(dds::to_wire(r, psi));
+    if (batch_.rows().size() >= rows_per_sample_) send_telemetry();
   }
   void marker(const core::StepPromise& p) override {
     io_.step_markers.write(dds::to_wire(core::MarkerMessage{id_, core::MarkerSource::kRobot, p}));
   }
   void event(const core::Event& e) override { dds::publish_event(io_.events, id_, "robot", e); }
+  // After the run: the rows of a batch not yet full go out too.
   void close() {
+    if (!batch_.rows().empty()) send_telemetry();
     log_.close();
     if (log_.full_waits() > 0) {
       spdlog::warn("robot: the loop waited {} times for the writer of {} (its queue was full)", log_.full_waits(),
@@ -91,8 +110,15 @@ class Ports final : public core::RobotPorts {
   }
 
  private:
+  void send_telemetry() {
+    io_.telemetry.write(batch_);
+    batch_.rows().clear();
+  }
+
   Endpoints& io_;
   std::uint32_t id_;
+  std::size_t rows_per_sample_;
+  ::ddmr::RobotTelemetry batch_;
   app::BackgroundCsv<13> log_;
 };
 

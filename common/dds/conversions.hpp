@@ -95,10 +95,9 @@ inline core::CommandMessage from_wire(const ::ddmr::Command& w) {
 }
 
 // Telemetry ---------------------------------------------------------------------------
-inline ::ddmr::RobotTelemetry to_wire(std::uint32_t robot_id, const core::RobotReport& r,
-                                      const core::DelayedHeading& psi) {
-  ::ddmr::RobotTelemetry w;
-  w.robot_id(robot_id);
+// One row of the robot's telemetry (RobotTelemetry carries a batch of them).
+inline ::ddmr::RobotStateRow to_wire(const core::RobotReport& r, const core::DelayedHeading& psi) {
+  ::ddmr::RobotStateRow w;
   w.stamp_ns(r.t);
   w.omega_l(r.omega_l);
   w.omega_r(r.omega_r);
@@ -119,7 +118,7 @@ inline ::ddmr::RobotTelemetry to_wire(std::uint32_t robot_id, const core::RobotR
   w.mode(static_cast<std::uint8_t>(r.mode));
   return w;
 }
-inline core::RobotReport from_wire(const ::ddmr::RobotTelemetry& w) {
+inline core::RobotReport from_wire(const ::ddmr::RobotStateRow& w) {
   core::RobotReport r;
   r.t = w.stamp_ns();
   r.omega_l = w.omega_l();

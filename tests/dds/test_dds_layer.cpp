@@ -161,19 +161,28 @@ TEST(DdsLayer, telemetry_topic_delivers_every_sample_of_a_burst) {
   ASSERT_TRUE(writer.wait_for_matched(1, 10s));
   ASSERT_TRUE(reader.wait_for_matched(1, 10s));
 
-  constexpr int kCount = 2000;  // written back to back, no pacing
-  for (int i = 1; i <= kCount; ++i) {
+  // Batches of the IDL's largest size (16 rows), written back to back, no pacing.
+  constexpr int kCount = 2000, kRows = 16;
+  for (int i = 0; i < kCount; ++i) {
     ddmr::RobotTelemetry t;
     t.robot_id(1);
-    t.stamp_ns(i);
-    t.mode(1);
+    for (int k = 0; k < kRows; ++k) {
+      ddmr::RobotStateRow row;
+      row.stamp_ns(i * kRows + k + 1);
+      row.mode(1);
+      t.rows().push_back(row);
+    }
     ASSERT_TRUE(writer.write(t));
   }
   EXPECT_TRUE(writer.wait_for_acknowledgments(10s));
   ASSERT_TRUE(inbox.wait_for(10s, [&] { return reader.received() >= kCount; }));
   std::vector<ddmr::RobotTelemetry> got;
   ASSERT_EQ(reader.take(got), static_cast<std::size_t>(kCount));
-  for (int i = 0; i < kCount; ++i) ASSERT_EQ(got[static_cast<std::size_t>(i)].stamp_ns(), i + 1);
+  std::int64_t next = 1;
+  for (const auto& batch : got) {
+    ASSERT_EQ(batch.rows().size(), static_cast<std::size_t>(kRows));
+    for (const auto& row : batch.rows()) ASSERT_EQ(row.stamp_ns(), next++);
+  }
 }
 
 TEST(DdsLayer, profiles_set_the_documented_qos) {

@@ -2,7 +2,8 @@
 # The three processes in lockstep compute what the in-process simulator computes (both
 # run the same node cores): run.csv byte-identical to ddmr-sim's, deterministic across runs, and
 # under an impairment that loses, jitters and reorders the netem's statistics equal the
-# simulator's prediction exactly.
+# simulator's prediction exactly; also when the run ends inside a batch of the robot's
+# telemetry.
 #   tests/integration/test_lockstep_equals_simulator.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -107,5 +108,16 @@ check "model and sensor error, lockstep: exit 0 (${launch_wall} s)" test "$launc
 simulate "$tmp/simerr" "$paper" "${robust[@]}"
 check "model and sensor error: run.csv is byte-identical to ddmr-sim's" cmp "$tmp/err/run.csv" "$tmp/simerr/run.csv"
 check "model and sensor error: it differs from the exact run's" bash -c "! cmp -s '$tmp/err/run.csv' '$tmp/a/run.csv'"
+
+# 7. A run that ends inside a batch of the robot's telemetry (10 rows a DDS sample at
+#    1 kHz): 1.235 s is 123 full batches and one of 5 rows, which the robot sends at the
+#    end. Without it, run.csv would stop at 1.229 s and robot.csv miss its last 5 rows.
+launch "$tmp/part" "$paper" lockstep --set duration=1.235
+check "a partial last telemetry batch, lockstep: exit 0 (${launch_wall} s)" test "$launch_rc" -eq 0
+simulate "$tmp/simpart" "$paper" --set duration=1.235
+check "a partial last telemetry batch: run.csv is byte-identical to ddmr-sim's" \
+  cmp "$tmp/part/run.csv" "$tmp/simpart/run.csv"
+rows=$("$py" "$tools" json "$tmp/part/summary.json" robot_rows)
+check "a partial last telemetry batch: the recorder got all 1235 robot rows (robot_rows $rows)" test "$rows" = 1235
 
 finish
