@@ -68,6 +68,7 @@ void serve_lockstep(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds 
 
 void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall, core::TimeNs spin) {
   const auto started_by = std::chrono::steady_clock::now() + stall;
+  core::SustainedOverrun overrun(app::kOverrunLimit);
   while (!app::stop_requested()) {
     bool all_started = true, all_done = true;
     core::TimeNs wake = std::numeric_limits<core::TimeNs>::max();  // steady clock
@@ -87,6 +88,11 @@ void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds 
       throw std::runtime_error("no run start from robot_id " +
                                ids_where(robots, [](const Served& r) { return !r.node.started(); }) +
                                " within run.discovery_timeout");
+    }
+    // A release already due when the loop looks: it is behind, and will not sleep.
+    const core::TimeNs now = app::steady_now();
+    if (all_started && overrun.update(now, wake <= now)) {
+      app::leave_fifo("netem", "its releases have been due before it could sleep for 1 s without a pause");
     }
     if (!all_started) wake = std::min(wake, app::steady_now() + 10'000'000);  // look for announcements
     // Asleep until `spin` before the release (or until a sample comes), then a spin to

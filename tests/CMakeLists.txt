@@ -1,6 +1,7 @@
 # Test tiers (ctest labels), each in the folder of its name: unit (pure core), sim (the
 # in-process closed loop), tool (the ddmr-sim binary and the plot scripts end to end,
-# tests/tools), dds (the DDS layer in one process), integration (the three processes),
+# tests/tools), dds (the DDS layer in one process), app (the nodes' real-time helpers in
+# one process), integration (the three processes),
 # engine (the compose demo on a Docker engine), docs (links and the README's commands,
 # tests/docs). tests/inject, tests/intruder and
 # tests/security hold helpers of the integration tests. Every test has a timeout.
@@ -109,6 +110,11 @@ target_link_libraries(test_dds_write_allocations PRIVATE ddmr_dds ddmr_app GTest
 target_compile_definitions(test_dds_write_allocations PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(test_dds_write_allocations PROPERTIES ENABLE_EXPORTS ON)
 gtest_discover_tests(test_dds_write_allocations NO_PRETTY_VALUES PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+
+# The nodes' real-time helpers in one process (label app): tests/app/.
+add_executable(test_leave_fifo app/test_leave_fifo.cpp)
+target_link_libraries(test_leave_fifo PRIVATE ddmr_app GTest::gtest_main)
+gtest_discover_tests(test_leave_fifo NO_PRETTY_VALUES PROPERTIES LABELS app TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 
 # The three processes together (label integration): tests/integration/.
 add_subdirectory(integration)

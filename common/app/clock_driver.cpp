@@ -25,12 +25,18 @@ std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, st
 }
 
 core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io,
-                                      core::TimeNs spin) {
+                                      core::TimeNs spin, const char* name) {
   core::LoopTiming timing(node.period());
+  core::SustainedOverrun overrun(kOverrunLimit);
   prefault_stack();
   for (core::TimeNs t = node.first_step(); t < node.end() && !stop_requested(); t += node.period()) {
     sleep_then_spin_until(epoch + t, spin);
-    timing.record(steady_now() - (epoch + t));
+    const core::TimeNs woke = steady_now();
+    timing.record(woke - (epoch + t));
+    // A period or more late: the next deadline has passed too, and the loop will not sleep.
+    if (overrun.update(woke, woke - (epoch + t) >= node.period())) {
+      leave_fifo(name, "the loop has been behind its deadlines for 1 s without a pause");
+    }
     io.drain(steady_now() - epoch);
     node.begin_step(t);
     node.end_step(t);

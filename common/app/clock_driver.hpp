@@ -30,9 +30,10 @@ struct NodeTransport {
 std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, std::chrono::nanoseconds stall);
 
 // Real time: step t runs at epoch + t [steady clock ns], from the node's first step to
-// its end (or a stop); each wake-up sleeps to `spin` before it, then spins. Returns how
-// late each step woke up.
+// its end (or a stop); each wake-up sleeps to `spin` before it, then spins. A loop behind
+// its deadlines for kOverrunLimit without a pause leaves SCHED_FIFO (leave_fifo; `name`
+// is the node's, for the warning). Returns how late each step woke up.
 core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io,
-                                      core::TimeNs spin);
+                                      core::TimeNs spin, const char* name);
 
 }  // namespace ddmr::app

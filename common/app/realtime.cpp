@@ -8,7 +8,10 @@
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <dirent.h>
+
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
@@ -124,6 +127,22 @@ RealtimeState enter_realtime(const RealtimeOptions& o, bool realtime, const char
                state.pinned ? "CPU " + std::to_string(*o.cpu) : std::string("any CPU"),
                state.memory_locked ? "locked" : "not locked", o.spin_us);
   return state;
+}
+
+int leave_fifo(const char* node, const std::string& why) {
+  if (sched_getscheduler(0) != SCHED_FIFO) return 0;
+  int moved = 0;
+  const sched_param normal{};  // priority 0, as SCHED_OTHER requires
+  if (DIR* tasks = opendir("/proc/self/task")) {
+    while (const dirent* entry = readdir(tasks)) {
+      const long tid = std::strtol(entry->d_name, nullptr, 10);
+      if (tid > 0 && sched_setscheduler(static_cast<pid_t>(tid), SCHED_OTHER, &normal) == 0) ++moved;
+    }
+    closedir(tasks);
+  }
+  if (moved == 0 && sched_setscheduler(0, SCHED_OTHER, &normal) == 0) moved = 1;  // no /proc: this thread at least
+  spdlog::warn("{}: {}; {} thread(s) back on the normal scheduler, so that the host keeps its core", node, why, moved);
+  return moved;
 }
 
 void prefault_stack(std::size_t bytes) {

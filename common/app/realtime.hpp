@@ -5,6 +5,7 @@
 // wake-up as a sleep to just before the deadline, then a spin to it. Lockstep runs
 // none of it (it has no deadlines).
 #include <optional>
+#include <string>
 
 #include "core/base/time.hpp"
 
@@ -53,5 +54,16 @@ void prefault_stack(std::size_t bytes = 256 * 1024);
 
 // `spin` must be below the loop's `period` (ConfigError "--spin-us" otherwise).
 void check_spin(const RealtimeOptions& options, core::TimeNs period);
+
+// How long a loop on SCHED_FIFO may stay behind its deadlines without a pause before its
+// process goes back to the normal scheduler (core::SustainedOverrun): long enough that a
+// host stall (tens of ms here) never trips it, short enough that an overloaded node
+// gives its core back within a second instead of hanging the host.
+inline constexpr core::TimeNs kOverrunLimit = 1'000'000'000;  // [ns]
+
+// If the calling thread is on SCHED_FIFO: every thread of the process onto the normal
+// scheduler, and one warning naming `node` and `why`. Returns the threads moved (0 when
+// the process was not on SCHED_FIFO). The run goes on, late but not starving the host.
+int leave_fifo(const char* node, const std::string& why);
 
 }  // namespace ddmr::app

@@ -1,7 +1,8 @@
-// Loop-timing statistics (rttest-like) and lockstep promises.
+// Loop-timing statistics (rttest-like), the overrun guard's rule, and lockstep promises.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "core/link/lockstep.hpp"
 #include "core/link/loop_timing.hpp"
@@ -55,6 +56,29 @@ TEST(Upstream, covers_a_time_only_with_a_promise_and_all_its_samples) {
   u.on_samples(1);
   EXPECT_TRUE(u.finished());
   EXPECT_TRUE(u.covers(1'000'000'000'000));
+}
+
+TEST(SustainedOverrun, trips_once_after_the_limit_of_unbroken_overrun_and_a_pause_starts_the_count_again) {
+  constexpr TimeNs ms = 1'000'000;
+  SustainedOverrun o(1000 * ms);
+  // Behind from 0 to 998 ms, then one wake-up on time: no trip, and the count restarts.
+  for (TimeNs t = 0; t < 999 * ms; t += ms) EXPECT_FALSE(o.update(t, true)) << t;
+  EXPECT_FALSE(o.update(999 * ms, false));
+  for (TimeNs t = 1000 * ms; t < 2000 * ms; t += ms) EXPECT_FALSE(o.update(t, true)) << t;
+  EXPECT_FALSE(o.tripped());
+  EXPECT_TRUE(o.update(2000 * ms, true));  // 1 s behind since 1000 ms
+  EXPECT_TRUE(o.tripped());
+  EXPECT_FALSE(o.update(2001 * ms, true));  // once only
+  EXPECT_FALSE(o.update(5000 * ms, false));
+  EXPECT_TRUE(o.tripped());
+}
+
+TEST(SustainedOverrun, a_loop_that_sleeps_now_and_then_never_trips) {
+  constexpr TimeNs ms = 1'000'000;
+  SustainedOverrun o(100 * ms);
+  for (TimeNs t = 0; t < 10'000 * ms; t += ms) EXPECT_FALSE(o.update(t, t % (50 * ms) != 0)) << t;
+  EXPECT_FALSE(o.tripped());
+  EXPECT_THROW(SustainedOverrun(0), std::invalid_argument);
 }
 
 }  // namespace

@@ -66,4 +66,22 @@ LoopTiming::Report LoopTiming::report() const {
   return r;
 }
 
+SustainedOverrun::SustainedOverrun(TimeNs limit) : limit_(limit) {
+  if (limit <= 0) throw std::invalid_argument("SustainedOverrun: limit must be > 0");
+}
+
+bool SustainedOverrun::update(TimeNs now, bool behind) {
+  if (!behind) {
+    behind_ = false;
+    return false;
+  }
+  if (!behind_) {
+    behind_ = true;
+    behind_since_ = now;
+  }
+  if (tripped_ || now - behind_since_ < limit_) return false;
+  tripped_ = true;
+  return true;
+}
+
 }  // namespace ddmr::core

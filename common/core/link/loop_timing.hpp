@@ -60,4 +60,24 @@ class LoopTiming {
   LatencyStats lateness_;
 };
 
+// Whether a real-time loop has fallen behind for good: at every wake-up for `limit` it
+// found its deadline already past, so it never slept. A SCHED_FIFO process in that state
+// owns its core (the kernel leaves the rest of the host 5 % of it), which is why the
+// nodes then go back to the normal scheduler (app::leave_fifo).
+class SustainedOverrun {
+ public:
+  explicit SustainedOverrun(TimeNs limit);  // [ns] > 0, else std::invalid_argument
+
+  // At each wake-up: the time, and whether the loop is behind. True once, at the first
+  // wake-up `limit` or more after the start of an unbroken run of behind ones.
+  bool update(TimeNs now, bool behind);
+  bool tripped() const { return tripped_; }
+
+ private:
+  TimeNs limit_;
+  bool behind_ = false;
+  TimeNs behind_since_ = 0;
+  bool tripped_ = false;
+};
+
 }  // namespace ddmr::core
