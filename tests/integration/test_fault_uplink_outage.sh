@@ -15,7 +15,7 @@
 # commands (the robot would run on regardless: no mode change, or a cause other than
 # the uplink), an outage episode the netem does not apply (lost < 1000), a grace /
 # recover_after not applied (the instants move; after a host stall longer than
-# overdue_after, only an early re-engagement is caught), a robot that does not
+# overdue_after, only an early grace or re-engagement is caught), a robot that does not
 # re-engage, a re-engagement that is not bumpless enough to keep the voltages within the
 # limit, or a loop that does not re-converge (the tail errors).
 #   tests/integration/test_fault_uplink_outage.sh BUILD_DIR DOMAIN_ID
@@ -51,22 +51,25 @@ t_grace=$(awk 'NR == 1 { print $3 }' "$tmp/changes")
 t_stopping=$(awk '$2 == "stopping" { print $3; exit }' "$tmp/changes")
 t_closed=$(awk '$2 == "closed_loop" { print $3; exit }' "$tmp/changes")
 cause=$(awk 'NR == 1 { $1 = $2 = $3 = ""; sub(/^ +/, ""); print }' "$tmp/changes")
+stop_cause=$(awk '$2 == "stopping" { $1 = $2 = $3 = ""; sub(/^ +/, ""); print; exit }' "$tmp/changes")
 echo "  measured: grace at $t_grace s ($cause), stopping at $t_stopping s, closed_loop at $t_closed s"
-check "left closed loop at 3.3 <= $t_grace <= 3.45 s (heading 2.999 due 3.294 + 0.05 overdue + tau_down)" \
-  awk -v t="${t_grace:-x}" 'BEGIN { exit !(t ~ /^[0-9.]+$/ && t >= 3.3 && t <= 3.45) }'
-check "the cause names the uplink ('$cause')" matches "$cause" '\(uplink\)'
-check "stopping a grace of 0.2 s later ($t_stopping s)" \
-  awk -v a="${t_stopping:-x}" -v b="${t_grace:-0}" 'BEGIN { exit !(a ~ /^[0-9.]+$/ && a - b >= 0.199 && a - b <= 0.201) }'
-# A host stall longer than overdue_after (0.05 s) while the robot waits out recover_after
-# makes an input overdue and restarts the wait: that is the watchdog doing its job, so
-# after such a stall the re-engagement need only come before the tail that must track.
+# A host stall longer than overdue_after (0.05 s) makes an input overdue however right
+# the code is: that is the watchdog doing its job. After such a stall the grace may begin
+# before the outage's heading is overdue (then the uplink is the cause of the stop, not
+# of the grace), and the re-engagement, whose recover_after wait a stall restarts, need
+# only come before the tail that must track.
 stall=$(largest_stall_ms "$out")
 echo "  measured: the longest hold-up of a node by the host: ${stall:-?} ms (netem release error, loop timing)"
-latest=4.6
+earliest=3.3 latest=4.6 uplink_named="$cause"
 if awk -v s="${stall:-0}" 'BEGIN { exit !(s >= 45) }'; then
-  latest=5.5
-  echo "  a stall of ${stall} ms >= 45 ms can make an input overdue: re-engagement allowed until $latest s"
+  earliest=3.0 latest=5.5 uplink_named="$cause / $stop_cause"
+  echo "  a stall of ${stall} ms >= 45 ms can make an input overdue: grace from $earliest s, re-engagement until $latest s"
 fi
+check "left closed loop at $earliest <= $t_grace <= 3.45 s (heading 2.999 due 3.294 + 0.05 overdue + tau_down)" \
+  awk -v t="${t_grace:-x}" -v lo="$earliest" 'BEGIN { exit !(t ~ /^[0-9.]+$/ && t >= lo && t <= 3.45) }'
+check "the cause names the uplink ('$uplink_named')" matches "$uplink_named" '\(uplink\)'
+check "stopping a grace of 0.2 s later ($t_stopping s)" \
+  awk -v a="${t_stopping:-x}" -v b="${t_grace:-0}" 'BEGIN { exit !(a ~ /^[0-9.]+$/ && a - b >= 0.199 && a - b <= 0.201) }'
 check "re-engaged at 4.49 <= $t_closed <= $latest s (outage end 4.0 + tau 0.3 + recover_after 0.2)" \
   awk -v t="${t_closed:-x}" -v hi="$latest" 'BEGIN { exit !(t ~ /^[0-9.]+$/ && t >= 4.49 && t <= hi) }'
 summary=$("$py" "$tools" json "$out/robot_summary.json" mode_changes stops reengagements final_mode)
