@@ -6,6 +6,7 @@
 #include <string>
 
 #include "app/node_app.hpp"
+#include "app/realtime.hpp"
 #include "app/steady_clock.hpp"
 
 namespace ddmr::netem {
@@ -94,7 +95,7 @@ void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds 
     if (all_started && overrun.update(now, wake <= now)) {
       app::leave_fifo("netem", "its releases have been due before it could sleep for 1 s without a pause");
     }
-    if (!all_started) wake = std::min(wake, app::steady_now() + 10'000'000);  // look for announcements
+    if (!all_started) wake = std::min(wake, now + 10'000'000);  // look for announcements
     // Asleep until `spin` before the release (or until a sample comes), then a spin to
     // it that any arrival ends: the release does not wait for the timer's wake-up latency.
     const auto ready = [&] { return anything_received(robots) || app::stop_requested(); };
