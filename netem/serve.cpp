@@ -93,7 +93,11 @@ void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds 
     // A release already due when the loop looks: it is behind, and will not sleep.
     const core::TimeNs now = app::steady_now();
     if (all_started && overrun.update(now, wake <= now)) {
-      app::leave_fifo("netem", "its releases have been due before it could sleep for 1 s without a pause");
+      const int moved = app::leave_fifo();
+      for (auto& [id, r] : robots) {  // in each robot's record: the netem served them all late
+        r->ports.event(
+            app::overrun_event(now - r->node.epoch(), "the netem's releases have been due before it could sleep", moved));
+      }
     }
     if (!all_started) wake = std::min(wake, now + 10'000'000);  // look for announcements
     // Asleep until `spin` before the release (or until a sample comes), then a spin to

@@ -112,9 +112,9 @@ set_target_properties(test_dds_write_allocations PROPERTIES ENABLE_EXPORTS ON)
 gtest_discover_tests(test_dds_write_allocations NO_PRETTY_VALUES PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 
 # The nodes' real-time helpers in one process (label app): tests/app/.
-add_executable(test_leave_fifo app/test_leave_fifo.cpp)
-target_link_libraries(test_leave_fifo PRIVATE ddmr_app GTest::gtest_main)
-gtest_discover_tests(test_leave_fifo NO_PRETTY_VALUES PROPERTIES LABELS app TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+add_executable(test_realtime_loop app/test_realtime_loop.cpp)
+target_link_libraries(test_realtime_loop PRIVATE ddmr_app GTest::gtest_main)
+gtest_discover_tests(test_realtime_loop NO_PRETTY_VALUES PROPERTIES LABELS app TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 
 # The three processes together (label integration): tests/integration/.
 add_subdirectory(integration)

@@ -25,7 +25,7 @@ std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, st
 }
 
 core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io,
-                                      core::TimeNs spin, const char* name) {
+                                      core::TimeNs spin, const ReportEvent& report) {
   core::LoopTiming timing(node.period());
   core::SustainedOverrun overrun(kOverrunLimit);
   prefault_stack();
@@ -35,7 +35,7 @@ core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epo
     timing.record(woke - (epoch + t));
     // A period or more late: the next deadline has passed too, and the loop will not sleep.
     if (overrun.update(woke, woke - (epoch + t) >= node.period())) {
-      leave_fifo(name, "the loop has been behind its deadlines for 1 s without a pause");
+      report(overrun_event(t, "the loop has been behind its deadlines", leave_fifo()));
     }
     io.drain(steady_now() - epoch);
     node.begin_step(t);

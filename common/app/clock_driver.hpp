@@ -10,6 +10,7 @@
 #include "core/base/time.hpp"
 #include "core/link/lockstep.hpp"
 #include "core/link/loop_timing.hpp"
+#include "core/nodes/messages.hpp"
 
 namespace ddmr::app {
 
@@ -29,11 +30,14 @@ struct NodeTransport {
 // within `stall`. Returns how often the node waited.
 std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, std::chrono::nanoseconds stall);
 
+// How a node reports an event of its loop (logged and published, as its core's are).
+using ReportEvent = std::function<void(const core::Event&)>;
+
 // Real time: step t runs at epoch + t [steady clock ns], from the node's first step to
 // its end (or a stop); each wake-up sleeps to `spin` before it, then spins. A loop behind
-// its deadlines for kOverrunLimit without a pause leaves SCHED_FIFO (leave_fifo; `name`
-// is the node's, for the warning). Returns how late each step woke up.
+// its deadlines for kOverrunLimit without a pause leaves SCHED_FIFO (leave_fifo) and
+// reports it once (overrun_event, kind "loop_overrun"). Returns how late each step woke up.
 core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io,
-                                      core::TimeNs spin, const char* name);
+                                      core::TimeNs spin, const ReportEvent& report);
 
 }  // namespace ddmr::app

@@ -129,7 +129,7 @@ RealtimeState enter_realtime(const RealtimeOptions& o, bool realtime, const char
   return state;
 }
 
-int leave_fifo(const char* node, const std::string& why) {
+int leave_fifo() {
   if (sched_getscheduler(0) != SCHED_FIFO) return 0;
   int moved = 0;
   const sched_param normal{};  // priority 0, as SCHED_OTHER requires
@@ -141,8 +141,15 @@ int leave_fifo(const char* node, const std::string& why) {
     closedir(tasks);
   }
   if (moved == 0 && sched_setscheduler(0, SCHED_OTHER, &normal) == 0) moved = 1;  // no /proc: this thread at least
-  spdlog::warn("{}: {}; {} thread(s) back on the normal scheduler, so that the host keeps its core", node, why, moved);
   return moved;
+}
+
+core::Event overrun_event(core::TimeNs t, const std::string& what, int moved) {
+  std::string text = what + " for " + std::to_string(kOverrunLimit / 1'000'000) + " ms without a pause";
+  text += moved > 0 ? "; " + std::to_string(moved) + " thread(s) back on the normal scheduler, so that the host keeps "
+                          "its core"
+                    : " (on the normal scheduler already)";
+  return core::Event{t, core::Severity::kWarning, "loop_overrun", text};
 }
 
 void prefault_stack(std::size_t bytes) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/base/time.hpp"
+#include "core/nodes/messages.hpp"
 
 namespace CLI {
 class App;
@@ -62,8 +63,12 @@ void check_spin(const RealtimeOptions& options, core::TimeNs period);
 inline constexpr core::TimeNs kOverrunLimit = 1'000'000'000;  // [ns]
 
 // If the calling thread is on SCHED_FIFO: every thread of the process onto the normal
-// scheduler, and one warning naming `node` and `why`. Returns the threads moved (0 when
-// the process was not on SCHED_FIFO). The run goes on, late but not starving the host.
-int leave_fifo(const char* node, const std::string& why);
+// scheduler. Returns the threads moved (0 when the process was not on SCHED_FIFO). The
+// run goes on, late but not starving the host; overrun_event() says so.
+int leave_fifo();
+
+// The event of a loop found behind for good at run time `t`: `what` fell behind (e.g.
+// "the loop has been behind its deadlines"), and leave_fifo moved `moved` threads.
+core::Event overrun_event(core::TimeNs t, const std::string& what, int moved);
 
 }  // namespace ddmr::app
