@@ -32,9 +32,8 @@ core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epo
   for (core::TimeNs t = node.first_step(); t < node.end() && !stop_requested(); t += node.period()) {
     sleep_then_spin_until(epoch + t, spin);
     const core::TimeNs woke = steady_now();
-    timing.record(woke - (epoch + t));
-    // A period or more late: the next deadline has passed too, and the loop will not sleep.
-    if (overrun.update(woke, woke - (epoch + t) >= node.period())) {
+    const bool missed = timing.record(woke - (epoch + t));
+    if (overrun.update(woke, missed)) {
       report(overrun_event(t, "the loop has been behind its deadlines", leave_fifo()));
     }
     io.drain(steady_now() - epoch);

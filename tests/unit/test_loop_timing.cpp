@@ -30,8 +30,8 @@ TEST(LoopTiming, reports_min_mean_stddev_p99_max_and_missed_deadlines) {
 
 TEST(LoopTiming, early_wakeups_and_huge_latencies_are_counted_without_unbounded_memory) {
   LoopTiming t(1'000'000);
-  t.record(-5'000);
-  t.record(5'000'000'000);  // 5 s: beyond the histogram, still counted
+  EXPECT_FALSE(t.record(-5'000));
+  EXPECT_TRUE(t.record(5'000'000'000));  // 5 s: beyond the histogram, still counted; a missed deadline
   const LoopTiming::Report r = t.report();
   EXPECT_EQ(r.samples, 2u);
   EXPECT_EQ(r.missed, 1u);

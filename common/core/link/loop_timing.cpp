@@ -48,9 +48,11 @@ LoopTiming::LoopTiming(TimeNs period) : period_(period) {
   lateness_.prepare();
 }
 
-void LoopTiming::record(TimeNs lateness) {
-  if (lateness >= period_) ++missed_;
+bool LoopTiming::record(TimeNs lateness) {
+  const bool missed = lateness >= period_;
+  if (missed) ++missed_;
   lateness_.add(lateness);
+  return missed;
 }
 
 LoopTiming::Report LoopTiming::report() const {

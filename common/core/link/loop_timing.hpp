@@ -43,8 +43,9 @@ class LoopTiming {
  public:
   explicit LoopTiming(TimeNs period);  // prepared (LatencyStats::prepare): used in real time only
 
-  // `lateness` = actual wake-up time - deadline [ns] (negative if early).
-  void record(TimeNs lateness);
+  // `lateness` = actual wake-up time - deadline [ns] (negative if early). True if the
+  // deadline was missed: the next one has passed too, so the loop will not sleep.
+  bool record(TimeNs lateness);
 
   struct Report {
     TimeNs period = 0;
