@@ -29,8 +29,11 @@ void to_json(json& j, const LinkStats& s) {
            {"release_error_min_ns", s.release_error_min},
            {"release_error_mean_ns", s.release_error_mean},
            {"release_error_p99_ns", s.release_error_p99},
-           {"release_error_max_ns", s.release_error_max}};
+           {"release_error_max_ns", s.release_error_max},
+           {"released_past_gate", s.released_past_gate}};
 }
+
+void to_json(json& j, const PastGateRelease& r) { j = json{{"scheduled_ns", r.scheduled}, {"actual_ns", r.actual}}; }
 
 void to_json(json& j, const LoopTiming::Report& r) {
   j = json{{"period_ns", r.period}, {"samples", r.samples},     {"missed", r.missed},
@@ -86,6 +89,9 @@ void to_json(json& j, const NetemSummary& s) {
            {"uplink", s.uplink},
            {"loopback", s.loopback},
            {"downlink", s.downlink},
+           {"past_gate",
+            {{"uplink", s.uplink_past_gate}, {"loopback", s.loopback_past_gate}, {"downlink", s.downlink_past_gate}}},
+           {"epoch_steady_ns", app::or_null(s.epoch)},
            {"clock_offset", s.clock_offset},
            {"joined_at", app::or_null(s.joined_at)},
            {"foreign_samples", s.foreign_samples},

@@ -286,6 +286,25 @@ def cmd_ordered(path, *keys):
     return 0 if all(a <= b for a, b in zip(values, values[1:])) else 1
 
 
+def cmd_past_gate(netem_summary, kept):
+    """past_gate netem_summary.json KEPT (real time): for each link, the releases kept as
+    past their gate are the first min(released_past_gate, KEPT), each with scheduled_ns <
+    actual_ns and in time order, and the run's steady-clock epoch is there; prints the
+    counts."""
+    with open(netem_summary) as f:
+        tree = json.load(f)
+    ok = isinstance(tree.get("epoch_steady_ns"), int) and tree["epoch_steady_ns"] > 0
+    counts = []
+    for link in ("uplink", "loopback", "downlink"):
+        count, kept_rows = tree[link]["released_past_gate"], tree["past_gate"][link]
+        counts.append("%s %d" % (link, count))
+        actual = [r["actual_ns"] for r in kept_rows]
+        ok = ok and len(kept_rows) == min(count, int(kept)) and actual == sorted(actual)
+        ok = ok and all(r["scheduled_ns"] < r["actual_ns"] for r in kept_rows)
+    print(", ".join(counts) + ("" if ok else " (inconsistent)"))
+    return 0 if ok else 1
+
+
 def cmd_bernoulli(netem_summary, link, p):
     """bernoulli netem_summary.json LINK P: lost / received within 4 binomial sigmas of P."""
     s = netem_stats(netem_summary)[link]

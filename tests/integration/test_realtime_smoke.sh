@@ -41,6 +41,8 @@ for link in uplink loopback downlink; do
   check "netem_summary.json: $link release error min <= p99 <= max" \
     tool ordered "$netem" "$link.release_error_min_ns" "$link.release_error_p99_ns" "$link.release_error_max_ns"
 done
+check "netem_summary.json: the releases past their gate are counted and the first ones kept, with the run's epoch" \
+  tool past_gate "$netem" 256
 received=$("$py" "$tools" json "$netem" uplink.received loopback.received downlink.received)
 check "netem: every heading and command received (uplink, loop-back, downlink: $received)" \
   test "$received" = "3000 3000 3000"

@@ -310,13 +310,34 @@ TEST(NetemPlayoutBuffer, release_error_statistics_from_known_inputs) {
   EXPECT_EQ(s.release_errors, 0u);
   EXPECT_EQ(s.release_error_max, 0);
   EXPECT_EQ(s.release_error_p99, 0);
-  for (TimeNs e = 1; e <= 100; ++e) b.record_release_error(e * kUs);  // 1..100 us
+  for (TimeNs e = 1; e <= 100; ++e) b.record_release(Buffer::Released{0, 0, 0}, e * kUs);  // 1..100 us late
   s = b.stats();
   EXPECT_EQ(s.release_errors, 100u);
   EXPECT_EQ(s.release_error_min, 1 * kUs);
   EXPECT_EQ(s.release_error_max, 100 * kUs);
   EXPECT_DOUBLE_EQ(s.release_error_mean, 50.5 * kUs);
   EXPECT_EQ(s.release_error_p99, 99 * kUs);  // the 99th smallest of 100
+}
+
+TEST(NetemPlayoutBuffer, a_release_after_its_gate_is_counted_and_its_times_kept) {
+  Buffer b(link(10 * kMs, 2 * kMs, ImpairmentParams{}));
+  b.prepare_realtime(16);
+  // Due at stamp + hold - lead = 8 ms; the gate is stamp + hold = 10 ms.
+  const Buffer::Released x{0, 0, 8 * kMs};
+  b.record_release(x, 8 * kMs + 150 * kUs);  // 150 us late: inside the lead
+  b.record_release(x, 10 * kMs);             // at the gate itself: still in time
+  EXPECT_EQ(b.stats().released_past_gate, 0u);
+  EXPECT_TRUE(b.past_gate().empty());
+  b.record_release(x, 10 * kMs + 1);  // 1 ns past it
+  ASSERT_EQ(b.past_gate().size(), 1u);
+  EXPECT_EQ(b.past_gate()[0].scheduled, 8 * kMs);
+  EXPECT_EQ(b.past_gate()[0].actual, 10 * kMs + 1);
+  // Counted whatever their number; kept up to kPastGateKept, the first ones.
+  for (std::size_t i = 0; i < Buffer::kPastGateKept + 10; ++i) b.record_release(x, 20 * kMs + static_cast<TimeNs>(i));
+  EXPECT_EQ(b.stats().released_past_gate, Buffer::kPastGateKept + 11);
+  ASSERT_EQ(b.past_gate().size(), Buffer::kPastGateKept);
+  EXPECT_EQ(b.past_gate()[1].actual, 20 * kMs);
+  EXPECT_EQ(b.stats().release_errors, Buffer::kPastGateKept + 13);
 }
 
 TEST(NetemPlayoutBuffer, release_error_p99_is_the_overflow_bin_only_when_over_one_percent_is_there) {

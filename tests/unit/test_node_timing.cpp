@@ -152,6 +152,27 @@ TEST_F(RealtimeNetem, nothing_is_served_before_the_robots_run_start) {
   EXPECT_EQ(netem.epoch(), 7 * kSecond);
 }
 
+TEST_F(RealtimeNetem, a_release_that_leaves_after_its_gate_is_in_the_summary_with_the_run_epoch) {
+  start();
+  const TimeNs stamp = 10 * kMs, gate = stamp + 50 * kMs;  // the downlink's hold
+  netem.on_raw_command(CommandMessage{1, 1, stamp, CommandSample{0.5, 1.0, 0.0, 0.0, {}}}, stamp + kMs);
+  netem.on_raw_command(CommandMessage{1, 2, stamp + kMs, CommandSample{0.5, 1.0, 0.0, 0.0, {}}}, stamp + 2 * kMs);
+  // The loop wakes at the first one's release (58 ms) and each write takes 1.5 ms: the
+  // first leaves at 59.5 ms, before its gate at 60 ms; the second at 61.001 ms, 1 us
+  // after its gate at 61 ms.
+  now = gate - kLead;
+  std::function<TimeNs()> slow_writes = [this] { return now += 3 * kLead / 4 + 500; };
+  netem.advance_realtime(gate, slow_writes);
+  ASSERT_EQ(ports.downlinks.size(), 2u);
+  const NetemSummary s = netem.summary();
+  EXPECT_EQ(s.downlink.released_past_gate, 1u);
+  ASSERT_EQ(s.downlink_past_gate.size(), 1u);
+  EXPECT_EQ(s.downlink_past_gate[0].scheduled, gate + kMs - kLead);
+  EXPECT_EQ(s.downlink_past_gate[0].actual, gate + kMs + 1000);
+  EXPECT_TRUE(s.uplink_past_gate.empty());
+  EXPECT_EQ(s.epoch, 7 * kSecond);
+}
+
 TEST_F(RealtimeNetem, a_sample_on_time_is_released_at_stamp_plus_hold_minus_lead_and_not_a_ns_before) {
   start();
   const TimeNs stamp = 10 * kMs;

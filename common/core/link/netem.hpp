@@ -214,11 +214,21 @@ struct LinkStats {
   std::uint64_t reordered = 0;         // samples whose emulated arrival order differs from stamp order
   std::uint64_t truncated = 0;         // copies whose negative delay draw became 0
   std::uint64_t delivered = 0;         // samples released
-  std::uint64_t release_errors = 0;    // record_release_error() calls
+  std::uint64_t release_errors = 0;    // record_release() calls
   TimeNs release_error_min = 0;        // [ns]
   double release_error_mean = 0.0;     // [ns]
   TimeNs release_error_p99 = 0;        // [ns], 1 us resolution
   TimeNs release_error_max = 0;        // [ns]
+  std::uint64_t released_past_gate = 0;  // released after stamp + hold: late at the consumer
+                                         // whatever the transport (real time only)
+};
+
+// A release that left after its consumer's gate (stamp + hold), in the netem's run time:
+// when it was due to leave and when it did. Kept so that a late release can be set
+// beside what the host did at that moment (bench/run.sh's timer probe).
+struct PastGateRelease {
+  TimeNs scheduled = 0;  // [ns]
+  TimeNs actual = 0;     // [ns]
 };
 
 // Timestamp-and-hold behind the impairment. For every offered sample: the impairment
@@ -325,13 +335,25 @@ class PlayoutBuffer {
     stats_.delivered += out.size() - first;
   }
 
-  // The caller's actual minus scheduled release time of a released sample [ns].
-  void record_release_error(TimeNs error) { release_errors_.add(error); }
-  // Real time, before the first offer: the release-error histogram, and room for
-  // `samples` pending samples (a link holds at most hold / period + 1 at once), so that
-  // neither the first release nor a new high of pending samples allocates.
+  // The caller sent `x` out at `actual` [ns] (real time): its release error (actual -
+  // scheduled), and whether it left after its consumer's gate at stamp + hold. The first
+  // kPastGateKept such releases are kept (past_gate()); the count covers them all.
+  void record_release(const Released& x, TimeNs actual) {
+    release_errors_.add(actual - x.release_at);
+    if (actual <= x.stamp + params_.hold) return;
+    ++stats_.released_past_gate;
+    if (past_gate_.size() < kPastGateKept) past_gate_.push_back(PastGateRelease{x.release_at, actual});
+  }
+  static constexpr std::size_t kPastGateKept = 256;
+  const std::vector<PastGateRelease>& past_gate() const { return past_gate_; }
+
+  // Real time, before the first offer: the release-error histogram, the kept late
+  // releases, and room for `samples` pending samples (a link holds at most hold / period
+  // + 1 at once), so that neither the first release nor a new high of pending samples
+  // nor a late release allocates.
   void prepare_realtime(std::size_t samples) {
     release_errors_.prepare();
+    past_gate_.reserve(kPastGateKept);
     pending_.reserve(samples);
   }
 
@@ -411,6 +433,7 @@ class PlayoutBuffer {
   TimeNs forgotten_max_arrival_ = kNoArrival;
   LinkStats stats_;
   LatencyStats release_errors_;  // actual - scheduled release time
+  std::vector<PastGateRelease> past_gate_;
 };
 
 }  // namespace ddmr::core

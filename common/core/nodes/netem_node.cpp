@@ -145,7 +145,7 @@ void NetemNode::release_headings(PlayoutBuffer<HeadingSample>& link, bool to_upl
     } else {
       ports_.loopback(m);
     }
-    if (clock != nullptr) link.record_release_error((*clock)() - x.release_at);
+    if (clock != nullptr) link.record_release(x, (*clock)());
   }
 }
 
@@ -156,7 +156,7 @@ void NetemNode::release_commands(TimeNs now, const std::function<TimeNs()>* cloc
     CommandMessage m = x.payload;
     m.seq = ++downlink_sent_;
     ports_.downlink(m);
-    if (clock != nullptr) links_.downlink().record_release_error((*clock)() - x.release_at);
+    if (clock != nullptr) links_.downlink().record_release(x, (*clock)());
   }
 }
 
@@ -175,6 +175,10 @@ NetemSummary NetemNode::summary() const {
   s.uplink = links_.uplink().stats();
   s.loopback = links_.loopback().stats();
   s.downlink = links_.downlink().stats();
+  s.uplink_past_gate = links_.uplink().past_gate();
+  s.loopback_past_gate = links_.loopback().past_gate();
+  s.downlink_past_gate = links_.downlink().past_gate();
+  if (epoch_ && scenario_.run.clock == ClockMode::kRealTime) s.epoch = *epoch_;
   s.clock_offset = offset_;
   s.joined_at = joined_at_;
   s.foreign_samples = foreign_;

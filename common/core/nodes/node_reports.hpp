@@ -82,6 +82,9 @@ struct NetemSummary {
   std::uint32_t robot_id = 0;
   std::string clock;
   LinkStats uplink, loopback, downlink;
+  // Real time: the first releases of each link that left after their gate (run time).
+  std::vector<PastGateRelease> uplink_past_gate, loopback_past_gate, downlink_past_gate;
+  std::optional<TimeNs> epoch;            // real time: the run's start on this host's steady clock [ns]
   ClockOffset clock_offset;               // real time only (n = 0 in lockstep)
   std::optional<double> joined_at;        // [s] when the netem joined the run in progress
   std::uint64_t foreign_samples = 0;      // in this robot's partition, naming another robot_id
