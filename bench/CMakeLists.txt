@@ -10,3 +10,7 @@ target_link_libraries(bench_netem_load PRIVATE ddmr_app ddmr_dds CLI11::CLI11)
 add_executable(bench_dds_probe dds_probe.cpp)
 target_link_libraries(bench_dds_probe PRIVATE ddmr_dds CLI11::CLI11 fmt::fmt)
 
+
+# The host's timer floor with timestamps, run beside the main job (bench/run.sh).
+add_executable(bench_timer_floor timer_floor.cpp)
+target_link_libraries(bench_timer_floor PRIVATE ddmr_app CLI11::CLI11 fmt::fmt)

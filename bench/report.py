@@ -82,9 +82,10 @@ def netem_table(path):
     with open(path) as f:
         for line in f:
             parts = line.split()
-            if len(parts) == 5 and parts[0].isdigit():
+            if len(parts) == 6 and parts[0].isdigit():
                 rows.append({"robots": int(parts[0]), "worst_p99_us": float(parts[1]),
-                             "median_p99_us": float(parts[2]), "late": int(parts[3]), "received": int(parts[4])})
+                             "median_p99_us": float(parts[2]), "late": int(parts[3]), "received": int(parts[4]),
+                             "past_gate": int(parts[5])})
             m = re.search(r"bound (?:<=|≤)? ?.*: (\d+)$", line)
             if line.startswith("largest N") and m:
                 best = int(m.group(1))
@@ -156,6 +157,12 @@ def collect(out):
                      "rss": {p: rss_of(os.path.join(out, "rss", "realtime"), p) for p in ("robot", "netem", "operator")}}
     inproc = read_json(os.path.join(out, "tau", "paper-inprocess", "summary.json"))
     r["realtime"]["inprocess_max_abs_err_y2"] = inproc["max_abs_err_y2"]
+    # The releases past their gate (run time) with the run's epoch, and the timer probe
+    # that ran beside the job (steady clock): bench_timer_floor.
+    r["realtime"]["past_gate"] = {name: {"count": netem[name]["released_past_gate"],
+                                         "kept": netem["past_gate"][name]} for name in ("uplink", "loopback", "downlink")}
+    r["realtime"]["epoch_steady_ns"] = netem["epoch_steady_ns"]
+    r["timer_probe"] = read_json(os.path.join(out, "timer_floor.json"))
     # The scheduler the nodes ran on, as the netem's log names it ("netem: real time:
     # SCHED_FIFO 20, ..." or "netem: real time: normal scheduler, ...").
     with open(os.path.join(rt, "logs", "netem.log")) as f:
@@ -218,6 +225,31 @@ def scenario_rates(path):
     return rates
 
 
+def judge_past_gate(rt, probe):
+    """The lead target, moment by moment: "no late sample at the default lead whenever the
+    host's timer max is below the lead". A release the netem made after its gate (stamp +
+    hold: no transport can bring it in time) is excused when the timer probe, on any CPU,
+    was itself held back by the lead or more across the same interval, from the release's
+    due time to its actual one; every other one counts against the target. Only the first
+    releases of each link are kept (netem_summary.json), so only those are judged."""
+    stalls = [(d, d + late) for _, d, late in probe["stalls"] if late >= LEAD_US * 1e3]
+    epoch = rt["epoch_steady_ns"]
+    judged = excused = 0
+    for link in rt["past_gate"].values():
+        for x in link["kept"]:
+            start, end = epoch + x["scheduled_ns"], epoch + x["actual_ns"]
+            judged += 1
+            if any(a <= end and start <= b for a, b in stalls):
+                excused += 1
+    past_gate = sum(l["count"] for l in rt["past_gate"].values())
+    return {"past_gate": past_gate, "past_gate_per_link": {n: l["count"] for n, l in rt["past_gate"].items()},
+            "past_gate_judged": judged, "past_gate_during_stall": excused,
+            "past_gate_unexcused": judged - excused, "probe_stalls_over_lead": len(stalls),
+            "probe_max_us": max(t["max_us"] for t in probe["threads"]),
+            "probe_scheduler": ", ".join(sorted({t["scheduler"] for t in probe["threads"]})),
+            "late_target_met": judged == past_gate and judged - excused == 0}
+
+
 def derive(r):
     """Ratios to the floors and the targets, from the measured figures only."""
     floor = r["cyclictest"]["other"]
@@ -232,7 +264,8 @@ def derive(r):
     d["hop_p50_to_raw"] = {t: r["hop"]["ddmr_%s_udp" % t]["p50_us"] / r["hop"]["raw_%s_udp" % t]["p50_us"]
                            for t in ("heading", "command")}
     d["hop_target_met"] = all(v <= TARGETS["hop_to_raw"] for v in d["hop_p50_to_raw"].values())
-    # The netem: within the bound means worst p99 <= 1.2x cyclictest p99, and no late sample.
+    # The netem: within the bound means worst p99 <= 1.2x cyclictest p99, and no release
+    # after its gate (a sample that came in late from its source is the source's, counted apart).
     bound = TARGETS["netem_p99_to_cyclictest"] * floor["p99_us"]
     d["netem_bound_us"] = bound
     served = 0
@@ -240,7 +273,7 @@ def derive(r):
         for row in n["rows"]:
             row["ratio_to_cyclictest"] = row["worst_p99_us"] / floor["p99_us"]
             row["late_fraction"] = row["late"] / row["received"] if row["received"] else None
-            row["within"] = row["worst_p99_us"] <= bound and row["late"] == 0
+            row["within"] = row["worst_p99_us"] <= bound and row["past_gate"] == 0
             if row["within"]:
                 served = max(served, row["robots"])
     d["robots_within_bound"] = served
@@ -256,8 +289,7 @@ def derive(r):
     d["lead_floor_name"] = "SCHED_FIFO, as the nodes ran" if fifo_nodes else "SCHED_OTHER, as the nodes ran"
     d["lead_condition"] = d["lead_floor"]["max_us"] < LEAD_US
     one = r["netem"][min(r["netem"])]["rows"][0]
-    d["late_at_lead"] = d["realtime_late"] + one["late"]
-    d["late_target_met"] = (not d["lead_condition"]) or d["late_at_lead"] == 0
+    d.update(judge_past_gate(r["realtime"], r["timer_probe"]))
     d["netem_1robot_ratio"] = one["ratio_to_cyclictest"]
     if "fifo" in r["cyclictest"]:
         d["netem_1robot_ratio_fifo"] = one["worst_p99_us"] / r["cyclictest"]["fifo"]["p99_us"]
@@ -321,19 +353,22 @@ def markdown(r, d, plots):
                  "(means %.2f×, %.2f×) | %s |" %
                  (d["hop_p50_to_raw"]["heading"], d["hop_p50_to_raw"]["command"], d["hop_mean_to_raw"]["heading"],
                   d["hop_mean_to_raw"]["command"], yes(d["hop_target_met"])))
-    lines.append("| no late sample at the default lead (2 ms) when cyclictest max < lead | cyclictest max %d µs (%s: %s); "
-                 "late: %d in the main job, %d in the 1-robot netem run | %s |" %
-                 (d["lead_floor"]["max_us"], d["lead_floor_name"],
-                  "below the lead" if d["lead_condition"] else "above the lead: the condition does not hold",
-                  d["realtime_late"], one["late"],
-                  yes(d["late_target_met"]) if d["lead_condition"] else "not testable on this host (none late)"
-                  if d["late_at_lead"] == 0 else "not testable on this host"))
+    per_link = d["past_gate_per_link"]
+    lines.append("| no late sample at the default lead (2 ms) while the host's timer stays below the lead | main job: "
+                 "%d releases after their gate (uplink %d, loop-back %d, downlink %d)%s; %d of them while the timer "
+                 "probe beside it (%s, a thread per CPU) was itself held back %d µs or more, %d while it was not. "
+                 "The probe's max %.0f µs, %d stalls over the lead; cyclictest before the job: max %d µs (%s) | %s |" %
+                 (d["past_gate"], per_link["uplink"], per_link["loopback"], per_link["downlink"],
+                  "" if d["past_gate_judged"] == d["past_gate"] else ", the first %d judged" % d["past_gate_judged"],
+                  d["past_gate_during_stall"], d["probe_scheduler"], LEAD_US, d["past_gate_unexcused"],
+                  d["probe_max_us"], d["probe_stalls_over_lead"], d["lead_floor"]["max_us"], d["lead_floor_name"],
+                  yes(d["late_target_met"])))
     lines.append("| lockstep ≥ 10× real time | %.1f× (floor, 2 serial hops per period: %.1f×; ceiling, in process: %.0f×) | %s |" %
                  (r["lockstep"]["median_x"], d["lockstep_serial_floor_x"], d["lockstep_compute_ceiling_x"],
                   yes(d["lockstep_target_met"])))
     lines.append("| in process ≥ 200× real time | %.0f× | %s |" % (r["inprocess"]["median_x"],
                                                                    yes(d["inprocess_target_met"])))
-    lines.append("| ≥ 16 robots within the release bound (p99 ≤ %.0f µs, none late) | %d | %s |" %
+    lines.append("| ≥ 16 robots within the release bound (p99 ≤ %.0f µs, none released past its gate) | %d | %s |" %
                  (d["netem_bound_us"], d["robots_within_bound"], yes(d["robots_target_met"])))
     lines.append("")
 
@@ -369,9 +404,10 @@ def markdown(r, d, plots):
                      (name, f1(l["min_us"]), f1(l["mean_us"]), f1(l["p99_us"]), f1(l["max_us"]),
                       l["p99_us"] / c["p99_us"], f1(l["sd_us"]), l["missed"], l["samples"]))
     for name, l in rt["links"].items():
-        lines.append("| netem release, %s, main job | %s | | %s | %s | %s | %.2f | late %d of %d |" %
-                     (name, f1(l["min_us"]), f1(l["mean_us"]), f1(l["p99_us"]), f1(l["max_us"]),
-                      d["realtime_link_ratio"][name], l["late"], l["received"]))
+        lines.append("| netem release, %s, main job | %s | | %s | %s | %s | %.2f | past the gate %d, came in late %d, "
+                     "of %d |" % (name, f1(l["min_us"]), f1(l["mean_us"]), f1(l["p99_us"]), f1(l["max_us"]),
+                                  d["realtime_link_ratio"][name], d["past_gate_per_link"][name], l["late"],
+                                  l["received"]))
     lines += ["", "The main job: `deploy/launch.sh --scenario deploy/scenarios/paper-network.yaml` in real time "
               "(τ split 0.295 / 0.005 s, the model-based holds), the nodes on %s; max |y2 − y_m| = %.3g rad "
               "(`ddmr-sim` on the same scenario: %.3g rad, ratio %.2f)." %
@@ -382,17 +418,19 @@ def markdown(r, d, plots):
               "`bench/netem_robots.sh 1,4,16 D BOUND K`: K netem processes share N robots "
               "(`deploy/netem-pool.sh`), fed by `bench_netem_load`; paper-network links; on two CPUs or more "
               "the load runs on CPU 0 and the netem processes on the others (`--cpu`). Worst and median "
-              "release-error p99 over every robot and link [µs], ratio of the worst to cyclictest p99, late "
-              "samples at the default lead.", "",
-              "| robots | netem processes | worst p99 | median p99 | ratio | late | late fraction | within bound | peak RSS per netem [MB] |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              "release-error p99 over every robot and link [µs], ratio of the worst to cyclictest p99; releases "
+              "after their gate (stamp + hold: late at the consumer whatever the transport), and samples that came "
+              "in from the load after stamp + hold (dropped: the load's lateness, not the netem's), with their "
+              "fraction of those received.", "",
+              "| robots | netem processes | worst p99 | median p99 | ratio | past the gate | came in late | late fraction | within bound | peak RSS per netem [MB] |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for k in sorted(r["netem"]):
         n = r["netem"][k]
         rss = n["rss"]["rss_mb"] if n["rss"] else float("nan")
         for row in n["rows"]:
-            lines.append("| %d | %d | %s | %s | %.2f | %d | %s | %s | %s |" %
+            lines.append("| %d | %d | %s | %s | %.2f | %d | %d | %s | %s | %s |" %
                          (row["robots"], k, f1(row["worst_p99_us"]), f1(row["median_p99_us"]),
-                          row["ratio_to_cyclictest"], row["late"],
+                          row["ratio_to_cyclictest"], row["past_gate"], row["late"],
                           "%.2g" % row["late_fraction"] if row["late_fraction"] is not None else "-",
                           "yes" if row["within"] else "no", "%.0f (largest)" % rss))
     lines.append("")

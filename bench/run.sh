@@ -9,7 +9,8 @@
 #      a pool of netem processes sharing the robots (bench/netem_robots.sh), and the
 #      fraction of samples late at the default release lead;
 #   4. the main job in real time (paper-network): the robot's and operator's loop timing,
-#      the netem's release error, late commands, accuracy;
+#      the netem's release error, late commands, accuracy; beside it the timer probe
+#      (bench_timer_floor), against which each release past its gate is judged;
 #   5. lockstep speed (bench/lockstep_speed.sh) and in-process speed (bench_sim_speed);
 #   6. peak RSS per process (every process runs under /usr/bin/time);
 #   7. accuracy against the network rate (bench/accuracy_vs_rate.sh) and against tau.
@@ -37,7 +38,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 [[ "$pool" =~ ^[1-9][0-9]*$ ]] || { echo "run.sh: --netem-processes must be a positive integer" >&2; exit 2; }
-for exe in bench/bench_dds_probe bench/bench_sim_speed bench/bench_netem_load netem/ddmr-netem robot/ddmr-robot \
+for exe in bench/bench_dds_probe bench/bench_sim_speed bench/bench_netem_load bench/bench_timer_floor netem/ddmr-netem robot/ddmr-robot \
   operator/ddmr-operator tools/sim/ddmr-sim; do
   [ -x "$build/$exe" ] || { echo "run.sh: no $build/$exe (build first: deploy/build.sh)" >&2; exit 1; }
 done
@@ -134,11 +135,19 @@ for k in 1 "$pool"; do
   mv "$out"/rss/netem.* "$out/rss/netem_k$k/" 2> /dev/null || true
 done
 
-# 4. The main job in real time.
-log "main job (paper-network), real time, ${rt_s} s"
+# 4. The main job in real time, with the timer probe beside it: a thread per CPU on
+# SCHED_FIFO 80 (as cyclictest -p 80) that keeps every wake-up 500 us late or more with
+# its time, so that each release the netem made after its gate can be set beside what
+# the host's timer did at that moment.
+log "main job (paper-network), real time, ${rt_s} s, timer probe beside it"
+"$build/bench/bench_timer_floor" --duration 600 --priority 80 --threshold-us 500 > "$out/timer_floor.json" \
+  2> "$out/timer_floor.log" &
+floor_pid=$!
 DDMR_BENCH_RSS="$out/rss" "$root/deploy/launch.sh" --scenario "$root/deploy/scenarios/paper-network.yaml" \
   --domain "$domain" --duration "$rt_s" --output "$out/realtime" --timeout 120 > "$out/realtime.log" 2>&1 ||
-  { echo "run.sh: the main job failed: $(tail -n 3 "$out/realtime.log")" >&2; exit 1; }
+  { kill "$floor_pid"; echo "run.sh: the main job failed: $(tail -n 3 "$out/realtime.log")" >&2; exit 1; }
+kill -TERM "$floor_pid"
+wait "$floor_pid" || { echo "run.sh: bench_timer_floor failed: $(tail -n 1 "$out/timer_floor.log")" >&2; exit 1; }
 mkdir -p "$out/rss/realtime"
 mv "$out"/rss/{robot,netem,operator,sim}.* "$out/rss/realtime/" 2> /dev/null || true
 

@@ -98,6 +98,9 @@ add_test(NAME ddmr_robust_end_to_end
 set_tests_properties(ddmr_sim_end_to_end plot_scripts ddmr_design_end_to_end ddmr_robust_end_to_end PROPERTIES LABELS tool TIMEOUT 300)
 add_test(NAME ddmr_study_end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_ddmr_study.sh $<TARGET_FILE:ddmr-study>)
 set_tests_properties(ddmr_study_end_to_end PROPERTIES LABELS tool TIMEOUT 120)
+# The benchmark report's lead verdict on made-up runs (the benchmark itself is label bench).
+add_test(NAME bench_report_verdict COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_bench_report.py)
+set_tests_properties(bench_report_verdict PROPERTIES LABELS tool TIMEOUT 60)
 
 # The DDS layer in one process (label dds): two participants on a per-PID domain.
 add_executable(test_dds_layer dds/test_dds_layer.cpp)

@@ -1,0 +1,63 @@
+"""bench/report.py's lead verdict (judge_past_gate) on made-up runs: a release after its
+gate counts against the target unless the timer probe was held back by the lead or more
+across that release's interval. Run by ctest (bench_report_verdict) with /usr/bin/python3."""
+import os
+import sys
+import unittest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bench"))
+import report  # noqa: E402
+
+MS = 1_000_000
+EPOCH = 1_000 * MS
+
+
+def run(*releases, count=None):
+    """A main job whose downlink left `releases` [(scheduled, actual) run time, ns] late."""
+    kept = [{"scheduled_ns": s, "actual_ns": a} for s, a in releases]
+    return {"epoch_steady_ns": EPOCH,
+            "past_gate": {"uplink": {"count": 0, "kept": []}, "loopback": {"count": 0, "kept": []},
+                          "downlink": {"count": len(kept) if count is None else count, "kept": kept}}}
+
+
+def probe(*stalls):
+    """The probe saw `stalls` [(cpu, deadline steady ns, lateness ns)]."""
+    return {"threads": [{"cpu": 0, "scheduler": "SCHED_FIFO 80", "max_us": 3000.0},
+                        {"cpu": 1, "scheduler": "SCHED_FIFO 80", "max_us": 40.0}],
+            "stalls": [list(s) for s in stalls]}
+
+
+class JudgePastGate(unittest.TestCase):
+    def test_nothing_late_meets_the_target(self):
+        d = report.judge_past_gate(run(), probe())
+        self.assertTrue(d["late_target_met"])
+        self.assertEqual(d["past_gate"], 0)
+
+    def test_a_late_release_while_the_timer_was_fine_misses_it(self):
+        d = report.judge_past_gate(run((100 * MS, 103 * MS)), probe())
+        self.assertFalse(d["late_target_met"])
+        self.assertEqual(d["past_gate_unexcused"], 1)
+
+    def test_a_stall_of_the_lead_across_the_release_excuses_it(self):
+        d = report.judge_past_gate(run((100 * MS, 103 * MS)), probe((0, EPOCH + 99 * MS, 3 * MS)))
+        self.assertTrue(d["late_target_met"])
+        self.assertEqual(d["past_gate_during_stall"], 1)
+        self.assertEqual(d["probe_stalls_over_lead"], 1)
+
+    def test_a_stall_shorter_than_the_lead_does_not(self):
+        d = report.judge_past_gate(run((100 * MS, 103 * MS)), probe((0, EPOCH + 100 * MS, 1.9 * MS)))
+        self.assertFalse(d["late_target_met"])
+
+    def test_a_stall_at_another_moment_does_not(self):
+        d = report.judge_past_gate(run((100 * MS, 103 * MS)), probe((1, EPOCH + 200 * MS, 5 * MS)))
+        self.assertFalse(d["late_target_met"])
+        self.assertEqual(d["past_gate_unexcused"], 1)
+
+    def test_more_late_releases_than_were_kept_cannot_meet_it(self):
+        d = report.judge_past_gate(run((100 * MS, 103 * MS), count=300), probe((0, EPOCH + 99 * MS, 3 * MS)))
+        self.assertEqual(d["past_gate_judged"], 1)
+        self.assertFalse(d["late_target_met"])
+
+
+if __name__ == "__main__":
+    unittest.main()
