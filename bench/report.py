@@ -176,15 +176,16 @@ def collect(out):
     runs = [x for line in text.splitlines() if line.startswith("run ") for x in ratios(line)]
     if not runs:
         fail("lockstep_speed.txt: no run finished: %s" % text.strip()[-300:])
-    waits, periods = [], []
+    waits, periods, telemetry = [], [], []
     for rs in sorted(glob.glob(os.path.join(out, "lockstep", "run*", "robot_summary.json"))):
         s = read_json(rs)
         waits.append(s["lockstep_waits"])
         periods.append(s["heading_samples_sent"])
+        telemetry.append((s["telemetry_rows"], s["telemetry_samples"]))
     scen = os.path.join(out, "lockstep", "run1", "scenario.yaml")
     durations = [float(x) for x in re.findall(r"lockstep, ([0-9.]+) s in", text)]
     r["lockstep"] = {"duration_s": sum(durations) / len(durations) if durations else 0, "runs_x": runs, "median_x": statistics.median(runs), "robot_waits": waits,
-                     "periods": periods, "rss": {p: rss_of(os.path.join(out, "rss", "lockstep"), p)
+                     "periods": periods, "telemetry": telemetry, "rss": {p: rss_of(os.path.join(out, "rss", "lockstep"), p)
                                                  for p in ("robot", "netem", "operator")},
                      "rates": scenario_rates(scen)}
     with open(os.path.join(out, "sim_speed.txt")) as f:
@@ -299,10 +300,10 @@ def derive(r):
     # them, one period would take 2 median hops (common/dds over shared memory, as in
     # lockstep). Its ceiling: the in-process simulator, the same work without DDS.
     rates = r["lockstep"]["rates"]
-    # The robot batches its telemetry rows: 10 ms of them per sample, 1 to 16
-    # (robot/robot_io.hpp, telemetry_rows_per_sample). The operator's own telemetry is
-    # written each tick; no process of the run reads it.
-    d["lockstep_telemetry_rows_per_sample"] = min(16, max(1, int(0.01 * rates["record"] + 1e-9)))
+    # The robot batches its telemetry rows (its summary says how many samples carried
+    # them). The operator's own telemetry is written each tick; no process of the run reads it.
+    rows, samples = (sum(x) for x in zip(*r["lockstep"]["telemetry"]))
+    d["lockstep_telemetry_rows_per_sample"] = rows / samples
     d["lockstep_samples_per_period"] = (3 * rates["sensor"] + 2 * rates["operator"] + rates["operator"] +
                                         rates["record"] / d["lockstep_telemetry_rows_per_sample"]) / rates["sensor"]
     hop_shm = r["hop"]["ddmr_heading_shm"]["p50_us"]
@@ -451,7 +452,7 @@ def markdown(r, d, plots):
               "times per period, for the netem and the operator, which carry the load. The ceiling is the "
               "in-process speed (%.0f×): the same computation without DDS. So the time goes to DDS's "
               "per-sample work: %.1f reliable samples written per simulated period (3 heading links and 2 "
-              "command links; the operator's telemetry, which nothing reads; the robot's, %d rows a sample), "
+              "command links; the operator's telemetry, which nothing reads; the robot's, %.1f rows a sample), "
               "by three processes on %s cores; CPU of the lockstep "
               "runs (start-up and discovery included) [s]: %s, for %.2f s of stepping wall time." %
               (r["hop"]["ddmr_heading_shm"]["p50_us"], d["lockstep_serial_floor_x"],

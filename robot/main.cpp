@@ -91,7 +91,7 @@ int robot_main(int argc, char** argv) {
         }
         node.finish();
         ports.close();
-        const core::RobotSummary summary = robot::summary(node, io, waits, timing);
+        const core::RobotSummary summary = robot::summary(node, io, ports, waits, timing);
         robot::print(summary);
         app::write_json_file(app::robot_summary_path(scenario.output, start.join), summary);
         io.flush("robot", timeout);

@@ -99,6 +99,7 @@ class Ports final : public core::RobotPorts {
     io_.step_markers.write(dds::to_wire(core::MarkerMessage{id_, core::MarkerSource::kRobot, p}));
   }
   void event(const core::Event& e) override { dds::publish_event(io_.events, id_, "robot", e); }
+  std::uint64_t telemetry_samples() const { return telemetry_samples_; }
   // After the run: the rows of a batch not yet full go out too.
   void close() {
     if (!batch_.rows().empty()) send_telemetry();
@@ -113,12 +114,14 @@ class Ports final : public core::RobotPorts {
   void send_telemetry() {
     io_.telemetry.write(batch_);
     batch_.rows().clear();
+    ++telemetry_samples_;
   }
 
   Endpoints& io_;
   std::uint32_t id_;
   std::size_t rows_per_sample_;
   ::ddmr::RobotTelemetry batch_;
+  std::uint64_t telemetry_samples_ = 0;
   app::BackgroundCsv<13> log_;
 };
 
@@ -165,9 +168,10 @@ class Drain {
 };
 
 // The core's summary with what only DDS knows.
-inline core::RobotSummary summary(const core::RobotNode& node, const Endpoints& io, std::uint64_t waits,
-                                  const std::optional<core::LoopTiming::Report>& timing) {
+inline core::RobotSummary summary(const core::RobotNode& node, const Endpoints& io, const Ports& ports,
+                                  std::uint64_t waits, const std::optional<core::LoopTiming::Report>& timing) {
   core::RobotSummary s = node.summary();
+  s.telemetry_samples = ports.telemetry_samples();
   s.lockstep_waits = waits;
   s.loop_timing = timing;
   s.dds.deadlines_missed = io.loopback.deadlines_missed() + io.downlink.deadlines_missed();

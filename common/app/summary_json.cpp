@@ -61,6 +61,7 @@ void to_json(json& j, const RobotSummary& s) {
            {"clock", s.clock},
            {"heading_samples_sent", s.heading_samples_sent},
            {"telemetry_rows", s.telemetry_rows},
+           {"telemetry_samples", s.telemetry_samples},
            {"non_finite_steps", s.non_finite_steps},
            {"lockstep_waits", s.lockstep_waits},
            {"saturated_steps", s.saturated_steps},

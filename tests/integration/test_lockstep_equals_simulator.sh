@@ -119,5 +119,8 @@ check "a partial last telemetry batch: run.csv is byte-identical to ddmr-sim's" 
   cmp "$tmp/part/run.csv" "$tmp/simpart/run.csv"
 rows=$("$py" "$tools" json "$tmp/part/summary.json" robot_rows)
 check "a partial last telemetry batch: the recorder got all 1235 robot rows (robot_rows $rows)" test "$rows" = 1235
+batches=$("$py" "$tools" json "$tmp/part/robot_summary.json" telemetry_samples)
+check "a partial last telemetry batch: 124 telemetry samples sent, 123 of 10 rows and the last of 5 ($batches)" \
+  test "$batches" = 124
 
 finish

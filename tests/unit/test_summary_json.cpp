@@ -110,6 +110,7 @@ TEST(SummaryJson, a_robot_summary_has_every_field_and_nulls_for_what_it_did_not_
   s.clock = "lockstep";
   s.heading_samples_sent = 4000;
   s.telemetry_rows = 400;
+  s.telemetry_samples = 40;
   s.non_finite_steps = 1;
   s.lockstep_waits = 77;
   s.saturated_steps = 5;
@@ -130,7 +131,7 @@ TEST(SummaryJson, a_robot_summary_has_every_field_and_nulls_for_what_it_did_not_
   s.unexpected_commands = core::UnexpectedWriters{15, true};
   const json j = round_trip(s);
   EXPECT_EQ(keys(j), (std::set<std::string>{"robot_id", "clock", "heading_samples_sent", "telemetry_rows",
-                                            "non_finite_steps", "lockstep_waits", "saturated_steps", "voltage_limit",
+                                            "telemetry_samples", "non_finite_steps", "lockstep_waits", "saturated_steps", "voltage_limit",
                                             "loopback_screen", "downlink_screen", "foreign_loopback_headings",
                                             "foreign_commands", "joined_at", "ignored_before_join", "mode_changes",
                                             "stops", "reengagements", "final_mode", "config_refusals", "rebuilds",
@@ -139,6 +140,7 @@ TEST(SummaryJson, a_robot_summary_has_every_field_and_nulls_for_what_it_did_not_
   EXPECT_EQ(j["clock"], "lockstep");
   EXPECT_EQ(j["heading_samples_sent"], 4000u);
   EXPECT_EQ(j["telemetry_rows"], 400u);
+  EXPECT_EQ(j["telemetry_samples"], 40u);
   EXPECT_EQ(j["non_finite_steps"], 1u);
   EXPECT_EQ(j["lockstep_waits"], 77u);
   EXPECT_EQ(j["saturated_steps"], 5u);

@@ -44,6 +44,7 @@ struct RobotSummary {
   std::string clock;                      // "lockstep" | "realtime"
   std::uint64_t heading_samples_sent = 0;
   std::uint64_t telemetry_rows = 0;
+  std::uint64_t telemetry_samples = 0;    // DDS samples that carried them (filled by the process)
   std::uint64_t non_finite_steps = 0;     // inner steps whose state was not finite
   std::uint64_t lockstep_waits = 0;       // times the robot waited for the netem's markers
   std::uint64_t saturated_steps = 0;      // inner steps whose voltage hit the limit
