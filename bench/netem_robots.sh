@@ -57,11 +57,13 @@ for n in "${counts[@]}"; do
   }
   wait "$netem" || { printf "%8d  netem failed: %s\n" "$n" "$(tail -n 1 "$tmp/netem.log")"; break; }
   # Every link's release-error p99 [us], late count (arrived after stamp + hold), samples
-  # received, and releases past their gate (each robot's netem_summary.json).
+  # received, and releases past their gate that came in in time for their release (the
+  # netem's own lateness; each robot's netem_summary.json).
   for k in $(seq 1 "$n"); do
     for link in uplink loopback downlink; do
       /usr/bin/python3 "$root/tests/integration/csvtools.py" json "$tmp/r$k/netem_summary.json" \
-        "$link.release_error_p99_ns" "$link.late" "$link.received" "$link.released_past_gate"
+        "$link.release_error_p99_ns" "$link.late" "$link.received" "$link.released_past_gate" \
+        "$link.past_gate_came_in_late"
     done
   done > "$tmp/links"
   awk '{ printf "%.1f\n", $1 / 1e3 }' "$tmp/links" | sort -g > "$tmp/p99"
@@ -69,7 +71,7 @@ for n in "${counts[@]}"; do
   median=$(awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }' "$tmp/p99")
   late=$(awk '{ s += $2 } END { print s + 0 }' "$tmp/links")
   received=$(awk '{ s += $3 } END { print s + 0 }' "$tmp/links")
-  past_gate=$(awk '{ s += $4 } END { print s + 0 }' "$tmp/links")
+  past_gate=$(awk '{ s += $4 - $5 } END { print s + 0 }' "$tmp/links")
   printf "%8d %14s %15s %10s %10s %10s\n" "$n" "$worst" "$median" "$late" "$received" "$past_gate"
   if awk -v w="$worst" -v b="$bound" 'BEGIN { exit !(w <= b) }'; then
     [ "$previous_ok" -eq 1 ] && best=$n

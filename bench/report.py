@@ -230,15 +230,18 @@ def judge_past_gate(rt, probe):
     """The lead target, moment by moment: "no late sample at the default lead whenever the
     host's timer max is below the lead". A release the netem made after its gate (stamp +
     hold: no transport can bring it in time) is excused when the timer probe, on any CPU,
-    was itself held back by the lead or more across the same interval, from the release's
-    due time to its actual one; every other one counts against the target. Only the first
-    releases of each link are kept (netem_summary.json), so only those are judged."""
+    was itself held back by the lead or more within the interval that made it late: from
+    its scheduled release to its actual one, or from its stamp on when it came in too late
+    for a release at stamp + hold - lead (its source was late). Every other one counts
+    against the target. Only the first releases of each link are kept
+    (netem_summary.json), so only those are judged."""
     stalls = [(d, d + late) for _, d, late in probe["stalls"] if late >= LEAD_US * 1e3]
     epoch = rt["epoch_steady_ns"]
     judged = excused = 0
     for link in rt["past_gate"].values():
         for x in link["kept"]:
-            start, end = epoch + x["scheduled_ns"], epoch + x["actual_ns"]
+            start = epoch + (x["stamp_ns"] if x["came_in_late"] else x["scheduled_ns"])
+            end = epoch + x["actual_ns"]
             judged += 1
             if any(a <= end and start <= b for a, b in stalls):
                 excused += 1
@@ -420,7 +423,8 @@ def markdown(r, d, plots):
               "(`deploy/netem-pool.sh`), fed by `bench_netem_load`; paper-network links; on two CPUs or more "
               "the load runs on CPU 0 and the netem processes on the others (`--cpu`). Worst and median "
               "release-error p99 over every robot and link [µs], ratio of the worst to cyclictest p99; releases "
-              "after their gate (stamp + hold: late at the consumer whatever the transport), and samples that came "
+              "after their gate (stamp + hold: late at the consumer whatever the transport) of samples that came "
+              "in in time for a release at stamp + hold − lead (the netem's own lateness), and samples that came "
               "in from the load after stamp + hold (dropped: the load's lateness, not the netem's), with their "
               "fraction of those received.", "",
               "| robots | netem processes | worst p99 | median p99 | ratio | past the gate | came in late | late fraction | within bound | peak RSS per netem [MB] |",

@@ -30,10 +30,13 @@ void to_json(json& j, const LinkStats& s) {
            {"release_error_mean_ns", s.release_error_mean},
            {"release_error_p99_ns", s.release_error_p99},
            {"release_error_max_ns", s.release_error_max},
-           {"released_past_gate", s.released_past_gate}};
+           {"released_past_gate", s.released_past_gate},
+           {"past_gate_came_in_late", s.past_gate_came_in_late}};
 }
 
-void to_json(json& j, const PastGateRelease& r) { j = json{{"scheduled_ns", r.scheduled}, {"actual_ns", r.actual}}; }
+void to_json(json& j, const PastGateRelease& r) {
+  j = json{{"stamp_ns", r.stamp}, {"scheduled_ns", r.scheduled}, {"actual_ns", r.actual}, {"came_in_late", r.came_in_late}};
+}
 
 void to_json(json& j, const LoopTiming::Report& r) {
   j = json{{"period_ns", r.period}, {"samples", r.samples},     {"missed", r.missed},

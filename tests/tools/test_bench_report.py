@@ -13,8 +13,9 @@ EPOCH = 1_000 * MS
 
 
 def run(*releases, count=None):
-    """A main job whose downlink left `releases` [(scheduled, actual) run time, ns] late."""
-    kept = [{"scheduled_ns": s, "actual_ns": a} for s, a in releases]
+    """A main job whose downlink left `releases` late: [(stamp, scheduled, actual) run time
+    [ns], came in late]; the hold is 5 ms and the lead 2 ms."""
+    kept = [{"stamp_ns": t, "scheduled_ns": s, "actual_ns": a, "came_in_late": late} for (t, s, a), late in releases]
     return {"epoch_steady_ns": EPOCH,
             "past_gate": {"uplink": {"count": 0, "kept": []}, "loopback": {"count": 0, "kept": []},
                           "downlink": {"count": len(kept) if count is None else count, "kept": kept}}}
@@ -34,27 +35,38 @@ class JudgePastGate(unittest.TestCase):
         self.assertEqual(d["past_gate"], 0)
 
     def test_a_late_release_while_the_timer_was_fine_misses_it(self):
-        d = report.judge_past_gate(run((100 * MS, 103 * MS)), probe())
+        d = report.judge_past_gate(run(((97 * MS, 100 * MS, 103 * MS), False)), probe())
         self.assertFalse(d["late_target_met"])
         self.assertEqual(d["past_gate_unexcused"], 1)
 
     def test_a_stall_of_the_lead_across_the_release_excuses_it(self):
-        d = report.judge_past_gate(run((100 * MS, 103 * MS)), probe((0, EPOCH + 99 * MS, 3 * MS)))
+        d = report.judge_past_gate(run(((97 * MS, 100 * MS, 103 * MS), False)), probe((0, EPOCH + 99 * MS, 3 * MS)))
         self.assertTrue(d["late_target_met"])
         self.assertEqual(d["past_gate_during_stall"], 1)
         self.assertEqual(d["probe_stalls_over_lead"], 1)
 
     def test_a_stall_shorter_than_the_lead_does_not(self):
-        d = report.judge_past_gate(run((100 * MS, 103 * MS)), probe((0, EPOCH + 100 * MS, 1.9 * MS)))
+        d = report.judge_past_gate(run(((97 * MS, 100 * MS, 103 * MS), False)), probe((0, EPOCH + 100 * MS, 1.9 * MS)))
         self.assertFalse(d["late_target_met"])
 
     def test_a_stall_at_another_moment_does_not(self):
-        d = report.judge_past_gate(run((100 * MS, 103 * MS)), probe((1, EPOCH + 200 * MS, 5 * MS)))
+        d = report.judge_past_gate(run(((97 * MS, 100 * MS, 103 * MS), False)), probe((1, EPOCH + 200 * MS, 5 * MS)))
         self.assertFalse(d["late_target_met"])
         self.assertEqual(d["past_gate_unexcused"], 1)
 
+    def test_a_stall_before_its_scheduled_release_does_not_excuse_one_that_came_in_in_time(self):
+        d = report.judge_past_gate(run(((97 * MS, 100 * MS, 103 * MS), False)), probe((0, EPOCH + 97 * MS, 2.5 * MS)))
+        self.assertFalse(d["late_target_met"])
+
+    def test_one_that_came_in_late_is_excused_by_a_stall_of_its_source_after_its_stamp(self):
+        # Stamped at 97 ms, in at 101.5 ms (after 97 + 5 - 2 = 100 ms), out at 102.1 ms: the
+        # stall that held its source back came before its arrival.
+        late_source = run(((97 * MS, 101.5 * MS, 102.1 * MS), True))
+        self.assertTrue(report.judge_past_gate(late_source, probe((0, EPOCH + 97.5 * MS, 3 * MS)))["late_target_met"])
+        self.assertFalse(report.judge_past_gate(late_source, probe((0, EPOCH + 90 * MS, 3 * MS)))["late_target_met"])
+
     def test_more_late_releases_than_were_kept_cannot_meet_it(self):
-        d = report.judge_past_gate(run((100 * MS, 103 * MS), count=300), probe((0, EPOCH + 99 * MS, 3 * MS)))
+        d = report.judge_past_gate(run(((97 * MS, 100 * MS, 103 * MS), False), count=300), probe((0, EPOCH + 99 * MS, 3 * MS)))
         self.assertEqual(d["past_gate_judged"], 1)
         self.assertFalse(d["late_target_met"])
 

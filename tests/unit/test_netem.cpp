@@ -330,14 +330,23 @@ TEST(NetemPlayoutBuffer, a_release_after_its_gate_is_counted_and_its_times_kept)
   EXPECT_TRUE(b.past_gate().empty());
   b.record_release(x, 10 * kMs + 1);  // 1 ns past it
   ASSERT_EQ(b.past_gate().size(), 1u);
+  EXPECT_EQ(b.past_gate()[0].stamp, 0);
   EXPECT_EQ(b.past_gate()[0].scheduled, 8 * kMs);
   EXPECT_EQ(b.past_gate()[0].actual, 10 * kMs + 1);
+  EXPECT_FALSE(b.past_gate()[0].came_in_late);
+  // One that came in 9.5 ms after its stamp was scheduled at its arrival: the netem had
+  // less than the lead for it.
+  b.record_release(Buffer::Released{0, 0, 9'500 * kUs}, 10 * kMs + 2);
+  ASSERT_EQ(b.past_gate().size(), 2u);
+  EXPECT_TRUE(b.past_gate()[1].came_in_late);
+  EXPECT_EQ(b.stats().past_gate_came_in_late, 1u);
   // Counted whatever their number; kept up to kPastGateKept, the first ones.
   for (std::size_t i = 0; i < Buffer::kPastGateKept + 10; ++i) b.record_release(x, 20 * kMs + static_cast<TimeNs>(i));
-  EXPECT_EQ(b.stats().released_past_gate, Buffer::kPastGateKept + 11);
+  EXPECT_EQ(b.stats().released_past_gate, Buffer::kPastGateKept + 12);
+  EXPECT_EQ(b.stats().past_gate_came_in_late, 1u);
   ASSERT_EQ(b.past_gate().size(), Buffer::kPastGateKept);
-  EXPECT_EQ(b.past_gate()[1].actual, 20 * kMs);
-  EXPECT_EQ(b.stats().release_errors, Buffer::kPastGateKept + 13);
+  EXPECT_EQ(b.past_gate()[2].actual, 20 * kMs);
+  EXPECT_EQ(b.stats().release_errors, Buffer::kPastGateKept + 14);
 }
 
 TEST(NetemPlayoutBuffer, release_error_p99_is_the_overflow_bin_only_when_over_one_percent_is_there) {

@@ -169,6 +169,8 @@ TEST_F(RealtimeNetem, a_release_that_leaves_after_its_gate_is_in_the_summary_wit
   ASSERT_EQ(s.downlink_past_gate.size(), 1u);
   EXPECT_EQ(s.downlink_past_gate[0].scheduled, gate + kMs - kLead);
   EXPECT_EQ(s.downlink_past_gate[0].actual, gate + kMs + 1000);
+  EXPECT_EQ(s.downlink_past_gate[0].stamp, stamp + kMs);
+  EXPECT_FALSE(s.downlink_past_gate[0].came_in_late) << "it came in 1 ms after its stamp, in time for its release";
   EXPECT_TRUE(s.uplink_past_gate.empty());
   EXPECT_EQ(s.epoch, 7 * kSecond);
 }

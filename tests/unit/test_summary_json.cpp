@@ -55,6 +55,7 @@ core::LinkStats link(std::uint64_t base) {
   s.release_error_p99 = 99'000;
   s.release_error_max = 123'456;
   s.released_past_gate = base + 10;
+  s.past_gate_came_in_late = base + 11;
   return s;
 }
 
@@ -86,7 +87,7 @@ TEST(SummaryJson, a_screen_writes_each_reason_and_the_rejected_total) {
 
 TEST(SummaryJson, link_statistics_keep_every_counter_and_the_release_errors_in_ns) {
   const json j = round_trip(link(100));
-  EXPECT_EQ(j.size(), 15u);
+  EXPECT_EQ(j.size(), 16u);
   EXPECT_EQ(j["received"], 100u);
   EXPECT_EQ(j["lost"], 101u);
   EXPECT_EQ(j["late"], 102u);
@@ -102,6 +103,7 @@ TEST(SummaryJson, link_statistics_keep_every_counter_and_the_release_errors_in_n
   EXPECT_EQ(j["release_error_p99_ns"], 99'000);
   EXPECT_EQ(j["release_error_max_ns"], 123'456);
   EXPECT_EQ(j["released_past_gate"], 110u);
+  EXPECT_EQ(j["past_gate_came_in_late"], 111u);
 }
 
 TEST(SummaryJson, a_robot_summary_has_every_field_and_nulls_for_what_it_did_not_measure) {
@@ -184,7 +186,7 @@ TEST(SummaryJson, a_netem_summary_has_its_three_links_and_the_clock_offset) {
   s.clock_offset.add(1500);
   s.foreign_samples = 9;
   s.unexpected_raw_commands = core::UnexpectedWriters{4, true};
-  s.downlink_past_gate = {core::PastGateRelease{3'000'000, 5'100'000}};
+  s.downlink_past_gate = {core::PastGateRelease{1'000'000, 3'000'000, 5'100'000, true}};
   s.epoch = 123'456'789;
   const json j = round_trip(s);
   EXPECT_EQ(keys(j), (std::set<std::string>{"robot_id", "clock", "uplink", "loopback", "downlink", "past_gate",
@@ -192,7 +194,9 @@ TEST(SummaryJson, a_netem_summary_has_its_three_links_and_the_clock_offset) {
                                             "unexpected_raw_headings", "unexpected_raw_commands"}));
   EXPECT_EQ(j["past_gate"], (json{{"uplink", json::array()},
                                   {"loopback", json::array()},
-                                  {"downlink", {{{"scheduled_ns", 3'000'000}, {"actual_ns", 5'100'000}}}}}));
+                                  {"downlink",
+                                   {{{"stamp_ns", 1'000'000}, {"scheduled_ns", 3'000'000}, {"actual_ns", 5'100'000},
+                                     {"came_in_late", true}}}}}));
   EXPECT_EQ(j["epoch_steady_ns"], 123'456'789);
   EXPECT_EQ(j["uplink"]["received"], 1000u);
   EXPECT_EQ(j["loopback"]["received"], 2000u);

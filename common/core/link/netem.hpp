@@ -221,14 +221,20 @@ struct LinkStats {
   TimeNs release_error_max = 0;        // [ns]
   std::uint64_t released_past_gate = 0;  // released after stamp + hold: late at the consumer
                                          // whatever the transport (real time only)
+  std::uint64_t past_gate_came_in_late = 0;  // of them, those scheduled at an arrival after
+                                             // stamp + hold - lead: their source's lateness
 };
 
-// A release that left after its consumer's gate (stamp + hold), in the netem's run time:
-// when it was due to leave and when it did. Kept so that a late release can be set
-// beside what the host did at that moment (bench/run.sh's timer probe).
+// A release that left after its consumer's gate (stamp + hold), in the netem's run time.
+// Kept so that a late release can be set beside what the host did meanwhile (bench/run.sh's
+// timer probe): from `scheduled` on when the sample came in by stamp + hold - lead (the
+// lateness is the netem's), from `stamp` on when it came in later and was scheduled at its
+// arrival (then its source, or the emulated delay, left the netem less than the lead).
 struct PastGateRelease {
-  TimeNs scheduled = 0;  // [ns]
-  TimeNs actual = 0;     // [ns]
+  TimeNs stamp = 0;       // [ns]
+  TimeNs scheduled = 0;   // [ns]
+  TimeNs actual = 0;      // [ns]
+  bool came_in_late = false;  // scheduled at its arrival, after stamp + hold - lead
 };
 
 // Timestamp-and-hold behind the impairment. For every offered sample: the impairment
@@ -341,8 +347,10 @@ class PlayoutBuffer {
   void record_release(const Released& x, TimeNs actual) {
     release_errors_.add(actual - x.release_at);
     if (actual <= x.stamp + params_.hold) return;
+    const bool came_in_late = x.release_at > x.stamp + params_.hold - params_.release_lead;
     ++stats_.released_past_gate;
-    if (past_gate_.size() < kPastGateKept) past_gate_.push_back(PastGateRelease{x.release_at, actual});
+    if (came_in_late) ++stats_.past_gate_came_in_late;
+    if (past_gate_.size() < kPastGateKept) past_gate_.push_back(PastGateRelease{x.stamp, x.release_at, actual, came_in_late});
   }
   static constexpr std::size_t kPastGateKept = 256;
   const std::vector<PastGateRelease>& past_gate() const { return past_gate_; }
