@@ -9,7 +9,8 @@
 # up to it), or the list of N to try, comma-separated (e.g. 1,4,16).
 # On a host of two CPUs or more the load runs on CPU 0 and the netem processes on the
 # others (as a deployment would keep the netem off the robots' cores); DDMR_BENCH_PIN=0
-# leaves all on any CPU.
+# leaves all on any CPU. DDMR_BENCH_KEEP=DIR keeps each robot's netem_summary.json of
+# each N as DIR/n<N>/r<k>.json (bench/run.sh judges the releases past their gate).
 #   bench/netem_robots.sh [ROBOTS] [duration_s] [bound_us] [K]     (defaults 32 5 100 1)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -56,6 +57,10 @@ for n in "${counts[@]}"; do
     break
   }
   wait "$netem" || { printf "%8d  netem failed: %s\n" "$n" "$(tail -n 1 "$tmp/netem.log")"; break; }
+  if [ -n "${DDMR_BENCH_KEEP:-}" ]; then
+    mkdir -p "$DDMR_BENCH_KEEP/n$n"
+    for k in $(seq 1 "$n"); do cp "$tmp/r$k/netem_summary.json" "$DDMR_BENCH_KEEP/n$n/r$k.json"; done
+  fi
   # Every link's release-error p99 [us], late count (arrived after stamp + hold), samples
   # received, and releases past their gate that came in in time for their release (the
   # netem's own lateness; each robot's netem_summary.json).

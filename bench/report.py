@@ -144,7 +144,11 @@ def collect(out):
         k = int(re.search(r"_k(\d+)\.txt$", path).group(1))
         rows, best = netem_table(path)
         r["netem"][k] = {"rows": rows, "largest_within_bound": best,
-                         "rss": rss_of(os.path.join(out, "rss", "netem_k%d" % k), "netem")}
+                         "rss": rss_of(os.path.join(out, "rss", "netem_k%d" % k), "netem"),
+                         # The one-robot run's releases past their gate, and the probe beside the runs.
+                         "one_robot_past_gate": past_gate_of(read_json(os.path.join(out, "netem_k%d" % k, "n1",
+                                                                                    "r1.json"))),
+                         "timer_probe": read_json(os.path.join(out, "timer_floor_netem_k%d.json" % k))}
 
     rt = os.path.join(out, "realtime")
     summary = read_json(os.path.join(rt, "summary.json"))
@@ -157,11 +161,8 @@ def collect(out):
                      "rss": {p: rss_of(os.path.join(out, "rss", "realtime"), p) for p in ("robot", "netem", "operator")}}
     inproc = read_json(os.path.join(out, "tau", "paper-inprocess", "summary.json"))
     r["realtime"]["inprocess_max_abs_err_y2"] = inproc["max_abs_err_y2"]
-    # The releases past their gate (run time) with the run's epoch, and the timer probe
-    # that ran beside the job (steady clock): bench_timer_floor.
-    r["realtime"]["past_gate"] = {name: {"count": netem[name]["released_past_gate"],
-                                         "kept": netem["past_gate"][name]} for name in ("uplink", "loopback", "downlink")}
-    r["realtime"]["epoch_steady_ns"] = netem["epoch_steady_ns"]
+    # The releases past their gate, and the timer probe that ran beside the job.
+    r["realtime"]["past_gate"] = past_gate_of(netem)
     r["timer_probe"] = read_json(os.path.join(out, "timer_floor.json"))
     # The scheduler the nodes ran on, as the netem's log names it ("netem: real time:
     # SCHED_FIFO 20, ..." or "netem: real time: normal scheduler, ...").
@@ -226,7 +227,16 @@ def scenario_rates(path):
     return rates
 
 
-def judge_past_gate(rt, probe):
+def past_gate_of(netem):
+    """A netem_summary.json's releases past their gate (run time) and its run's epoch
+    (steady clock), for judge_past_gate."""
+    return {"epoch_steady_ns": netem["epoch_steady_ns"],
+            "links": {name: {"count": netem[name]["released_past_gate"],
+                             "came_in_late": netem[name]["past_gate_came_in_late"],
+                             "kept": netem["past_gate"][name]} for name in ("uplink", "loopback", "downlink")}}
+
+
+def judge_past_gate(releases, probe, own_only=False):
     """The lead target, moment by moment: "no late sample at the default lead whenever the
     host's timer max is below the lead". A release the netem made after its gate (stamp +
     hold: no transport can bring it in time) is excused when the timer probe, on any CPU,
@@ -234,21 +244,40 @@ def judge_past_gate(rt, probe):
     its scheduled release to its actual one, or from its stamp on when it came in too late
     for a release at stamp + hold - lead (its source was late). Every other one counts
     against the target. Only the first releases of each link are kept
-    (netem_summary.json), so only those are judged."""
-    stalls = [(d, d + late) for _, d, late in probe["stalls"] if late >= LEAD_US * 1e3]
-    epoch = rt["epoch_steady_ns"]
+    (netem_summary.json), so only those are judged. own_only: judge only those that came
+    in in time, the netem's own lateness (where the sources are a stand-in load)."""
+    all_stalls = [(d, d + late) for _, d, late in probe["stalls"]]
+    stalls = [(a, b) for a, b in all_stalls if b - a >= LEAD_US * 1e3]
+    epoch = releases["epoch_steady_ns"]
+    links = releases["links"]
     judged = excused = 0
-    for link in rt["past_gate"].values():
+    # For those not excused: the longest stall of the probe (any kept, >= its threshold)
+    # within the same interval [us], and how long after its end the release left [us].
+    unexcused_stall_us, after_stall_us = [], []
+    for link in links.values():
         for x in link["kept"]:
+            if own_only and x["came_in_late"]:
+                continue
             start = epoch + (x["stamp_ns"] if x["came_in_late"] else x["scheduled_ns"])
             end = epoch + x["actual_ns"]
             judged += 1
             if any(a <= end and start <= b for a, b in stalls):
                 excused += 1
-    past_gate = sum(l["count"] for l in rt["past_gate"].values())
-    return {"past_gate": past_gate, "past_gate_per_link": {n: l["count"] for n, l in rt["past_gate"].items()},
+                continue
+            near = [(b - a, b) for a, b in all_stalls if a <= end and start <= b]
+            if near:
+                length, stall_end = max(near)
+                unexcused_stall_us.append(length / 1e3)
+                after_stall_us.append((end - stall_end) / 1e3)
+            else:
+                unexcused_stall_us.append(0.0)
+    count = {n: l["count"] - (l["came_in_late"] if own_only else 0) for n, l in links.items()}
+    past_gate = sum(count.values())
+    return {"past_gate": past_gate, "past_gate_per_link": count,
             "past_gate_judged": judged, "past_gate_during_stall": excused,
             "past_gate_unexcused": judged - excused, "probe_stalls_over_lead": len(stalls),
+            "unexcused_stall_us": unexcused_stall_us, "unexcused_after_stall_us": after_stall_us,
+            "probe_threshold_us": probe["threshold_us"],
             "probe_max_us": max(t["max_us"] for t in probe["threads"]),
             "probe_scheduler": ", ".join(sorted({t["scheduler"] for t in probe["threads"]})),
             "late_target_met": judged == past_gate and judged - excused == 0}
@@ -293,7 +322,13 @@ def derive(r):
     d["lead_floor_name"] = "SCHED_FIFO, as the nodes ran" if fifo_nodes else "SCHED_OTHER, as the nodes ran"
     d["lead_condition"] = d["lead_floor"]["max_us"] < LEAD_US
     one = r["netem"][min(r["netem"])]["rows"][0]
-    d.update(judge_past_gate(r["realtime"], r["timer_probe"]))
+    d.update(judge_past_gate(r["realtime"]["past_gate"], r["timer_probe"]))
+    # The one-robot, one-netem run too, where the load stands in for the robot and the
+    # operator: the netem's own late releases only.
+    d["one_robot_lead"] = judge_past_gate(r["netem"][1]["one_robot_past_gate"], r["netem"][1]["timer_probe"],
+                                          own_only=True)
+    d["main_job_lead_met"] = d["late_target_met"]
+    d["late_target_met"] = d["late_target_met"] and d["one_robot_lead"]["late_target_met"]
     d["netem_1robot_ratio"] = one["ratio_to_cyclictest"]
     if "fifo" in r["cyclictest"]:
         d["netem_1robot_ratio_fifo"] = one["worst_p99_us"] / r["cyclictest"]["fifo"]["p99_us"]
@@ -335,6 +370,20 @@ def f1(x):
     return "%.1f" % x
 
 
+def unexcused_detail(j):
+    """What the probe saw around the late releases it does not excuse, as a parenthesis."""
+    stalls = [x for x in j["unexcused_stall_us"] if x > 0]
+    parts = []
+    if stalls:
+        parts.append("%d during shorter stalls of the probe (%.0f–%.0f µs), each release leaving %.0f–%.0f µs after "
+                     "its stall ended" % (len(stalls), min(stalls), max(stalls), min(j["unexcused_after_stall_us"]),
+                                           max(j["unexcused_after_stall_us"])))
+    quiet = len(j["unexcused_stall_us"]) - len(stalls)
+    if quiet:
+        parts.append("%d with no probe wake-up %d µs late or more" % (quiet, j["probe_threshold_us"]))
+    return ": " + ", ".join(parts) if parts else ""
+
+
 def markdown(r, d, plots):
     h, c = r["host"], r["cyclictest"]["other"]
     lines = [BEGIN,
@@ -357,15 +406,20 @@ def markdown(r, d, plots):
                  "(means %.2f×, %.2f×) | %s |" %
                  (d["hop_p50_to_raw"]["heading"], d["hop_p50_to_raw"]["command"], d["hop_mean_to_raw"]["heading"],
                   d["hop_mean_to_raw"]["command"], yes(d["hop_target_met"])))
-    per_link = d["past_gate_per_link"]
+    per_link, one_lead = d["past_gate_per_link"], d["one_robot_lead"]
     lines.append("| no late sample at the default lead (2 ms) while the host's timer stays below the lead | main job: "
                  "%d releases after their gate (uplink %d, loop-back %d, downlink %d)%s; %d of them while the timer "
-                 "probe beside it (%s, a thread per CPU) was itself held back %d µs or more, %d while it was not. "
-                 "The probe's max %.0f µs, %d stalls over the lead; cyclictest before the job: max %d µs (%s) | %s |" %
+                 "probe beside it (%s, a thread per CPU) was itself held back %d µs or more, %d while it was not%s; "
+                 "the probe's max %.0f µs, %d stalls over the lead. The 1-robot netem run: %d of the netem's own%s, "
+                 "%d during a stall, %d not%s; probe max %.0f µs. cyclictest before them: max %d µs (%s) | %s |" %
                  (d["past_gate"], per_link["uplink"], per_link["loopback"], per_link["downlink"],
                   "" if d["past_gate_judged"] == d["past_gate"] else ", the first %d judged" % d["past_gate_judged"],
                   d["past_gate_during_stall"], d["probe_scheduler"], LEAD_US, d["past_gate_unexcused"],
-                  d["probe_max_us"], d["probe_stalls_over_lead"], d["lead_floor"]["max_us"], d["lead_floor_name"],
+                  unexcused_detail(d), d["probe_max_us"], d["probe_stalls_over_lead"], one_lead["past_gate"],
+                  "" if one_lead["past_gate_judged"] == one_lead["past_gate"]
+                  else ", %d judged" % one_lead["past_gate_judged"],
+                  one_lead["past_gate_during_stall"], one_lead["past_gate_unexcused"], unexcused_detail(one_lead),
+                  one_lead["probe_max_us"], d["lead_floor"]["max_us"], d["lead_floor_name"],
                   yes(d["late_target_met"])))
     lines.append("| lockstep ≥ 10× real time | %.1f× (floor, 2 serial hops per period: %.1f×; ceiling, in process: %.0f×) | %s |" %
                  (r["lockstep"]["median_x"], d["lockstep_serial_floor_x"], d["lockstep_compute_ceiling_x"],

@@ -7,7 +7,8 @@
 #   2. one hop through our DDS layer (bench_dds_probe --layer ddmr);
 #   3. the netem's release error per link for 1, 4 and 16 robots, with one netem and with
 #      a pool of netem processes sharing the robots (bench/netem_robots.sh), and the
-#      fraction of samples late at the default release lead;
+#      fraction of samples late at the default release lead, with the timer probe beside
+#      them (below);
 #   4. the main job in real time (paper-network): the robot's and operator's loop timing,
 #      the netem's release error, late commands, accuracy; beside it the timer probe
 #      (bench_timer_floor), against which each release past its gate is judged;
@@ -98,6 +99,21 @@ else
   rm -f "$out/cyclictest_fifo.txt"
 fi
 
+# The timer probe, beside the netem runs and the main job: a thread per CPU on SCHED_FIFO
+# 80 (as cyclictest -p 80) that keeps every wake-up 500 us late or more with its time, so
+# that each release the netem made after its gate can be set beside what the host's timer
+# did meanwhile. Writes BASE.json (its result) and BASE.log.
+start_timer_probe() {  # BASE
+  floor_base="$1"
+  "$build/bench/bench_timer_floor" --duration 1200 --priority 80 --threshold-us 500 > "$floor_base.json" \
+    2> "$floor_base.log" &
+  floor_pid=$!
+}
+stop_timer_probe() {
+  kill -TERM "$floor_pid"
+  wait "$floor_pid" || { echo "run.sh: bench_timer_floor failed: $(tail -n 1 "$floor_base.log")" >&2; exit 1; }
+}
+
 # 2. One DDS hop, raw and through common/dds, for both sample types; the lockstep
 # transport (shared memory) for the heading. Each prints its CPU over the
 # samples (writer: the writing; reader: first sample to last).
@@ -122,32 +138,29 @@ for transport in udp shm; do
   done
 done
 
-# 3. The netem alone: 1, 4 and 16 robots, one netem, then a pool sharing them.
-# The bound: 1.2x the host's cyclictest p99 (the target), in us.
+# 3. The netem alone: 1, 4 and 16 robots, one netem, then a pool sharing them, with the
+# timer probe (step 4) beside them. The bound: 1.2x the host's cyclictest p99 (the
+# target), in us.
 cyclic_p99=$(/usr/bin/python3 "$root/bench/report.py" cyclictest-p99 "$out/cyclictest_other.txt")
 bound=$(awk -v p="$cyclic_p99" 'BEGIN { printf "%d", 1.2 * p }')
 for k in 1 "$pool"; do
   log "netem release error, 1, 4, 16 robots, $k netem process(es), ${netem_s} s each, bound $bound us"
-  DDMR_BENCH_RSS="$out/rss" bash "$root/bench/netem_robots.sh" 1,4,16 "$netem_s" "$bound" "$k" \
-    > "$out/netem_robots_k$k.txt" 2>&1 ||
-    { echo "run.sh: netem_robots.sh failed: $(tail -n 1 "$out/netem_robots_k$k.txt")" >&2; exit 1; }
+  start_timer_probe "$out/timer_floor_netem_k$k"
+  DDMR_BENCH_RSS="$out/rss" DDMR_BENCH_KEEP="$out/netem_k$k" bash "$root/bench/netem_robots.sh" 1,4,16 "$netem_s" \
+    "$bound" "$k" > "$out/netem_robots_k$k.txt" 2>&1 ||
+    { kill "$floor_pid"; echo "run.sh: netem_robots.sh failed: $(tail -n 1 "$out/netem_robots_k$k.txt")" >&2; exit 1; }
+  stop_timer_probe
   mkdir -p "$out/rss/netem_k$k"
   mv "$out"/rss/netem.* "$out/rss/netem_k$k/" 2> /dev/null || true
 done
 
-# 4. The main job in real time, with the timer probe beside it: a thread per CPU on
-# SCHED_FIFO 80 (as cyclictest -p 80) that keeps every wake-up 500 us late or more with
-# its time, so that each release the netem made after its gate can be set beside what
-# the host's timer did at that moment.
+# 4. The main job in real time, with the timer probe beside it.
 log "main job (paper-network), real time, ${rt_s} s, timer probe beside it"
-"$build/bench/bench_timer_floor" --duration 600 --priority 80 --threshold-us 500 > "$out/timer_floor.json" \
-  2> "$out/timer_floor.log" &
-floor_pid=$!
+start_timer_probe "$out/timer_floor"
 DDMR_BENCH_RSS="$out/rss" "$root/deploy/launch.sh" --scenario "$root/deploy/scenarios/paper-network.yaml" \
   --domain "$domain" --duration "$rt_s" --output "$out/realtime" --timeout 120 > "$out/realtime.log" 2>&1 ||
   { kill "$floor_pid"; echo "run.sh: the main job failed: $(tail -n 3 "$out/realtime.log")" >&2; exit 1; }
-kill -TERM "$floor_pid"
-wait "$floor_pid" || { echo "run.sh: bench_timer_floor failed: $(tail -n 1 "$out/timer_floor.log")" >&2; exit 1; }
+stop_timer_probe
 mkdir -p "$out/rss/realtime"
 mv "$out"/rss/{robot,netem,operator,sim}.* "$out/rss/realtime/" 2> /dev/null || true
 

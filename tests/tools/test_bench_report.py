@@ -16,14 +16,16 @@ def run(*releases, count=None):
     """A main job whose downlink left `releases` late: [(stamp, scheduled, actual) run time
     [ns], came in late]; the hold is 5 ms and the lead 2 ms."""
     kept = [{"stamp_ns": t, "scheduled_ns": s, "actual_ns": a, "came_in_late": late} for (t, s, a), late in releases]
+    none = {"count": 0, "came_in_late": 0, "kept": []}
     return {"epoch_steady_ns": EPOCH,
-            "past_gate": {"uplink": {"count": 0, "kept": []}, "loopback": {"count": 0, "kept": []},
-                          "downlink": {"count": len(kept) if count is None else count, "kept": kept}}}
+            "links": {"uplink": none, "loopback": none,
+                      "downlink": {"count": len(kept) if count is None else count,
+                                   "came_in_late": sum(1 for x in kept if x["came_in_late"]), "kept": kept}}}
 
 
 def probe(*stalls):
     """The probe saw `stalls` [(cpu, deadline steady ns, lateness ns)]."""
-    return {"threads": [{"cpu": 0, "scheduler": "SCHED_FIFO 80", "max_us": 3000.0},
+    return {"threshold_us": 500, "threads": [{"cpu": 0, "scheduler": "SCHED_FIFO 80", "max_us": 3000.0},
                         {"cpu": 1, "scheduler": "SCHED_FIFO 80", "max_us": 40.0}],
             "stalls": [list(s) for s in stalls]}
 
@@ -45,9 +47,11 @@ class JudgePastGate(unittest.TestCase):
         self.assertEqual(d["past_gate_during_stall"], 1)
         self.assertEqual(d["probe_stalls_over_lead"], 1)
 
-    def test_a_stall_shorter_than_the_lead_does_not(self):
+    def test_a_stall_shorter_than_the_lead_does_not_but_is_described(self):
         d = report.judge_past_gate(run(((97 * MS, 100 * MS, 103 * MS), False)), probe((0, EPOCH + 100 * MS, 1.9 * MS)))
         self.assertFalse(d["late_target_met"])
+        self.assertEqual(d["unexcused_stall_us"], [1900.0])
+        self.assertAlmostEqual(d["unexcused_after_stall_us"][0], 1100.0)
 
     def test_a_stall_at_another_moment_does_not(self):
         d = report.judge_past_gate(run(((97 * MS, 100 * MS, 103 * MS), False)), probe((1, EPOCH + 200 * MS, 5 * MS)))
@@ -64,6 +68,15 @@ class JudgePastGate(unittest.TestCase):
         late_source = run(((97 * MS, 101.5 * MS, 102.1 * MS), True))
         self.assertTrue(report.judge_past_gate(late_source, probe((0, EPOCH + 97.5 * MS, 3 * MS)))["late_target_met"])
         self.assertFalse(report.judge_past_gate(late_source, probe((0, EPOCH + 90 * MS, 3 * MS)))["late_target_met"])
+
+    def test_own_only_leaves_out_those_that_came_in_late(self):
+        releases = run(((97 * MS, 101.5 * MS, 102.1 * MS), True), ((98 * MS, 101 * MS, 103.5 * MS), False))
+        d = report.judge_past_gate(releases, probe(), own_only=True)
+        self.assertEqual((d["past_gate"], d["past_gate_judged"], d["past_gate_unexcused"]), (1, 1, 1))
+        self.assertFalse(d["late_target_met"])
+        d = report.judge_past_gate(run(((97 * MS, 101.5 * MS, 102.1 * MS), True)), probe(), own_only=True)
+        self.assertTrue(d["late_target_met"])
+        self.assertEqual(d["past_gate"], 0)
 
     def test_more_late_releases_than_were_kept_cannot_meet_it(self):
         d = report.judge_past_gate(run(((97 * MS, 100 * MS, 103 * MS), False), count=300), probe((0, EPOCH + 99 * MS, 3 * MS)))
