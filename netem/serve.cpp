@@ -69,7 +69,7 @@ void serve_lockstep(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds 
 
 void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall, core::TimeNs spin) {
   const auto started_by = std::chrono::steady_clock::now() + stall;
-  core::SustainedOverrun overrun(app::kOverrunLimit);
+  app::OverrunGuard guard("the netem's releases have been due before it could sleep");
   while (!app::stop_requested()) {
     bool all_started = true, all_done = true;
     core::TimeNs wake = std::numeric_limits<core::TimeNs>::max();  // steady clock
@@ -92,12 +92,8 @@ void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds 
     }
     // A release already due when the loop looks: it is behind, and will not sleep.
     const core::TimeNs now = app::steady_now();
-    if (all_started && overrun.update(now, wake <= now)) {
-      const int moved = app::leave_fifo();
-      for (auto& [id, r] : robots) {  // in each robot's record: the netem served them all late
-        r->ports.event(
-            app::overrun_event(now - r->node.epoch(), "the netem's releases have been due before it could sleep", moved));
-      }
+    if (all_started && guard.check(now, wake <= now)) {
+      for (auto& [id, r] : robots) r->ports.event(guard.event(now - r->node.epoch()));  // it served them all late
     }
     if (!all_started) wake = std::min(wake, now + 10'000'000);  // look for announcements
     // Asleep until `spin` before the release (or until a sample comes), then a spin to

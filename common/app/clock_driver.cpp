@@ -27,15 +27,13 @@ std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, st
 core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io,
                                       core::TimeNs spin, const ReportEvent& report) {
   core::LoopTiming timing(node.period());
-  core::SustainedOverrun overrun(kOverrunLimit);
+  OverrunGuard guard("the loop has been behind its deadlines");
   prefault_stack();
   for (core::TimeNs t = node.first_step(); t < node.end() && !stop_requested(); t += node.period()) {
     sleep_then_spin_until(epoch + t, spin);
     const core::TimeNs woke = steady_now();
     const bool missed = timing.record(woke - (epoch + t));
-    if (overrun.update(woke, missed)) {
-      report(overrun_event(t, "the loop has been behind its deadlines", leave_fifo()));
-    }
+    if (guard.check(woke, missed)) report(guard.event(t));
     io.drain(steady_now() - epoch);
     node.begin_step(t);
     node.end_step(t);

@@ -36,7 +36,7 @@ using ReportEvent = std::function<void(const core::Event&)>;
 // Real time: step t runs at epoch + t [steady clock ns], from the node's first step to
 // its end (or a stop); each wake-up sleeps to `spin` before it, then spins. A loop behind
 // its deadlines for kOverrunLimit without a pause leaves SCHED_FIFO (leave_fifo) and
-// reports it once (overrun_event, kind "loop_overrun"). Returns how late each step woke up.
+// reports it once (OverrunGuard, kind "loop_overrun"). Returns how late each step woke up.
 core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io,
                                       core::TimeNs spin, const ReportEvent& report);
 

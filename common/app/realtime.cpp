@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -144,11 +145,19 @@ int leave_fifo() {
   return moved;
 }
 
-core::Event overrun_event(core::TimeNs t, const std::string& what, int moved) {
-  std::string text = what + " for " + std::to_string(kOverrunLimit / 1'000'000) + " ms without a pause";
-  text += moved > 0 ? "; " + std::to_string(moved) + " thread(s) back on the normal scheduler, so that the host keeps "
-                          "its core"
-                    : " (on the normal scheduler already)";
+OverrunGuard::OverrunGuard(std::string what) : rule_(kOverrunLimit), what_(std::move(what)) {}
+
+bool OverrunGuard::check(core::TimeNs now, bool behind) {
+  if (!rule_.update(now, behind)) return false;
+  moved_ = leave_fifo();
+  return true;
+}
+
+core::Event OverrunGuard::event(core::TimeNs t) const {
+  std::string text = what_ + " for " + std::to_string(kOverrunLimit / 1'000'000) + " ms without a pause";
+  text += moved_ > 0 ? "; " + std::to_string(moved_) + " thread(s) back on the normal scheduler, so that the host keeps "
+                           "its core"
+                     : " (on the normal scheduler already)";
   return core::Event{t, core::Severity::kWarning, "loop_overrun", text};
 }
 

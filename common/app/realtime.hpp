@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/base/time.hpp"
+#include "core/link/loop_timing.hpp"
 #include "core/nodes/messages.hpp"
 
 namespace CLI {
@@ -64,11 +65,27 @@ inline constexpr core::TimeNs kOverrunLimit = 1'000'000'000;  // [ns]
 
 // If the calling thread is on SCHED_FIFO: every thread of the process onto the normal
 // scheduler. Returns the threads moved (0 when the process was not on SCHED_FIFO). The
-// run goes on, late but not starving the host; overrun_event() says so.
+// run goes on, late but not starving the host; OverrunGuard says so.
 int leave_fifo();
 
-// The event of a loop found behind for good at run time `t`: `what` fell behind (e.g.
-// "the loop has been behind its deadlines"), and leave_fifo moved `moved` threads.
-core::Event overrun_event(core::TimeNs t, const std::string& what, int moved);
+// A real-time loop's guard against owning its core: core::SustainedOverrun's rule over
+// kOverrunLimit, then leave_fifo, once, and the warning event (kind "loop_overrun") that
+// says what fell behind and what was done:
+//   OverrunGuard guard("the loop has been behind its deadlines");
+//   if (guard.check(woke, missed)) report(guard.event(t));
+class OverrunGuard {
+ public:
+  explicit OverrunGuard(std::string what);  // what fell behind, for the event's text
+  // At each wake-up: the steady time and whether the loop is behind. True once, when it
+  // has been behind for kOverrunLimit: the process has then left SCHED_FIFO.
+  bool check(core::TimeNs now, bool behind);
+  // The event for a record whose run time is `t` (after check() said true).
+  core::Event event(core::TimeNs t) const;
+
+ private:
+  core::SustainedOverrun rule_;
+  std::string what_;
+  int moved_ = 0;  // threads leave_fifo moved
+};
 
 }  // namespace ddmr::app
