@@ -15,13 +15,17 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 inject="$build/tests/inject/ddmr-inject"
 [ -x "$inject" ] || { echo "missing executable $inject (build first)"; echo "0 passed, 1 failed"; exit 1; }
 
-# The model-based downlink (docs/holds.md): on this kind of host the operator or the netem
-# stalls past tau_down = 5 ms in most runs (2-72 commands late at the netem), and with the
-# polynomial command hold a stall across the step of r at 0.5 s cost up to 0.04 rad, which
-# has nothing to do with the screens. The model downlink bridges such a burst exactly
-# (ddmr-sim: a 30 ms downlink outage at the step, 0.093 rad polynomial, 2.7e-6 model), so
-# the bound below measures what the injection does.
-rt=(--duration 4 --set links.tau_up=0.295 --set links.tau_down=0.005 --set schemes.downlink_hold=model)
+# The three model-based holds (docs/holds.md), as the main job: on this kind of host the
+# operator or the netem stalls past tau_down = 5 ms in most runs (2-72 commands late at the
+# netem), and with the polynomial command hold a stall across the step of r at 0.5 s cost
+# up to 0.04 rad, which has nothing to do with the screens. The model downlink bridges
+# such a burst exactly (ddmr-sim: a 30 ms downlink outage at the step, 0.093 rad
+# polynomial, 2.7e-6 model). A stall of the netem also releases loop-back and uplink
+# headings after their gate, which the polynomial heading holds extrapolate over: with
+# the model downlink alone, one run with a 29 ms stall gave 2.2e-3 rad; a netem stopped
+# for 30 ms 16 times in a run (SIGSTOP) gives 1.9e-5 rad with it and 1.476e-6 (a run
+# without stalls) with all three. So the bound below measures what the injection does.
+rt=(--duration 4 --set links.tau_up=0.295 --set links.tau_down=0.005 "${model_holds[@]}")
 rounds=(1.5 2.5)
 # Per round and topic.
 declare -A per_round=([nan]=3 [inf]=4 [huge]=2 [future]=2 [past]=3 [duplicate]=3 [wrong-id]=2)
