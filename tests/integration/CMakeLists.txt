@@ -31,6 +31,7 @@ ddmr_integration_test(fault_operator_killed                 53     120 RUN_SERIA
 ddmr_integration_test(fault_robot_restarted                 54     120 RUN_SERIAL TRUE)
 ddmr_integration_test(fault_uplink_outage                   55     90  RUN_SERIAL TRUE)
 ddmr_integration_test(fault_late_burst                      56     120 RUN_SERIAL TRUE)
+ddmr_integration_test(netem_stalls                          68     90  RUN_SERIAL TRUE)
 ddmr_integration_test(four_robots                          58     120 RUN_SERIAL TRUE)
 ddmr_integration_test(hosts_netns                          59     120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 ddmr_integration_test(compose                              60     120 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
