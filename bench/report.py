@@ -371,7 +371,7 @@ def f1(x):
 
 
 def unexcused_detail(j):
-    """What the probe saw around the late releases it does not excuse, as a parenthesis."""
+    """What the probe saw around the late releases it does not excuse, as ": ..." (or nothing)."""
     stalls = [x for x in j["unexcused_stall_us"] if x > 0]
     parts = []
     if stalls:

@@ -7,11 +7,11 @@
 #   2. one hop through our DDS layer (bench_dds_probe --layer ddmr);
 #   3. the netem's release error per link for 1, 4 and 16 robots, with one netem and with
 #      a pool of netem processes sharing the robots (bench/netem_robots.sh), and the
-#      fraction of samples late at the default release lead, with the timer probe beside
-#      them (below);
+#      fraction of samples late at the default release lead, with the timer probe
+#      (bench_timer_floor) beside them;
 #   4. the main job in real time (paper-network): the robot's and operator's loop timing,
-#      the netem's release error, late commands, accuracy; beside it the timer probe
-#      (bench_timer_floor), against which each release past its gate is judged;
+#      the netem's release error, late commands, accuracy; the timer probe beside it too,
+#      against which each release past its gate is judged (in 3 and 4);
 #   5. lockstep speed (bench/lockstep_speed.sh) and in-process speed (bench_sim_speed);
 #   6. peak RSS per process (every process runs under /usr/bin/time);
 #   7. accuracy against the network rate (bench/accuracy_vs_rate.sh) and against tau.
@@ -39,8 +39,8 @@ while [ $# -gt 0 ]; do
   esac
 done
 [[ "$pool" =~ ^[1-9][0-9]*$ ]] || { echo "run.sh: --netem-processes must be a positive integer" >&2; exit 2; }
-for exe in bench/bench_dds_probe bench/bench_sim_speed bench/bench_netem_load bench/bench_timer_floor netem/ddmr-netem robot/ddmr-robot \
-  operator/ddmr-operator tools/sim/ddmr-sim; do
+for exe in bench/bench_dds_probe bench/bench_sim_speed bench/bench_netem_load bench/bench_timer_floor \
+  netem/ddmr-netem robot/ddmr-robot operator/ddmr-operator tools/sim/ddmr-sim; do
   [ -x "$build/$exe" ] || { echo "run.sh: no $build/$exe (build first: deploy/build.sh)" >&2; exit 1; }
 done
 command -v cyclictest > /dev/null || { echo "run.sh: cyclictest is missing (deploy/install-deps.sh installs rt-tests)" >&2; exit 1; }
@@ -139,8 +139,7 @@ for transport in udp shm; do
 done
 
 # 3. The netem alone: 1, 4 and 16 robots, one netem, then a pool sharing them, with the
-# timer probe (step 4) beside them. The bound: 1.2x the host's cyclictest p99 (the
-# target), in us.
+# timer probe beside them. The bound: 1.2x the host's cyclictest p99 (the target), in us.
 cyclic_p99=$(/usr/bin/python3 "$root/bench/report.py" cyclictest-p99 "$out/cyclictest_other.txt")
 bound=$(awk -v p="$cyclic_p99" 'BEGIN { printf "%d", 1.2 * p }')
 for k in 1 "$pool"; do

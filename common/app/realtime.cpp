@@ -155,8 +155,8 @@ bool OverrunGuard::check(core::TimeNs now, bool behind) {
 
 core::Event OverrunGuard::event(core::TimeNs t) const {
   std::string text = what_ + " for " + std::to_string(kOverrunLimit / 1'000'000) + " ms without a pause";
-  text += moved_ > 0 ? "; " + std::to_string(moved_) + " thread(s) back on the normal scheduler, so that the host keeps "
-                           "its core"
+  text += moved_ > 0 ? "; " + std::to_string(moved_) +
+                           " thread(s) back on the normal scheduler, so that the host keeps its core"
                      : " (on the normal scheduler already)";
   return core::Event{t, core::Severity::kWarning, "loop_overrun", text};
 }

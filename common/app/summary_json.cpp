@@ -35,7 +35,10 @@ void to_json(json& j, const LinkStats& s) {
 }
 
 void to_json(json& j, const PastGateRelease& r) {
-  j = json{{"stamp_ns", r.stamp}, {"scheduled_ns", r.scheduled}, {"actual_ns", r.actual}, {"came_in_late", r.came_in_late}};
+  j = json{{"stamp_ns", r.stamp},
+           {"scheduled_ns", r.scheduled},
+           {"actual_ns", r.actual},
+           {"came_in_late", r.came_in_late}};
 }
 
 void to_json(json& j, const LoopTiming::Report& r) {

@@ -133,11 +133,12 @@ TEST(SummaryJson, a_robot_summary_has_every_field_and_nulls_for_what_it_did_not_
   s.unexpected_commands = core::UnexpectedWriters{15, true};
   const json j = round_trip(s);
   EXPECT_EQ(keys(j), (std::set<std::string>{"robot_id", "clock", "heading_samples_sent", "telemetry_rows",
-                                            "telemetry_samples", "non_finite_steps", "lockstep_waits", "saturated_steps", "voltage_limit",
-                                            "loopback_screen", "downlink_screen", "foreign_loopback_headings",
-                                            "foreign_commands", "joined_at", "ignored_before_join", "mode_changes",
-                                            "stops", "reengagements", "final_mode", "config_refusals", "rebuilds",
-                                            "loop_timing", "dds", "unexpected_loopback_headings", "unexpected_commands"}));
+                                            "telemetry_samples", "non_finite_steps", "lockstep_waits",
+                                            "saturated_steps", "voltage_limit", "loopback_screen", "downlink_screen",
+                                            "foreign_loopback_headings", "foreign_commands", "joined_at",
+                                            "ignored_before_join", "mode_changes", "stops", "reengagements",
+                                            "final_mode", "config_refusals", "rebuilds", "loop_timing", "dds",
+                                            "unexpected_loopback_headings", "unexpected_commands"}));
   EXPECT_EQ(j["robot_id"], 3u);
   EXPECT_EQ(j["clock"], "lockstep");
   EXPECT_EQ(j["heading_samples_sent"], 4000u);

@@ -231,9 +231,9 @@ struct LinkStats {
 // lateness is the netem's), from `stamp` on when it came in later and was scheduled at its
 // arrival (then its source, or the emulated delay, left the netem less than the lead).
 struct PastGateRelease {
-  TimeNs stamp = 0;       // [ns]
-  TimeNs scheduled = 0;   // [ns]
-  TimeNs actual = 0;      // [ns]
+  TimeNs stamp = 0;           // [ns]
+  TimeNs scheduled = 0;       // [ns]
+  TimeNs actual = 0;          // [ns]
   bool came_in_late = false;  // scheduled at its arrival, after stamp + hold - lead
 };
 
@@ -350,7 +350,9 @@ class PlayoutBuffer {
     const bool came_in_late = x.release_at > x.stamp + params_.hold - params_.release_lead;
     ++stats_.released_past_gate;
     if (came_in_late) ++stats_.past_gate_came_in_late;
-    if (past_gate_.size() < kPastGateKept) past_gate_.push_back(PastGateRelease{x.stamp, x.release_at, actual, came_in_late});
+    if (past_gate_.size() < kPastGateKept) {
+      past_gate_.push_back(PastGateRelease{x.stamp, x.release_at, actual, came_in_late});
+    }
   }
   static constexpr std::size_t kPastGateKept = 256;
   const std::vector<PastGateRelease>& past_gate() const { return past_gate_; }
