@@ -101,6 +101,9 @@ set_tests_properties(ddmr_study_end_to_end PROPERTIES LABELS tool TIMEOUT 120)
 # The benchmark report's lead verdict on made-up runs (the benchmark itself is label bench).
 add_test(NAME bench_report_verdict COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_bench_report.py)
 set_tests_properties(bench_report_verdict PROPERTIES LABELS tool TIMEOUT 60)
+add_test(NAME bench_timer_floor_output
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_timer_floor.sh $<TARGET_FILE:bench_timer_floor>)
+set_tests_properties(bench_timer_floor_output PROPERTIES LABELS tool TIMEOUT 60)
 
 # The DDS layer in one process (label dds): two participants on a per-PID domain.
 add_executable(test_dds_layer dds/test_dds_layer.cpp)
