@@ -36,6 +36,8 @@ scenario() {  # K FILE
     "$root/deploy/scenarios/paper-network.yaml" > "$2"
 }
 
+# The CPUs the netem processes run on ("any" when not pinned), for the report.
+echo "netem cpus: ${pool_pin[1]:-any}"
 printf "%8s %14s %15s %10s %10s %10s\n" robots "worst p99 [us]" "median p99 [us]" "late" "received" "past gate"
 best=0
 previous_ok=1

@@ -78,9 +78,12 @@ def rss_of(folder, name):
 
 
 def netem_table(path):
-    rows, best = [], None
+    """The rows, the largest N within the bound, and the CPUs the netem ran on (None: any)."""
+    rows, best, cpus = [], None, None
     with open(path) as f:
         for line in f:
+            if line.startswith("netem cpus: ") and line.split()[-1] != "any":
+                cpus = {int(c) for c in line.split()[-1].split(",")}
             parts = line.split()
             if len(parts) == 6 and parts[0].isdigit():
                 rows.append({"robots": int(parts[0]), "worst_p99_us": float(parts[1]),
@@ -91,7 +94,7 @@ def netem_table(path):
                 best = int(m.group(1))
     if not rows:
         fail("%s: no result rows (netem_robots.sh: %s)" % (path, open(path).read().strip()[-300:]))
-    return rows, best
+    return rows, best, cpus
 
 
 def loop(report):
@@ -142,8 +145,8 @@ def collect(out):
     r["netem"] = {}
     for path in sorted(glob.glob(os.path.join(out, "netem_robots_k*.txt"))):
         k = int(re.search(r"_k(\d+)\.txt$", path).group(1))
-        rows, best = netem_table(path)
-        r["netem"][k] = {"rows": rows, "largest_within_bound": best,
+        rows, best, cpus = netem_table(path)
+        r["netem"][k] = {"rows": rows, "largest_within_bound": best, "cpus": sorted(cpus) if cpus else None,
                          "rss": rss_of(os.path.join(out, "rss", "netem_k%d" % k), "netem"),
                          # The one-robot run's releases past their gate, and the probe beside the runs.
                          "one_robot_past_gate": past_gate_of(read_json(os.path.join(out, "netem_k%d" % k, "n1",
@@ -236,7 +239,7 @@ def past_gate_of(netem):
                              "kept": netem["past_gate"][name]} for name in ("uplink", "loopback", "downlink")}}
 
 
-def judge_past_gate(releases, probe, own_only=False):
+def judge_past_gate(releases, probe, own_only=False, cpus=None):
     """The lead target, moment by moment: "no late sample at the default lead whenever the
     host's timer max is below the lead". A release the netem made after its gate (stamp +
     hold: no transport can bring it in time) is excused when the timer probe, on any CPU,
@@ -245,8 +248,9 @@ def judge_past_gate(releases, probe, own_only=False):
     for a release at stamp + hold - lead (its source was late). Every other one counts
     against the target. Only the first releases of each link are kept
     (netem_summary.json), so only those are judged. own_only: judge only those that came
-    in in time, the netem's own lateness (where the sources are a stand-in load)."""
-    all_stalls = [(d, d + late) for _, d, late in probe["stalls"]]
+    in in time, the netem's own lateness (where the sources are a stand-in load). cpus:
+    the CPUs the netem was pinned to, whose stalls alone can excuse it (None: any CPU's)."""
+    all_stalls = [(d, d + late) for cpu, d, late in probe["stalls"] if cpus is None or cpu in cpus]
     stalls = [(a, b) for a, b in all_stalls if b - a >= LEAD_US * 1e3]
     epoch = releases["epoch_steady_ns"]
     links = releases["links"]
@@ -278,7 +282,7 @@ def judge_past_gate(releases, probe, own_only=False):
             "past_gate_unexcused": judged - excused, "probe_stalls_over_lead": len(stalls),
             "unexcused_stall_us": unexcused_stall_us, "unexcused_after_stall_us": after_stall_us,
             "probe_threshold_us": probe["threshold_us"],
-            "probe_max_us": max(t["max_us"] for t in probe["threads"]),
+            "probe_max_us": max(t["max_us"] for t in probe["threads"] if cpus is None or t["cpu"] in cpus),
             "probe_scheduler": ", ".join(sorted({t["scheduler"] for t in probe["threads"]})),
             "late_target_met": judged == past_gate and judged - excused == 0}
 
@@ -325,8 +329,10 @@ def derive(r):
     d.update(judge_past_gate(r["realtime"]["past_gate"], r["timer_probe"]))
     # The one-robot, one-netem run too, where the load stands in for the robot and the
     # operator: the netem's own late releases only.
+    pinned = set(r["netem"][1]["cpus"]) if r["netem"][1]["cpus"] else None
     d["one_robot_lead"] = judge_past_gate(r["netem"][1]["one_robot_past_gate"], r["netem"][1]["timer_probe"],
-                                          own_only=True)
+                                          own_only=True, cpus=pinned)
+    d["one_robot_lead"]["cpus"] = r["netem"][1]["cpus"]
     d["main_job_lead_met"] = d["late_target_met"]
     d["late_target_met"] = d["late_target_met"] and d["one_robot_lead"]["late_target_met"]
     d["netem_1robot_ratio"] = one["ratio_to_cyclictest"]
@@ -411,14 +417,16 @@ def markdown(r, d, plots):
                  "%d releases after their gate (uplink %d, loop-back %d, downlink %d)%s; %d of them while the timer "
                  "probe beside it (%s, a thread per CPU) was itself held back %d µs or more, %d while it was not%s; "
                  "the probe's max %.0f µs, %d stalls over the lead. The 1-robot netem run: %d of the netem's own%s, "
-                 "%d during a stall, %d not%s; probe max %.0f µs. cyclictest before them: max %d µs (%s) | %s |" %
+                 "%d during a stall%s, %d not%s; probe max %.0f µs. cyclictest before them: max %d µs (%s) | %s |" %
                  (d["past_gate"], per_link["uplink"], per_link["loopback"], per_link["downlink"],
                   "" if d["past_gate_judged"] == d["past_gate"] else ", the first %d judged" % d["past_gate_judged"],
                   d["past_gate_during_stall"], d["probe_scheduler"], LEAD_US, d["past_gate_unexcused"],
                   unexcused_detail(d), d["probe_max_us"], d["probe_stalls_over_lead"], one_lead["past_gate"],
                   "" if one_lead["past_gate_judged"] == one_lead["past_gate"]
                   else ", %d judged" % one_lead["past_gate_judged"],
-                  one_lead["past_gate_during_stall"], one_lead["past_gate_unexcused"], unexcused_detail(one_lead),
+                  one_lead["past_gate_during_stall"],
+                  " of the netem's CPU %s" % ",".join(map(str, one_lead["cpus"])) if one_lead["cpus"] else "",
+                  one_lead["past_gate_unexcused"], unexcused_detail(one_lead),
                   one_lead["probe_max_us"], d["lead_floor"]["max_us"], d["lead_floor_name"],
                   yes(d["late_target_met"])))
     lines.append("| lockstep ≥ 10× real time | %.1f× (floor, 2 serial hops per period: %.1f×; ceiling, in process: %.0f×) | %s |" %

@@ -78,6 +78,11 @@ class JudgePastGate(unittest.TestCase):
         self.assertTrue(d["late_target_met"])
         self.assertEqual(d["past_gate"], 0)
 
+    def test_with_the_netem_pinned_only_its_cpus_stalls_excuse(self):
+        releases = run(((97 * MS, 100 * MS, 103 * MS), False))
+        self.assertFalse(report.judge_past_gate(releases, probe((0, EPOCH + 99 * MS, 3 * MS)), cpus={1})["late_target_met"])
+        self.assertTrue(report.judge_past_gate(releases, probe((1, EPOCH + 99 * MS, 3 * MS)), cpus={1})["late_target_met"])
+
     def test_more_late_releases_than_were_kept_cannot_meet_it(self):
         d = report.judge_past_gate(run(((97 * MS, 100 * MS, 103 * MS), False), count=300), probe((0, EPOCH + 99 * MS, 3 * MS)))
         self.assertEqual(d["past_gate_judged"], 1)
