@@ -145,6 +145,10 @@ int main(int argc, char** argv) {
     for (const auto& e : errors) {
       if (!e.empty()) throw std::runtime_error(e);
     }
+    if (o.priority > 0 && results[0].scheduler.rfind("SCHED_FIFO", 0) != 0) {
+      std::fprintf(stderr, "bench_timer_floor: SCHED_FIFO %d not permitted here: measured on the normal scheduler\n",
+                   o.priority);
+    }
 
     std::string threads_json, stalls_json;
     for (const auto& r : results) {
