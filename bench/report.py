@@ -317,24 +317,21 @@ def derive(r):
     d["robots_target_met"] = served >= TARGETS["robots"]
     links = r["realtime"]["links"]
     d["realtime_link_ratio"] = {name: l["p99_us"] / floor["p99_us"] for name, l in links.items()}
-    d["realtime_late"] = sum(l["late"] for l in links.values())
     # The lead against the timer of the scheduler the nodes ran on: SCHED_FIFO where
     # permitted (their default priority 20; cyclictest measures that floor at 80, above
     # nothing else that runs here), else the normal one.
     fifo_nodes = r["realtime"]["scheduler"].startswith("SCHED_FIFO") and "fifo" in r["cyclictest"]
     d["lead_floor"] = r["cyclictest"]["fifo"] if fifo_nodes else floor
     d["lead_floor_name"] = "SCHED_FIFO, as the nodes ran" if fifo_nodes else "SCHED_OTHER, as the nodes ran"
-    d["lead_condition"] = d["lead_floor"]["max_us"] < LEAD_US
     one = r["netem"][min(r["netem"])]["rows"][0]
-    d.update(judge_past_gate(r["realtime"]["past_gate"], r["timer_probe"]))
+    d["main_job_lead"] = judge_past_gate(r["realtime"]["past_gate"], r["timer_probe"])
     # The one-robot, one-netem run too, where the load stands in for the robot and the
     # operator: the netem's own late releases only.
     pinned = set(r["netem"][1]["cpus"]) if r["netem"][1]["cpus"] else None
     d["one_robot_lead"] = judge_past_gate(r["netem"][1]["one_robot_past_gate"], r["netem"][1]["timer_probe"],
                                           own_only=True, cpus=pinned)
     d["one_robot_lead"]["cpus"] = r["netem"][1]["cpus"]
-    d["main_job_lead_met"] = d["late_target_met"]
-    d["late_target_met"] = d["late_target_met"] and d["one_robot_lead"]["late_target_met"]
+    d["late_target_met"] = d["main_job_lead"]["late_target_met"] and d["one_robot_lead"]["late_target_met"]
     d["netem_1robot_ratio"] = one["ratio_to_cyclictest"]
     if "fifo" in r["cyclictest"]:
         d["netem_1robot_ratio_fifo"] = one["worst_p99_us"] / r["cyclictest"]["fifo"]["p99_us"]
@@ -412,16 +409,18 @@ def markdown(r, d, plots):
                  "(means %.2f×, %.2f×) | %s |" %
                  (d["hop_p50_to_raw"]["heading"], d["hop_p50_to_raw"]["command"], d["hop_mean_to_raw"]["heading"],
                   d["hop_mean_to_raw"]["command"], yes(d["hop_target_met"])))
-    per_link, one_lead = d["past_gate_per_link"], d["one_robot_lead"]
+    main, one_lead = d["main_job_lead"], d["one_robot_lead"]
+    per_link = main["past_gate_per_link"]
     lines.append("| no late sample at the default lead (2 ms) while the host's timer stays below the lead | main job: "
                  "%d releases after their gate (uplink %d, loop-back %d, downlink %d)%s; %d of them while the timer "
                  "probe beside it (%s, a thread per CPU) was itself held back %d µs or more, %d while it was not%s; "
                  "the probe's max %.0f µs, %d stalls over the lead. The 1-robot netem run: %d of the netem's own%s, "
                  "%d during a stall%s, %d not%s; probe max %.0f µs. cyclictest before them: max %d µs (%s) | %s |" %
-                 (d["past_gate"], per_link["uplink"], per_link["loopback"], per_link["downlink"],
-                  "" if d["past_gate_judged"] == d["past_gate"] else ", the first %d judged" % d["past_gate_judged"],
-                  d["past_gate_during_stall"], d["probe_scheduler"], LEAD_US, d["past_gate_unexcused"],
-                  unexcused_detail(d), d["probe_max_us"], d["probe_stalls_over_lead"], one_lead["past_gate"],
+                 (main["past_gate"], per_link["uplink"], per_link["loopback"], per_link["downlink"],
+                  "" if main["past_gate_judged"] == main["past_gate"]
+                  else ", the first %d judged" % main["past_gate_judged"],
+                  main["past_gate_during_stall"], main["probe_scheduler"], LEAD_US, main["past_gate_unexcused"],
+                  unexcused_detail(main), main["probe_max_us"], main["probe_stalls_over_lead"], one_lead["past_gate"],
                   "" if one_lead["past_gate_judged"] == one_lead["past_gate"]
                   else ", %d judged" % one_lead["past_gate_judged"],
                   one_lead["past_gate_during_stall"],
@@ -472,7 +471,7 @@ def markdown(r, d, plots):
     for name, l in rt["links"].items():
         lines.append("| netem release, %s, main job | %s | | %s | %s | %s | %.2f | past the gate %d, came in late %d, "
                      "of %d |" % (name, f1(l["min_us"]), f1(l["mean_us"]), f1(l["p99_us"]), f1(l["max_us"]),
-                                  d["realtime_link_ratio"][name], d["past_gate_per_link"][name], l["late"],
+                                  d["realtime_link_ratio"][name], d["main_job_lead"]["past_gate_per_link"][name], l["late"],
                                   l["received"]))
     lines += ["", "The main job: `deploy/launch.sh --scenario deploy/scenarios/paper-network.yaml` in real time "
               "(τ split 0.295 / 0.005 s, the model-based holds), the nodes on %s; max |y2 − y_m| = %.3g rad "
