@@ -5,7 +5,7 @@
 #   deploy/launch.sh --scenario FILE [--output DIR] [--domain N] [--clock realtime|lockstep]
 #                    [--set KEY=VALUE ...] [--force] [--record-all] [--timeout SECONDS]
 #                    [--security CREDENTIALS_DIR [--security-level auth|sign|encrypt]]
-#                    [--rt-priority N] [--spin-us US] [--no-mlock]   (docs/realtime.md)
+#                    [--rt-priority N] [--spin-us US] [--loop-boost N] [--no-mlock]   (docs/realtime.md)
 #
 # Every option but --timeout goes to all three processes (--force and --record-all to the
 # operator only). --security: DDS-Security with the credentials that
@@ -24,7 +24,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --scenario) scenario="$2"; common+=("$1" "$2"); shift 2 ;;
     --output) output="$2"; common+=("$1" "$2"); shift 2 ;;
-    --domain|--clock|--set|--duration|--dds-profiles|--security-level|--rt-priority|--spin-us) common+=("$1" "$2"); shift 2 ;;
+    --domain|--clock|--set|--duration|--dds-profiles|--security-level|--rt-priority|--spin-us|--loop-boost) common+=("$1" "$2"); shift 2 ;;
     --robot-id) robot_id="$2"; common+=("$1" "$2"); shift 2 ;;
     --security) credentials="$2"; shift 2 ;;
     --quiet|--no-mlock) common+=("$1"); shift ;;

@@ -61,7 +61,7 @@ int netem_main(int argc, char** argv) {
         if (lockstep) {
           netem::serve_lockstep(robots, inbox, timeout);
         } else {
-          netem::serve_realtime(robots, inbox, timeout, options.realtime.spin());
+          netem::serve_realtime(robots, inbox, timeout, options.realtime);
         }
 
         // The final statistics (stamped at or after the end), the reports, then the flush.

@@ -67,9 +67,12 @@ void serve_lockstep(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds 
   }
 }
 
-void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall, core::TimeNs spin) {
+void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall,
+                    const app::RealtimeOptions& realtime) {
   const auto started_by = std::chrono::steady_clock::now() + stall;
   app::OverrunGuard guard("the netem's releases have been due before it could sleep");
+  app::raise_loop_thread(realtime);
+  const core::TimeNs spin = realtime.spin();
   while (!app::stop_requested()) {
     bool all_started = true, all_done = true;
     core::TimeNs wake = std::numeric_limits<core::TimeNs>::max();  // steady clock

@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 
+#include "app/realtime.hpp"
 #include "netem_io.hpp"
 
 namespace ddmr::netem {
@@ -18,7 +19,9 @@ void wait_for_peers(Robots& robots, std::chrono::nanoseconds timeout, bool locks
 // when nothing came within `stall`.
 void serve_lockstep(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall);
 // Until every robot is served to its run's end; throws when a robot announced no run
-// within `stall`. Each release is slept to `spin` before it, then spun to.
-void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall, core::TimeNs spin);
+// within `stall`. On the calling thread raised above the process's other threads
+// (app::raise_loop_thread); each release is slept to realtime.spin() before it, then spun to.
+void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds stall,
+                    const app::RealtimeOptions& realtime);
 
 }  // namespace ddmr::netem

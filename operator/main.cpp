@@ -119,7 +119,7 @@ int operator_main(int argc, char** argv) {
           op::RecordThread records(recorder, tap.get(), [&] { drain.records(); });
           ports.record_through(&records);
           drain.record_through(&records);
-          loop_timing = app::run_realtime(node, start->epoch, transport, options.realtime.spin(),
+          loop_timing = app::run_realtime(node, start->epoch, transport, options.realtime,
                                           [&](const core::Event& e) { ports.event(e); });
           ports.record_through(nullptr);
           drain.record_through(nullptr);

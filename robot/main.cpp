@@ -83,7 +83,7 @@ int robot_main(int argc, char** argv) {
         std::optional<core::LoopTiming::Report> timing;
         if (realtime) {
           io.run_start.write(dds::to_wire(core::RunStart{id, start.epoch, node.end(), config.tau_up, config.tau_down}));
-          timing = app::run_realtime(node, start.epoch, transport, options.realtime.spin(),
+          timing = app::run_realtime(node, start.epoch, transport, options.realtime,
                                      [&](const core::Event& e) { ports.event(e); });
           if (timing->samples > 0) io.timing.write(dds::to_wire(id, dds::TimingNode::kRobot, *timing));
         } else {

@@ -25,10 +25,12 @@ std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, st
 }
 
 core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io,
-                                      core::TimeNs spin, const ReportEvent& report) {
+                                      const RealtimeOptions& realtime, const ReportEvent& report) {
   core::LoopTiming timing(node.period());
   OverrunGuard guard("the loop has been behind its deadlines");
+  raise_loop_thread(realtime);
   prefault_stack();
+  const core::TimeNs spin = realtime.spin();
   for (core::TimeNs t = node.first_step(); t < node.end() && !stop_requested(); t += node.period()) {
     sleep_then_spin_until(epoch + t, spin);
     const core::TimeNs woke = steady_now();

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "app/realtime.hpp"
 #include "core/base/time.hpp"
 #include "core/link/lockstep.hpp"
 #include "core/link/loop_timing.hpp"
@@ -34,10 +35,11 @@ std::uint64_t run_lockstep(core::PeriodicNode& node, const NodeTransport& io, st
 using ReportEvent = std::function<void(const core::Event&)>;
 
 // Real time: step t runs at epoch + t [steady clock ns], from the node's first step to
-// its end (or a stop); each wake-up sleeps to `spin` before it, then spins. A loop behind
+// its end (or a stop), on the calling thread raised above its process's other threads
+// (raise_loop_thread); each wake-up sleeps to realtime.spin() before it, then spins. A loop behind
 // its deadlines for kOverrunLimit without a pause leaves SCHED_FIFO (leave_fifo) and
 // reports it once (OverrunGuard, kind "loop_overrun"). Returns how late each step woke up.
 core::LoopTiming::Report run_realtime(core::PeriodicNode& node, core::TimeNs epoch, const NodeTransport& io,
-                                      core::TimeNs spin, const ReportEvent& report);
+                                      const RealtimeOptions& realtime, const ReportEvent& report);
 
 }  // namespace ddmr::app

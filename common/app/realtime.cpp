@@ -60,6 +60,11 @@ void RealtimeOptions::validate() const {
   if (spin_us < 0 || spin_us > 100'000) {
     throw core::ConfigError("--spin-us", "must be in [0, 100000] us (got " + std::to_string(spin_us) + ")");
   }
+  if (loop_boost < 0 || priority + loop_boost > 99) {
+    throw core::ConfigError("--loop-boost", "must be in [0, " + std::to_string(99 - priority) +
+                                                "] (the loop's priority --rt-priority + boost at most 99; got " +
+                                                std::to_string(loop_boost) + ")");
+  }
 }
 
 void check_spin(const RealtimeOptions& o, core::TimeNs period) {
@@ -75,6 +80,9 @@ void add_realtime_options(CLI::App& app, RealtimeOptions& o) {
       ->capture_default_str();
   app.add_option("--cpu", o.cpu, "real time: pin the process's threads to this CPU (default: any)");
   app.add_option("--spin-us", o.spin_us, "real time: the loop sleeps until this long before each deadline, then spins")
+      ->capture_default_str();
+  app.add_option("--loop-boost", o.loop_boost,
+                 "real time: the loop's thread this many SCHED_FIFO priorities above the process's DDS threads")
       ->capture_default_str();
   app.add_flag("--no-mlock{false}", o.lock_memory, "real time: do not lock the process's memory (mlockall)");
 }
@@ -123,11 +131,28 @@ RealtimeState enter_realtime(const RealtimeOptions& o, bool realtime, const char
     }
   }
   prefault_stack();
-  spdlog::info("{}: real time: {}, {}, memory {}, spin {} us", node,
+  spdlog::info("{}: real time: {}, {}, memory {}, spin {} us, loop boost {}", node,
                state.fifo ? "SCHED_FIFO " + std::to_string(o.priority) : std::string("normal scheduler"),
                state.pinned ? "CPU " + std::to_string(*o.cpu) : std::string("any CPU"),
-               state.memory_locked ? "locked" : "not locked", o.spin_us);
+               state.memory_locked ? "locked" : "not locked", o.spin_us, o.loop_boost);
   return state;
+}
+
+int raise_loop_thread(const RealtimeOptions& o) {
+  // sched_* with pid 0 act on the calling thread alone (Linux), and read the kernel's
+  // value: glibc's pthread_getschedparam may answer from a cache that sched_setscheduler
+  // (enter_realtime, leave_fifo) does not update.
+  sched_param param{};
+  if (sched_getscheduler(0) != SCHED_FIFO || sched_getparam(0, &param) != 0) return 0;
+  if (o.loop_boost == 0) return param.sched_priority;
+  const int process_priority = param.sched_priority;
+  param.sched_priority = process_priority + o.loop_boost;
+  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
+    spdlog::warn("the loop's thread stays at SCHED_FIFO {} with the process's other threads: priority {} not "
+                 "permitted ({})", process_priority, param.sched_priority, std::strerror(errno));
+    return process_priority;
+  }
+  return param.sched_priority;
 }
 
 int leave_fifo() {

@@ -29,13 +29,20 @@ struct RealtimeOptions {
   // CPU or less. 0: sleep only.
   int spin_us = 50;
   bool lock_memory = true;  // mlockall(MCL_CURRENT | MCL_FUTURE)
+  // How many SCHED_FIFO priorities the loop's own thread (the netem's release thread)
+  // runs above the rest of its process, Fast DDS's threads: the middleware's timer
+  // thread (heartbeats every 10 ms per writer, and a sort of its whole timer list at each
+  // one) then never holds up a deadline, while its deliveries still come before any
+  // normal process. 0: the loop at --rt-priority too. (docs/realtime.md)
+  int loop_boost = 1;
 
-  // ConfigError naming the flag: priority in [0, 99], cpu an online CPU, spin in [0, 100000] us.
+  // ConfigError naming the flag: priority in [0, 99], cpu an online CPU, spin in
+  // [0, 100000] us, loop boost in [0, 99 - priority].
   void validate() const;
   core::TimeNs spin() const { return static_cast<core::TimeNs>(spin_us) * 1000; }
 };
 
-// Registers --rt-priority, --cpu, --spin-us and --no-mlock.
+// Registers --rt-priority, --cpu, --spin-us, --loop-boost and --no-mlock.
 void add_realtime_options(CLI::App& app, RealtimeOptions& options);
 
 // What was applied; what was asked but not permitted was warned about (one line each).
@@ -53,6 +60,11 @@ RealtimeState enter_realtime(const RealtimeOptions& options, bool realtime, cons
 // Touches `bytes` of the calling thread's stack, so that the loop's deepest calls find
 // their pages present (and, with the memory locked, kept).
 void prefault_stack(std::size_t bytes = 256 * 1024);
+
+// On SCHED_FIFO: the calling thread, a real-time loop, `options.loop_boost` priorities
+// above the process's other threads (which stay where enter_realtime put them). Returns
+// the loop's SCHED_FIFO priority then, 0 when the thread is not on SCHED_FIFO.
+int raise_loop_thread(const RealtimeOptions& options);
 
 // `spin` must be below the loop's `period` (ConfigError "--spin-us" otherwise).
 void check_spin(const RealtimeOptions& options, core::TimeNs period);

@@ -1,19 +1,22 @@
-// The real-time loop's overrun guard: the rule's action app::leave_fifo (every thread of a
-// SCHED_FIFO process back on the normal scheduler; needs SCHED_FIFO to be permitted, root
-// or ulimit -r >= 1, skipped where it is not), and app::run_realtime reporting a loop that
-// has fallen behind for good, once.
+// The real-time loop's thread: app::raise_loop_thread (the loop above the rest of its
+// SCHED_FIFO process), the overrun guard's action app::leave_fifo (every thread of a
+// SCHED_FIFO process back on the normal scheduler), and app::run_realtime raising its
+// thread and reporting a loop that has fallen behind for good, once. The SCHED_FIFO cases
+// need it permitted (root or ulimit -r >= 21) and are skipped where it is not.
 #include <gtest/gtest.h>
 #include <sched.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <string>
 #include <thread>
 #include <vector>
 
 #include "app/clock_driver.hpp"
 #include "app/realtime.hpp"
 #include "app/steady_clock.hpp"
+#include "core/base/config_error.hpp"
 
 namespace ddmr::app {
 namespace {
@@ -38,6 +41,75 @@ TEST(LeaveFifo, moves_every_thread_of_a_fifo_process_to_the_normal_scheduler) {
   EXPECT_EQ(sched_getscheduler(other_tid), SCHED_OTHER);
   done = true;
   other.join();
+}
+
+int fifo_priority(pid_t tid) {
+  sched_param p{};
+  return sched_getscheduler(tid) == SCHED_FIFO && sched_getparam(tid, &p) == 0 ? p.sched_priority : 0;
+}
+
+// This thread and one it starts (as Fast DDS's threads are started) on SCHED_FIFO 20;
+// both back on the normal scheduler at the end.
+class FifoProcess : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    sched_param fifo{};
+    fifo.sched_priority = 20;
+    if (sched_setscheduler(0, SCHED_FIFO, &fifo) != 0) GTEST_SKIP() << "SCHED_FIFO 20 is not permitted here";
+    other_ = std::thread([this] {
+      other_tid_ = gettid();
+      while (!done_) std::this_thread::sleep_for(1ms);
+    });
+    while (other_tid_ == 0) std::this_thread::sleep_for(1ms);
+  }
+  void TearDown() override {
+    done_ = true;
+    if (other_.joinable()) other_.join();
+    leave_fifo();
+  }
+  std::atomic<pid_t> other_tid_{0};
+  std::atomic<bool> done_{false};
+  std::thread other_;
+};
+
+TEST_F(FifoProcess, raise_loop_thread_puts_the_calling_thread_loop_boost_above_the_others) {
+  RealtimeOptions o;
+  o.priority = 20;
+  o.loop_boost = 3;
+  EXPECT_EQ(raise_loop_thread(o), 23);
+  EXPECT_EQ(fifo_priority(gettid()), 23);
+  EXPECT_EQ(fifo_priority(other_tid_), 20);  // the middleware's threads stay where they were
+}
+
+TEST_F(FifoProcess, raise_loop_thread_with_no_boost_leaves_the_loop_with_the_others) {
+  RealtimeOptions o;
+  o.loop_boost = 0;
+  EXPECT_EQ(raise_loop_thread(o), 20);
+  EXPECT_EQ(fifo_priority(gettid()), 20);
+}
+
+TEST(RaiseLoopThread, leaves_a_thread_on_the_normal_scheduler_alone) {
+  ASSERT_EQ(sched_getscheduler(0), SCHED_OTHER);
+  EXPECT_EQ(raise_loop_thread(RealtimeOptions{}), 0);
+  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
+}
+
+TEST(RealtimeOptionsCheck, a_loop_boost_below_zero_or_above_priority_99_is_refused_naming_the_flag) {
+  const auto refused = [](int priority, int boost) {
+    RealtimeOptions o;
+    o.priority = priority;
+    o.loop_boost = boost;
+    try {
+      o.validate();
+    } catch (const core::ConfigError& e) {
+      return std::string(e.what()).find("--loop-boost") != std::string::npos;
+    }
+    return false;
+  };
+  EXPECT_TRUE(refused(20, -1));
+  EXPECT_TRUE(refused(20, 80));
+  EXPECT_FALSE(refused(20, 79));
+  EXPECT_FALSE(refused(0, 1));
 }
 
 TEST(LeaveFifo, leaves_a_process_on_the_normal_scheduler_alone) {
@@ -71,7 +143,9 @@ std::vector<core::Event> run(BusyNode& node) {
   std::vector<core::Event> events;
   const NodeTransport io{[](std::optional<core::TimeNs>) {}, [](std::chrono::nanoseconds) { return true; },
                          [] { return std::string(); }};
-  run_realtime(node, steady_now() + 1'000'000, io, 0, [&](const core::Event& e) { events.push_back(e); });
+  RealtimeOptions no_spin;
+  no_spin.spin_us = 0;
+  run_realtime(node, steady_now() + 1'000'000, io, no_spin, [&](const core::Event& e) { events.push_back(e); });
   return events;
 }
 
@@ -93,6 +167,30 @@ TEST(RunRealtime, reports_once_a_loop_that_stays_behind_its_deadlines_for_the_ov
 TEST(RunRealtime, a_loop_that_keeps_its_deadlines_reports_nothing) {
   BusyNode node(1'200'000'000, 0);
   EXPECT_TRUE(run(node).empty());
+}
+
+// A node that notes its thread's SCHED_FIFO priority at each step.
+class PriorityProbe final : public core::PeriodicNode {
+ public:
+  core::TimeNs period() const override { return 1'000'000; }
+  core::TimeNs first_step() const override { return 0; }
+  core::TimeNs end() const override { return 5'000'000; }
+  void begin_step(core::TimeNs) override { seen.push_back(fifo_priority(gettid())); }
+  bool inputs_cover(core::TimeNs) const override { return true; }
+  void end_step(core::TimeNs) override {}
+  core::StepPromise promise() const override { return {}; }
+  void send_marker(const core::StepPromise&) override {}
+  std::vector<int> seen;
+};
+
+TEST_F(FifoProcess, run_realtime_steps_on_a_thread_raised_above_the_process) {
+  PriorityProbe node;
+  const NodeTransport io{[](std::optional<core::TimeNs>) {}, [](std::chrono::nanoseconds) { return true; },
+                         [] { return std::string(); }};
+  RealtimeOptions o;  // --rt-priority 20, --loop-boost 1
+  run_realtime(node, steady_now() + 1'000'000, io, o, [](const core::Event&) {});
+  EXPECT_EQ(node.seen, std::vector<int>(5, 21));
+  EXPECT_EQ(fifo_priority(other_tid_), 20);
 }
 
 }  // namespace

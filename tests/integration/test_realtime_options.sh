@@ -17,7 +17,8 @@ rt=(--clock realtime --set links.tau_up=0.295 --set links.tau_down=0.005 --set r
 for i in 0 1 2; do
   name=${names[$i]} exe=${exes[$i]}
   for bad in "--rt-priority 100:--rt-priority" "--rt-priority -1:--rt-priority" "--cpu 4096:--cpu" \
-    "--spin-us 1000:--spin-us" "--spin-us -5:--spin-us"; do
+    "--spin-us 1000:--spin-us" "--spin-us -5:--spin-us" "--loop-boost -1:--loop-boost" \
+    "--loop-boost 80:--loop-boost"; do
     opt=${bad%%:*} flag=${bad#*:}
     # shellcheck disable=SC2086
     "$exe" --scenario "$paper" "${rt[@]}" --output "$tmp/bad_$name" $opt > "$tmp/bad.out" 2>&1
@@ -56,8 +57,8 @@ if [ "$(id -u)" -eq 0 ]; then
     name=${names[$i]} exe=${exes[$i]}
     run_alone "$name" "$exe" :: --cpu 0
     echo "  $name: $(grep 'real time:' "$tmp/$name.out" | sed 's/^.*\] //'); kernel: $policy; threads: $threads_fifo; CPUs $cpus; VmLck $locked"
-    check "$name: says SCHED_FIFO 20, CPU 0, memory locked, spin 50 us" \
-      grep -q "$name: real time: SCHED_FIFO 20, CPU 0, memory locked, spin 50 us" "$tmp/$name.out"
+    check "$name: says SCHED_FIFO 20, CPU 0, memory locked, spin 50 us, loop boost 1" \
+      grep -q "$name: real time: SCHED_FIFO 20, CPU 0, memory locked, spin 50 us, loop boost 1" "$tmp/$name.out"
     check "$name: the kernel has it on SCHED_FIFO priority 20" \
       bash -c "echo '$policy' | grep -q 'SCHED_FIFO' && echo '$policy' | grep -q 'priority: 20'"
     check "$name: every thread (Fast DDS's too) is on SCHED_FIFO ($threads_fifo)" \

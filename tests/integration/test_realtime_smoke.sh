@@ -7,10 +7,35 @@
 #   tests/integration/test_realtime_smoke.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
+# Each process's threads as the kernel has them, every 0.2 s during the run: how many at
+# each SCHED_FIFO priority ("-": the normal scheduler), e.g. "ddmr-netem 1x- 7x20 1x21".
+sample_priorities() {
+  while :; do
+    for exe in "$robot" "$netem" "$operator"; do
+      for pid in $(pgrep -f "^$exe .*--domain $domain( |\$)"); do
+        echo "${exe##*/} $(ps -L -o rtprio= -p "$pid" | tr -d ' ' | sort | uniq -c | awk '{ printf "%sx%s ", $1, $2 }')"
+      done
+    done
+    sleep 0.2
+  done > "$tmp/priorities"
+}
+sample_priorities &
+sampler=$!
+started_pids+=("$sampler")
 launch "$tmp/rt" "$paper" realtime --duration 3 --set links.tau_up=0.295 --set links.tau_down=0.005 --timeout 60 \
   "${model_holds[@]}" --record-all
 out="$tmp/rt"
+kill "$sampler" 2> /dev/null
+wait "$sampler" 2> /dev/null
 check "real time: all three exit 0 (${launch_wall} s wall for 3 s)" test "$launch_rc" -eq 0
+# The loop's thread one SCHED_FIFO priority above its process's Fast DDS threads
+# (--loop-boost 1) while it runs: seen in each process, with threads at 20 beside it.
+for exe in ddmr-robot ddmr-netem ddmr-operator; do
+  seen=$(grep "^$exe " "$tmp/priorities" | sort | uniq -c | sort -rn | head -n 3 | tr -s ' \n' ' ')
+  check "real time: $exe ran its loop on SCHED_FIFO 21, one thread, above its threads at 20 (seen: $seen)" \
+    awk -v exe="$exe" '$1 == exe { one = at20 = 0; for (i = 2; i <= NF; ++i) { one += ($i == "1x21"); at20 += ($i ~ /x20$/) }
+      if (one && at20) found = 1 } END { exit !found }' "$tmp/priorities"
+done
 rows=$(($(wc -l < "$out/run.csv") - 1))
 check "real time: run.csv has ~3000 rows ($rows)" test "$rows" -ge 2970 -a "$rows" -le 3000
 check "real time: run.csv is complete" tool complete "$out/run.csv"
