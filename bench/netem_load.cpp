@@ -4,13 +4,18 @@
 // period writes each robot's heading sample and command, stamped on the run clock, while
 // reading what the netem releases. Each robot's endpoints are in its partition, as the
 // robot's and operator's would be. The netem reports the release error per robot and link.
-//   bench_netem_load --scenario S --robots N [--domain D] [--duration SECONDS]
+// --phases: `aligned` (the default) starts every robot's run at one instant, so that all
+// sample at once: the worst case for the netem, whose releases of one instant go out one
+// after another. `spread` starts robot k (of N) k/N of a sensor period later, as robots
+// started independently would be spread over the period.
+//   bench_netem_load --scenario S --robots N [--phases aligned|spread] [--domain D] [--duration SECONDS]
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "app/node_app.hpp"
@@ -53,11 +58,15 @@ int load_main(int argc, char** argv) {
   // 2-core host (measured: bench/run.sh hung for 15 min, `ps` with it).
   options.realtime.priority = 0;
   std::uint32_t robots = 1;
+  std::string phases = "aligned";
   return app::run_node(
       "bench_netem_load", argc, argv, "bench_netem_load: N synthetic robots and operators for one netem",
       [&](CLI::App& cli) {
         app::add_node_options(cli, options);
         cli.add_option("--robots", robots, "robot ids 1..N")->check(CLI::Range(1u, 32u));
+        cli.add_option("--phases", phases, "aligned: every robot samples at the same instants; spread: robot k of N "
+                                           "k/N of a period later")
+            ->check(CLI::IsMember({"aligned", "spread"}));
       },
       [&] {
         const core::Scenario s = app::resolve_scenario(options);
@@ -105,21 +114,28 @@ int load_main(int argc, char** argv) {
         const core::RunTiming timing = core::resolve_timing(s);
         const TimeNs period = timing.sensor;
         const TimeNs duration = timing.end;
-        const TimeNs epoch = app::steady_now() + timing.start_delay;
-        for (const auto& r : fleet) r->run_start.write(dds::to_wire(core::RunStart{r->id, epoch, duration, 0, 0}));
+        // Robot k's run clock starts at epochs[k]; in order of k, so that one pass over
+        // the fleet per period writes in time order.
+        const TimeNs first_epoch = app::steady_now() + timing.start_delay;
+        std::vector<TimeNs> epochs;
+        for (std::uint32_t k = 0; k < robots; ++k) {
+          epochs.push_back(first_epoch + (phases == "spread" ? period * k / robots : 0));
+          fleet[k]->run_start.write(dds::to_wire(core::RunStart{fleet[k]->id, epochs[k], duration, 0, 0}));
+        }
         const core::HeadingSample rest = core::resting_heading(s);
         std::vector<::ddmr::HeadingSample> h;
         std::vector<::ddmr::Command> c;
         std::uint64_t seq = 0, received = 0;
         for (TimeNs t = 0; t < duration && !app::stop_requested(); t += period) {
-          app::sleep_until(epoch + t);
           ++seq;
-          for (const auto& r : fleet) {
-            r->heading.write(dds::to_wire(core::HeadingMessage{r->id, seq, t, rest}));
-            core::CommandMessage command{r->id, seq, t, {}, 0.0, 0.0, 0.0};
+          for (std::uint32_t k = 0; k < robots; ++k) {
+            SyntheticRobot& r = *fleet[k];
+            app::sleep_until(epochs[k] + t);  // returns at once for the robots of one instant
+            r.heading.write(dds::to_wire(core::HeadingMessage{r.id, seq, t, rest}));
+            core::CommandMessage command{r.id, seq, t, {}, 0.0, 0.0, 0.0};
             command.command.w1 = s.operating_point.linear_velocity;
-            r->command.write(dds::to_wire(command));
-            received += r->uplink.take(h) + r->loopback.take(h) + r->downlink.take(c);
+            r.command.write(dds::to_wire(command));
+            received += r.uplink.take(h) + r.loopback.take(h) + r.downlink.take(c);
           }
         }
         fmt::print("bench_netem_load: {} robots, {} periods, {} samples back\n", robots, seq, received);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# How many robots one netem serves at 1 kHz before its release error p99 exceeds 100 us.
+# How many robots one netem serves at 1 kHz (or DDMR_BENCH_RATE) before its release error p99 exceeds 100 us.
 # For N = 1, 2, 4, ...: one netem serving robots 1..N (--serve), each on the paper-network
 # links (20-250 ms jitter, 1 % loss), fed by bench_netem_load (N synthetic robots and
 # operators in one process, so that the robots' own simulation does not compete for the
@@ -11,6 +11,12 @@
 # others (as a deployment would keep the netem off the robots' cores); DDMR_BENCH_PIN=0
 # leaves all on any CPU. DDMR_BENCH_KEEP=DIR keeps each robot's netem_summary.json of
 # each N as DIR/n<N>/r<k>.json (bench/run.sh judges the releases past their gate).
+# DDMR_BENCH_RATE=HZ runs the links at HZ instead of 1 kHz (rates.sensor and .operator),
+# with the low-rate split of tests/integration/test_low_rate_realtime.sh: release lead and
+# tau_down one period, tau_up 0.3 s less one period. DDMR_BENCH_PHASES=spread starts robot k
+# of N k/N of a period after the first (independent robots), instead of all at one
+# instant (aligned, the default: every release instant holds one write per robot and link).
+# DDMR_BENCH_NETEM_ARGS: further options for every netem process (e.g. "--loop-boost 0").
 #   bench/netem_robots.sh [ROBOTS] [duration_s] [bound_us] [K]     (defaults 32 5 100 1)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -23,6 +29,19 @@ else
   for ((n = 1; n <= robots; n *= 2)); do counts+=("$n"); done
 fi
 domain=70
+rate_set=()
+if [ -n "${DDMR_BENCH_RATE:-}" ]; then
+  [[ "$DDMR_BENCH_RATE" =~ ^[1-9][0-9]*$ ]] && [ "$DDMR_BENCH_RATE" -le 1000 ] ||
+    { echo "netem_robots.sh: DDMR_BENCH_RATE must be a rate in Hz, 1-1000, got '$DDMR_BENCH_RATE'" >&2; exit 2; }
+  period=$(awk -v r="$DDMR_BENCH_RATE" 'BEGIN { printf "%.9g", 1 / r }')
+  up=$(awk -v r="$DDMR_BENCH_RATE" 'BEGIN { printf "%.9g", 0.3 - 1 / r }')
+  rate_set=(--set "rates.sensor=$DDMR_BENCH_RATE" --set "rates.operator=$DDMR_BENCH_RATE"
+    --set "run.release_lead=$period" --set "links.tau_down=$period" --set "links.tau_up=$up")
+fi
+read -r -a netem_args <<< "${DDMR_BENCH_NETEM_ARGS:-}"
+phases="${DDMR_BENCH_PHASES:-aligned}"
+[ "$phases" = aligned ] || [ "$phases" = spread ] ||
+  { echo "netem_robots.sh: DDMR_BENCH_PHASES must be aligned or spread, got '$phases'" >&2; exit 2; }
 load_pin=() pool_pin=()
 if [ "${DDMR_BENCH_PIN:-1}" != 0 ] && [ "$(nproc)" -ge 2 ]; then
   load_pin=(--cpu 0)
@@ -38,6 +57,7 @@ scenario() {  # K FILE
 
 # The CPUs the netem processes run on ("any" when not pinned), for the report.
 echo "netem cpus: ${pool_pin[1]:-any}"
+echo "links: ${DDMR_BENCH_RATE:-1000} Hz, robots' phases $phases"
 printf "%8s %14s %15s %10s %10s %10s\n" robots "worst p99 [us]" "median p99 [us]" "late" "received" "past gate"
 best=0
 previous_ok=1
@@ -49,10 +69,10 @@ for n in "${counts[@]}"; do
     files+=("$tmp/r$k.yaml")
   done
   "$root/deploy/netem-pool.sh" "${pool_pin[@]}" "$processes" "${files[@]}" -- --domain "$domain" --duration "$duration" \
-    --quiet > "$tmp/netem.log" 2>&1 &
+    "${rate_set[@]}" "${netem_args[@]}" --quiet > "$tmp/netem.log" 2>&1 &
   netem=$!
   "$build/bench/bench_netem_load" --scenario "$tmp/r1.yaml" --robots "$n" --domain "$domain" --duration "$duration" \
-    "${load_pin[@]}" --quiet > "$tmp/load.log" 2>&1 || {
+    "${load_pin[@]}" "${rate_set[@]}" --phases "$phases" --quiet > "$tmp/load.log" 2>&1 || {
     printf "%8d  failed: %s\n" "$n" "$(tail -n 1 "$tmp/load.log")"
     kill "$netem" 2> /dev/null
     wait "$netem" 2> /dev/null
