@@ -152,6 +152,12 @@ def collect(out):
                          "one_robot_past_gate": past_gate_of(read_json(os.path.join(out, "netem_k%d" % k, "n1",
                                                                                     "r1.json"))),
                          "timer_probe": read_json(os.path.join(out, "timer_floor_netem_k%d.json" % k))}
+    # 16 robots on 100 Hz links, one netem, their phases aligned or spread.
+    r["netem_100hz"] = {}
+    for phases in ("aligned", "spread"):
+        path = os.path.join(out, "netem_robots_100hz_%s.txt" % phases)
+        if os.path.exists(path):
+            r["netem_100hz"][phases] = {"rows": netem_table(path)[0]}
 
     rt = os.path.join(out, "realtime")
     summary = read_json(os.path.join(rt, "summary.json"))
@@ -305,16 +311,17 @@ def derive(r):
     # after its gate (a sample that came in late from its source is the source's, counted apart).
     bound = TARGETS["netem_p99_to_cyclictest"] * floor["p99_us"]
     d["netem_bound_us"] = bound
-    served = 0
-    for k, n in r["netem"].items():
+    served = {"1 kHz": 0, "100 Hz": 0}
+    runs = [("1 kHz", n) for n in r["netem"].values()] + [("100 Hz", n) for n in r["netem_100hz"].values()]
+    for rate, n in runs:
         for row in n["rows"]:
             row["ratio_to_cyclictest"] = row["worst_p99_us"] / floor["p99_us"]
             row["late_fraction"] = row["late"] / row["received"] if row["received"] else None
             row["within"] = row["worst_p99_us"] <= bound and row["past_gate"] == 0
             if row["within"]:
-                served = max(served, row["robots"])
+                served[rate] = max(served[rate], row["robots"])
     d["robots_within_bound"] = served
-    d["robots_target_met"] = served >= TARGETS["robots"]
+    d["robots_target_met"] = max(served.values()) >= TARGETS["robots"]
     links = r["realtime"]["links"]
     d["realtime_link_ratio"] = {name: l["p99_us"] / floor["p99_us"] for name, l in links.items()}
     # The lead against the timer of the scheduler the nodes ran on: SCHED_FIFO where
@@ -433,8 +440,10 @@ def markdown(r, d, plots):
                   yes(d["lockstep_target_met"])))
     lines.append("| in process ≥ 200× real time | %.0f× | %s |" % (r["inprocess"]["median_x"],
                                                                    yes(d["inprocess_target_met"])))
-    lines.append("| ≥ 16 robots within the release bound (p99 ≤ %.0f µs, none released past its gate) | %d | %s |" %
-                 (d["netem_bound_us"], d["robots_within_bound"], yes(d["robots_target_met"])))
+    lines.append("| ≥ 16 robots within the release bound (p99 ≤ %.0f µs, none released past its gate) | "
+                 "%d with 1 kHz links, %d with 100 Hz links | %s |" %
+                 (d["netem_bound_us"], d["robots_within_bound"]["1 kHz"], d["robots_within_bound"]["100 Hz"],
+                  yes(d["robots_target_met"])))
     lines.append("")
 
     lines += ["### Latency against the floors", "",
@@ -500,6 +509,21 @@ def markdown(r, d, plots):
                           "%.2g" % row["late_fraction"] if row["late_fraction"] is not None else "-",
                           "yes" if row["within"] else "no", "%.0f (largest)" % rss))
     lines.append("")
+    if r["netem_100hz"]:
+        lines += ["The same with 100 Hz links, which the model-based holds make as exact as 1 kHz (release lead "
+                  "and τ_down 10 ms, τ_up 0.29 s; `DDMR_BENCH_RATE=100 DDMR_BENCH_PHASES=P bench/netem_robots.sh "
+                  "1,4,16 D BOUND 1`), one netem: every robot sampling at the same instants (aligned: with 16, "
+                  "48 writes at each release instant), and robot k of N k/N of a period after the first (spread), "
+                  "as robots started independently are.", "",
+                  "| robots | phases | worst p99 | median p99 | ratio | past the gate | came in late | within bound |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for phases, n in sorted(r["netem_100hz"].items()):
+            for row in n["rows"]:
+                lines.append("| %d | %s | %s | %s | %.2f | %d | %d | %s |" %
+                             (row["robots"], phases, f1(row["worst_p99_us"]), f1(row["median_p99_us"]),
+                              row["ratio_to_cyclictest"], row["past_gate"], row["late"],
+                              "yes" if row["within"] else "no"))
+        lines.append("")
 
     ls = r["lockstep"]
     lines += ["### Speed", "",
@@ -600,13 +624,16 @@ def plot(r, d, out):
         rows = r["netem"][k]["rows"]
         ax.plot([x["robots"] for x in rows], [x["worst_p99_us"] for x in rows], "o-",
                 label="%d netem process%s, worst p99" % (k, "" if k == 1 else "es"))
+    for (phases, n), marker in zip(sorted(r["netem_100hz"].items()), ("s", "^")):
+        ax.plot([x["robots"] for x in n["rows"]], [x["worst_p99_us"] for x in n["rows"]], marker, ms=8,
+                label="100 Hz links, phases %s, 1 netem, worst p99" % phases)
     ax.axhline(d["netem_bound_us"], color="gray", ls="--", label="bound: 1.2× cyclictest p99")
     ax.axhline(LEAD_US, color="tab:orange", ls=":", label="release lead 2 ms")
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ax.set_xlabel("robots")
     ax.set_ylabel("release error p99 [µs]")
-    ax.set_title("Robots per netem (paper-network links, 1 kHz)")
+    ax.set_title("Robots per netem (paper-network links)")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "bench_netem_robots.png"), dpi=110)

@@ -6,7 +6,8 @@
 #      (bench_dds_probe --layer raw);
 #   2. one hop through our DDS layer (bench_dds_probe --layer ddmr);
 #   3. the netem's release error per link for 1, 4 and 16 robots, with one netem and with
-#      a pool of netem processes sharing the robots (bench/netem_robots.sh), and the
+#      a pool of netem processes sharing the robots (bench/netem_robots.sh); for 16 robots
+#      on 100 Hz links too, their phases aligned and spread; and the
 #      fraction of samples late at the default release lead, with the timer probe
 #      (bench_timer_floor) beside them;
 #   4. the main job in real time (paper-network): the robot's and operator's loop timing,
@@ -151,6 +152,14 @@ for k in 1 "$pool"; do
   stop_timer_probe
   mkdir -p "$out/rss/netem_k$k"
   mv "$out"/rss/netem.* "$out/rss/netem_k$k/" 2> /dev/null || true
+done
+# 1, 4 and 16 robots with 100 Hz links (as exact as 1 kHz with the model-based holds), one netem:
+# all robots sampling at one instant, and their phases spread as independent robots' are.
+for phases in aligned spread; do
+  log "netem release error, 1, 4, 16 robots at 100 Hz, phases $phases, one netem, ${netem_s} s, bound $bound us"
+  DDMR_BENCH_RATE=100 DDMR_BENCH_PHASES="$phases" bash "$root/bench/netem_robots.sh" 1,4,16 "$netem_s" "$bound" 1 \
+    > "$out/netem_robots_100hz_$phases.txt" 2>&1 ||
+    { echo "run.sh: netem_robots.sh (100 Hz, $phases) failed: $(tail -n 1 "$out/netem_robots_100hz_$phases.txt")" >&2; exit 1; }
 done
 
 # 4. The main job in real time, with the timer probe beside it.
