@@ -29,11 +29,11 @@ struct RealtimeOptions {
   // CPU or less. 0: sleep only.
   int spin_us = 50;
   bool lock_memory = true;  // mlockall(MCL_CURRENT | MCL_FUTURE)
-  // How many SCHED_FIFO priorities the loop's own thread (the netem's release thread)
-  // runs above the rest of its process, Fast DDS's threads: the middleware's timer
-  // thread (heartbeats every 10 ms per writer, and a sort of its whole timer list at each
-  // one) then never holds up a deadline, while its deliveries still come before any
-  // normal process. 0: the loop at --rt-priority too. (docs/realtime.md)
+  // How many SCHED_FIFO priorities the loop's own thread (the robot's and operator's
+  // periodic loop, the netem's release loop) runs above the rest of its process, Fast
+  // DDS's threads: the middleware's timer thread (a heartbeat every 10 ms per writer, and
+  // a sort of its whole timer list after each) then never holds up a deadline, while its
+  // deliveries still come before any normal process. 0: the loop at --rt-priority too.
   int loop_boost = 1;
 
   // ConfigError naming the flag: priority in [0, 99], cpu an online CPU, spin in
