@@ -30,12 +30,16 @@ wait "$sampler" 2> /dev/null
 check "real time: all three exit 0 (${launch_wall} s wall for 3 s)" test "$launch_rc" -eq 0
 # The loop's thread one SCHED_FIFO priority above its process's Fast DDS threads
 # (--loop-boost 1) while it runs: seen in each process, with threads at 20 beside it.
-for exe in ddmr-robot ddmr-netem ddmr-operator; do
-  seen=$(grep "^$exe " "$tmp/priorities" | sort | uniq -c | sort -rn | head -n 3 | tr -s ' \n' ' ')
-  check "real time: $exe ran its loop on SCHED_FIFO 21, one thread, above its threads at 20 (seen: $seen)" \
-    awk -v exe="$exe" '$1 == exe { one = at20 = 0; for (i = 2; i <= NF; ++i) { one += ($i == "1x21"); at20 += ($i ~ /x20$/) }
-      if (one && at20) found = 1 } END { exit !found }' "$tmp/priorities"
-done
+# As root only, where SCHED_FIFO is permitted (test_realtime_options.sh checks the warning
+# where it is not).
+if [ "$(id -u)" -eq 0 ]; then
+  for exe in ddmr-robot ddmr-netem ddmr-operator; do
+    seen=$(grep "^$exe " "$tmp/priorities" | sort | uniq -c | sort -rn | head -n 3 | tr -s ' \n' ' ')
+    check "real time: $exe ran its loop on SCHED_FIFO 21, one thread, above its threads at 20 (seen: $seen)" \
+      awk -v exe="$exe" '$1 == exe { one = at20 = 0; for (i = 2; i <= NF; ++i) { one += ($i == "1x21"); at20 += ($i ~ /x20$/) }
+        if (one && at20) found = 1 } END { exit !found }' "$tmp/priorities"
+  done
+fi
 rows=$(($(wc -l < "$out/run.csv") - 1))
 check "real time: run.csv has ~3000 rows ($rows)" test "$rows" -ge 2970 -a "$rows" -le 3000
 check "real time: run.csv is complete" tool complete "$out/run.csv"
