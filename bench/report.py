@@ -152,7 +152,7 @@ def collect(out):
                          "one_robot_past_gate": past_gate_of(read_json(os.path.join(out, "netem_k%d" % k, "n1",
                                                                                     "r1.json"))),
                          "timer_probe": read_json(os.path.join(out, "timer_floor_netem_k%d.json" % k))}
-    # 16 robots on 100 Hz links, one netem, their phases aligned or spread.
+    # 1, 4 and 16 robots on 100 Hz links, one netem, their phases aligned or spread.
     r["netem_100hz"] = {}
     for phases in ("aligned", "spread"):
         path = os.path.join(out, "netem_robots_100hz_%s.txt" % phases)

@@ -6,8 +6,8 @@
 #      (bench_dds_probe --layer raw);
 #   2. one hop through our DDS layer (bench_dds_probe --layer ddmr);
 #   3. the netem's release error per link for 1, 4 and 16 robots, with one netem and with
-#      a pool of netem processes sharing the robots (bench/netem_robots.sh); for 16 robots
-#      on 100 Hz links too, their phases aligned and spread; and the
+#      a pool of netem processes sharing the robots (bench/netem_robots.sh); for 1, 4, 16
+#      robots on 100 Hz links too, their phases aligned and spread; and the
 #      fraction of samples late at the default release lead, with the timer probe
 #      (bench_timer_floor) beside them;
 #   4. the main job in real time (paper-network): the robot's and operator's loop timing,
@@ -21,7 +21,7 @@
 # <!-- bench:end -->; the rest of the file is left as it is). Every figure is also given
 # as a ratio to its floor, and every target is checked in the same run.
 #   bench/run.sh [--quick] [--out DIR] [--no-docs] [--netem-processes K]
-#     --quick: about 3 minutes instead of about 10 (shorter runs, fewer repetitions)
+#     --quick: about 2 minutes instead of about 4 (shorter runs, fewer repetitions)
 #     --no-docs: leave docs/ alone (results and plots in OUT only)
 # Exit status: 0 when every measurement ran (missed targets are reported, not failed);
 # 1 when one could not run; 2 on a bad option.
@@ -35,7 +35,7 @@ while [ $# -gt 0 ]; do
     --out) out="$2"; shift 2 ;;
     --no-docs) docs=0; shift ;;
     --netem-processes) pool="$2"; shift 2 ;;
-    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
     *) echo "run.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
