@@ -148,8 +148,9 @@ int raise_loop_thread(const RealtimeOptions& o) {
   const int process_priority = param.sched_priority;
   param.sched_priority = process_priority + o.loop_boost;
   if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
-    spdlog::warn("the loop's thread stays at SCHED_FIFO {} with the process's other threads: priority {} not "
-                 "permitted ({})", process_priority, param.sched_priority, std::strerror(errno));
+    spdlog::warn("the loop's thread stays at SCHED_FIFO {} with the process's other threads: priority {} "
+                 "(--loop-boost {}) not permitted ({}); running on", process_priority, param.sched_priority,
+                 o.loop_boost, std::strerror(errno));
     return process_priority;
   }
   return param.sched_priority;

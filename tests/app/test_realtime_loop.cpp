@@ -4,7 +4,11 @@
 // thread and reporting a loop that has fallen behind for good, once. The SCHED_FIFO cases
 // need it permitted (root or ulimit -r >= 21) and are skipped where it is not.
 #include <gtest/gtest.h>
+#include <linux/capability.h>
 #include <sched.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -86,6 +90,37 @@ TEST_F(FifoProcess, raise_loop_thread_with_no_boost_leaves_the_loop_with_the_oth
   o.loop_boost = 0;
   EXPECT_EQ(raise_loop_thread(o), 20);
   EXPECT_EQ(fifo_priority(gettid()), 20);
+}
+
+// Where a higher priority than the process's is not permitted (here: SCHED_FIFO 20 set
+// first, then CAP_SYS_NICE given up under RLIMIT_RTPRIO 0, which permits no raise, as
+// `ulimit -r 20` permits none above 20), the loop stays with the others and runs on.
+// In a child process, which gives up the capability for good.
+TEST(RaiseLoopThread, stays_at_the_process_priority_where_a_higher_one_is_not_permitted) {
+  rlimit rtprio{};
+  if (getrlimit(RLIMIT_RTPRIO, &rtprio) != 0 || rtprio.rlim_cur >= 21) {
+    GTEST_SKIP() << "RLIMIT_RTPRIO permits 21 here: nothing would refuse the raise";
+  }
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    sched_param fifo{};
+    fifo.sched_priority = 20;
+    if (sched_setscheduler(0, SCHED_FIFO, &fifo) != 0) _exit(3);
+    __user_cap_header_struct header{_LINUX_CAPABILITY_VERSION_3, 0};
+    __user_cap_data_struct caps[2]{};
+    if (syscall(SYS_capget, &header, caps) != 0) _exit(4);
+    caps[CAP_SYS_NICE / 32].effective &= ~(1u << (CAP_SYS_NICE % 32));
+    if (syscall(SYS_capset, &header, caps) != 0) _exit(4);
+    RealtimeOptions o;  // --loop-boost 1: asks for 21
+    _exit(raise_loop_thread(o) == 20 && fifo_priority(gettid()) == 20 ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 3) GTEST_SKIP() << "SCHED_FIFO 20 is not permitted here";
+  ASSERT_NE(WEXITSTATUS(status), 4) << "could not give up CAP_SYS_NICE";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the loop's thread did not stay at SCHED_FIFO 20, or raise_loop_thread said otherwise";
 }
 
 TEST(RaiseLoopThread, leaves_a_thread_on_the_normal_scheduler_alone) {
