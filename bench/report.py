@@ -256,7 +256,9 @@ def judge_past_gate(releases, probe, own_only=False, cpus=None):
     (netem_summary.json), so only those are judged. own_only: judge only those that came
     in in time, the netem's own lateness (where the sources are a stand-in load). cpus:
     the CPUs the netem was pinned to, whose stalls alone can excuse it (None: any CPU's)."""
-    all_stalls = [(d, d + late) for cpu, d, late in probe["stalls"] if cpus is None or cpu in cpus]
+    def counted(cpu):
+        return cpus is None or cpu in cpus
+    all_stalls = [(d, d + late) for cpu, d, late in probe["stalls"] if counted(cpu)]
     stalls = [(a, b) for a, b in all_stalls if b - a >= LEAD_US * 1e3]
     epoch = releases["epoch_steady_ns"]
     links = releases["links"]
@@ -288,7 +290,7 @@ def judge_past_gate(releases, probe, own_only=False, cpus=None):
             "past_gate_unexcused": judged - excused, "probe_stalls_over_lead": len(stalls),
             "unexcused_stall_us": unexcused_stall_us, "unexcused_after_stall_us": after_stall_us,
             "probe_threshold_us": probe["threshold_us"],
-            "probe_max_us": max(t["max_us"] for t in probe["threads"] if cpus is None or t["cpu"] in cpus),
+            "probe_max_us": max(t["max_us"] for t in probe["threads"] if counted(t["cpu"])),
             "probe_scheduler": ", ".join(sorted({t["scheduler"] for t in probe["threads"]})),
             "late_target_met": judged == past_gate and judged - excused == 0}
 
