@@ -117,6 +117,11 @@ target_compile_definitions(test_dds_write_allocations PRIVATE DDMR_SOURCE_DIR="$
 set_target_properties(test_dds_write_allocations PROPERTIES ENABLE_EXPORTS ON)
 gtest_discover_tests(test_dds_write_allocations NO_PRETTY_VALUES PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 
+# The syscall() that answers Fast DDS's thread-id queries from a cache (label dds).
+add_executable(test_thread_id_cache dds/test_thread_id_cache.cpp)
+target_link_libraries(test_thread_id_cache PRIVATE ddmr_dds GTest::gtest_main)
+gtest_discover_tests(test_thread_id_cache NO_PRETTY_VALUES PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
+
 # The nodes' real-time helpers in one process (label app): tests/app/.
 add_executable(test_realtime_loop app/test_realtime_loop.cpp)
 target_link_libraries(test_realtime_loop PRIVATE ddmr_app GTest::gtest_main)

@@ -7,3 +7,7 @@ add_library(ddmr_dds STATIC config.cpp participant.cpp security.cpp)
 target_include_directories(ddmr_dds PUBLIC ${PROJECT_SOURCE_DIR}/common)
 target_link_libraries(ddmr_dds PUBLIC ddmr_idl ddmr_core fastrtps PRIVATE ddmr_security fmt::fmt)
 target_compile_definitions(ddmr_dds PRIVATE DDMR_DDS_PROFILES_DEFAULT="${DDMR_DDS_PROFILES_DEFAULT}")
+# Compiled into each program that links ddmr_dds, as its own object (an archive member
+# would never be linked: nothing of the program calls it). Why: thread_id_cache.hpp.
+target_sources(ddmr_dds INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/thread_id_cache.cpp)
+target_link_libraries(ddmr_dds INTERFACE ${CMAKE_DL_LIBS})

@@ -26,6 +26,12 @@ for i in 0 1 2; do
     check "$name $opt: exit 2 (got $rc), one line naming $flag: $(head -c 160 "$tmp/bad.out")" \
       bash -c "[ $rc -eq 2 ] && [ \$(wc -l < '$tmp/bad.out') -eq 1 ] && grep -q -- '$flag' '$tmp/bad.out'"
   done
+  # The thread-id cache's switch (common/dds/thread_id_cache.hpp) is read as the program
+  # starts: that each executable refuses a bad value shows the cache is linked into it.
+  DDMR_THREAD_ID_CACHE=sometimes "$exe" --scenario "$paper" "${rt[@]}" --output "$tmp/bad_$name" > "$tmp/bad.out" 2>&1
+  rc=$?
+  check "$name DDMR_THREAD_ID_CACHE=sometimes: exit 2 (got $rc), one line naming it: $(head -c 160 "$tmp/bad.out")" \
+    bash -c "[ $rc -eq 2 ] && [ \$(wc -l < '$tmp/bad.out') -eq 1 ] && grep -q DDMR_THREAD_ID_CACHE '$tmp/bad.out'"
 done
 
 # run_alone NAME EXE [prefix command...] :: [options...]: starts EXE in real time, reads
