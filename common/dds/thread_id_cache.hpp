@@ -3,9 +3,9 @@
 //
 // Debian builds Fast DDS 2.9.1 with its assertions on. On the reader path they check, at
 // each step of the reliable protocol, that the calling thread holds the reader's mutex,
-// and each check asks the kernel for the thread's id: syscall(SYS_gettid), some 17 times
-// per sample a netem handles. Where a system call is dear (a VM: about 0.9 us here) that
-// was a fifth of both cores in lockstep.
+// and each check asks the kernel for the thread's id: syscall(SYS_gettid), about 9 times
+// per sample received. Where a system call is dear (a VM: about 0.9 us each here), that
+// made lockstep runs more than twice as slow (docs/dds-notes.md).
 //
 // thread_id_cache.cpp is compiled into every program that links ddmr_dds (CMake
 // INTERFACE_SOURCES: an object of the program itself, so that its syscall() is the one the
