@@ -27,11 +27,13 @@ for i in 0 1 2; do
       bash -c "[ $rc -eq 2 ] && [ \$(wc -l < '$tmp/bad.out') -eq 1 ] && grep -q -- '$flag' '$tmp/bad.out'"
   done
   # The thread-id cache's switch (common/dds/thread_id_cache.hpp) is read as the program
-  # starts: that each executable refuses a bad value shows the cache is linked into it.
+  # starts: that each executable refuses a bad value shows the cache is linked into it,
+  # and its syscall() in the dynamic symbols, that Fast DDS gets that one.
   DDMR_THREAD_ID_CACHE=sometimes "$exe" --scenario "$paper" "${rt[@]}" --output "$tmp/bad_$name" > "$tmp/bad.out" 2>&1
   rc=$?
   check "$name DDMR_THREAD_ID_CACHE=sometimes: exit 2 (got $rc), one line naming it: $(head -c 160 "$tmp/bad.out")" \
     bash -c "[ $rc -eq 2 ] && [ \$(wc -l < '$tmp/bad.out') -eq 1 ] && grep -q DDMR_THREAD_ID_CACHE '$tmp/bad.out'"
+  check "$name exports its own syscall()" bash -c "nm -D --defined-only '$exe' | grep -qw syscall"
 done
 
 # run_alone NAME EXE [prefix command...] :: [options...]: starts EXE in real time, reads
