@@ -157,7 +157,11 @@ def collect(out):
     for phases in ("aligned", "spread"):
         path = os.path.join(out, "netem_robots_100hz_%s.txt" % phases)
         if os.path.exists(path):
-            r["netem_100hz"][phases] = {"rows": netem_table(path)[0]}
+            rows = netem_table(path)[0]
+            for row in rows:
+                row["worst_p99_per_link_us"] = worst_p99_per_link(os.path.join(out, "netem_100hz_%s" % phases),
+                                                                  row["robots"])
+            r["netem_100hz"][phases] = {"rows": rows}
 
     rt = os.path.join(out, "realtime")
     summary = read_json(os.path.join(rt, "summary.json"))
@@ -234,6 +238,17 @@ def scenario_rates(path):
     if len(rates) != 3:
         fail("%s: rates.sensor, rates.operator and rates.record not all found" % path)
     return rates
+
+
+def worst_p99_per_link(keep_dir, robots):
+    """The worst release-error p99 [us] of each link over the N robots of one row, from the
+    summaries bench/netem_robots.sh kept (DDMR_BENCH_KEEP: DIR/n<N>/r<k>.json)."""
+    worst = {}
+    for k in range(1, robots + 1):
+        netem = read_json(os.path.join(keep_dir, "n%d" % robots, "r%d.json" % k))
+        for name in ("uplink", "loopback", "downlink"):
+            worst[name] = max(worst.get(name, 0.0), netem[name]["release_error_p99_ns"] / 1e3)
+    return worst
 
 
 def past_gate_of(netem):
@@ -516,15 +531,21 @@ def markdown(r, d, plots):
                   "and τ_down 10 ms, τ_up 0.29 s; `DDMR_BENCH_RATE=100 DDMR_BENCH_PHASES=P bench/netem_robots.sh "
                   "1,4,16 D BOUND 1`), one netem: every robot sampling at the same instants (aligned: with 16, "
                   "48 writes at each release instant), and robot k of N k/N of a period after the first (spread), "
-                  "as robots started independently are.", "",
-                  "| robots | phases | worst p99 | median p99 | ratio | past the gate | came in late | within bound |",
-                  "|---|---|---|---|---|---|---|---|"]
+                  "as robots started independently are. The netem releases each robot's due samples in "
+                  "the order uplink, loop-back, downlink, and in this split a robot's loop-back sample falls "
+                  "due at the same instant as its next uplink one (τ_up is τ less one period), so it goes "
+                  "out one write later: the worst p99 per link shows what that costs.", "",
+                  "| robots | phases | worst p99 | worst p99 uplink / loop-back / downlink | median p99 | ratio "
+                  "| past the gate | came in late | within bound |",
+                  "|---|---|---|---|---|---|---|---|---|"]
         for phases, n in sorted(r["netem_100hz"].items()):
             for row in n["rows"]:
-                lines.append("| %d | %s | %s | %s | %.2f | %d | %d | %s |" %
-                             (row["robots"], phases, f1(row["worst_p99_us"]), f1(row["median_p99_us"]),
-                              row["ratio_to_cyclictest"], row["past_gate"], row["late"],
-                              "yes" if row["within"] else "no"))
+                per_link = row["worst_p99_per_link_us"]
+                lines.append("| %d | %s | %s | %s | %s | %.2f | %d | %d | %s |" %
+                             (row["robots"], phases, f1(row["worst_p99_us"]),
+                              " / ".join(f1(per_link[name]) for name in ("uplink", "loopback", "downlink")),
+                              f1(row["median_p99_us"]), row["ratio_to_cyclictest"], row["past_gate"],
+                              row["late"], "yes" if row["within"] else "no"))
         lines.append("")
 
     ls = r["lockstep"]

@@ -157,7 +157,8 @@ done
 # all robots sampling at one instant, and their phases spread as independent robots' are.
 for phases in aligned spread; do
   log "netem release error, 1, 4, 16 robots at 100 Hz, phases $phases, one netem, ${netem_s} s, bound $bound us"
-  DDMR_BENCH_RATE=100 DDMR_BENCH_PHASES="$phases" bash "$root/bench/netem_robots.sh" 1,4,16 "$netem_s" "$bound" 1 \
+  DDMR_BENCH_RATE=100 DDMR_BENCH_PHASES="$phases" DDMR_BENCH_KEEP="$out/netem_100hz_$phases" \
+    bash "$root/bench/netem_robots.sh" 1,4,16 "$netem_s" "$bound" 1 \
     > "$out/netem_robots_100hz_$phases.txt" 2>&1 ||
     { echo "run.sh: netem_robots.sh (100 Hz, $phases) failed: $(tail -n 1 "$out/netem_robots_100hz_$phases.txt")" >&2; exit 1; }
 done

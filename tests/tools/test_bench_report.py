@@ -89,5 +89,28 @@ class JudgePastGate(unittest.TestCase):
         self.assertFalse(d["late_target_met"])
 
 
+class WorstP99PerLink(unittest.TestCase):
+    def keep(self, robots, p99_us):
+        """A DDMR_BENCH_KEEP folder for one N: robot k's links' p99 from p99_us[k-1] (up, loop, down)."""
+        import json
+        import tempfile
+        d = tempfile.mkdtemp()
+        os.makedirs(os.path.join(d, "n%d" % robots))
+        for k, (up, loop, down) in enumerate(p99_us, start=1):
+            with open(os.path.join(d, "n%d" % robots, "r%d.json" % k), "w") as f:
+                json.dump({name: {"release_error_p99_ns": us * 1000}
+                           for name, us in (("uplink", up), ("loopback", loop), ("downlink", down))}, f)
+        return d
+
+    def test_each_link_takes_its_worst_robot(self):
+        d = self.keep(3, [(80, 100, 60), (90, 95, 70), (70, 110, 65)])
+        self.assertEqual(report.worst_p99_per_link(d, 3), {"uplink": 90.0, "loopback": 110.0, "downlink": 70.0})
+
+    def test_a_robot_missing_from_the_kept_summaries_is_an_error(self):
+        d = self.keep(2, [(80, 100, 60)])
+        with self.assertRaises(SystemExit):
+            report.worst_p99_per_link(d, 2)
+
+
 if __name__ == "__main__":
     unittest.main()
