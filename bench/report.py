@@ -16,6 +16,7 @@ import sys
 
 BEGIN, END = "<!-- bench:begin -->", "<!-- bench:end -->"
 LEAD_US = 2000.0  # run.release_lead's default (core::RunSettings), the netem's lead
+LINKS = ("uplink", "loopback", "downlink")  # a netem's links, in the order it releases them
 TARGETS = {"netem_p99_to_cyclictest": 1.2, "hop_to_raw": 1.5, "lockstep_x": 10.0, "inprocess_x": 200.0,
            "robots": 16}
 
@@ -169,7 +170,7 @@ def collect(out):
     netem = read_json(os.path.join(rt, "netem_summary.json"))
     r["realtime"] = {"robot_loop": loop(robot["loop_timing"]),
                      "operator_loop": loop(summary["loop_timing"]["operator"]),
-                     "links": {name: link(netem[name]) for name in ("uplink", "loopback", "downlink")},
+                     "links": {name: link(netem[name]) for name in LINKS},
                      "max_abs_err_y2": summary["max_abs_err_y2"], "max_abs_err_y1": summary["max_abs_err_y1"],
                      "rss": {p: rss_of(os.path.join(out, "rss", "realtime"), p) for p in ("robot", "netem", "operator")}}
     inproc = read_json(os.path.join(out, "tau", "paper-inprocess", "summary.json"))
@@ -246,7 +247,7 @@ def worst_p99_per_link(keep_dir, robots):
     worst = {}
     for k in range(1, robots + 1):
         netem = read_json(os.path.join(keep_dir, "n%d" % robots, "r%d.json" % k))
-        for name in ("uplink", "loopback", "downlink"):
+        for name in LINKS:
             worst[name] = max(worst.get(name, 0.0), netem[name]["release_error_p99_ns"] / 1e3)
     return worst
 
@@ -257,7 +258,7 @@ def past_gate_of(netem):
     return {"epoch_steady_ns": netem["epoch_steady_ns"],
             "links": {name: {"count": netem[name]["released_past_gate"],
                              "came_in_late": netem[name]["past_gate_came_in_late"],
-                             "kept": netem["past_gate"][name]} for name in ("uplink", "loopback", "downlink")}}
+                             "kept": netem["past_gate"][name]} for name in LINKS}}
 
 
 def judge_past_gate(releases, probe, own_only=False, cpus=None):
@@ -543,7 +544,7 @@ def markdown(r, d, plots):
                 per_link = row["worst_p99_per_link_us"]
                 lines.append("| %d | %s | %s | %s | %s | %.2f | %d | %d | %s |" %
                              (row["robots"], phases, f1(row["worst_p99_us"]),
-                              " / ".join(f1(per_link[name]) for name in ("uplink", "loopback", "downlink")),
+                              " / ".join(f1(per_link[name]) for name in LINKS),
                               f1(row["median_p99_us"]), row["ratio_to_cyclictest"], row["past_gate"],
                               row["late"], "yes" if row["within"] else "no"))
         lines.append("")
