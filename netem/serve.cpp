@@ -28,6 +28,15 @@ std::string ids_where(const Robots& robots, bool (*pred)(const Served&)) {
   return ids;
 }
 
+// Each started robot sends out what is due now (real time).
+void release_due(Robots& robots) {
+  for (auto& [id, r] : robots) {
+    if (!r->node.started()) continue;
+    const core::TimeNs epoch = r->node.epoch();
+    r->node.advance_realtime(app::steady_now() - epoch, [epoch] { return app::steady_now() - epoch; });
+  }
+}
+
 }  // namespace
 
 void wait_for_peers(Robots& robots, std::chrono::nanoseconds timeout, bool lockstep) {
@@ -107,12 +116,13 @@ void serve_realtime(Robots& robots, dds::Inbox& inbox, std::chrono::nanoseconds 
       while (app::steady_now() < wake && !ready()) {
       }
     }
-    for (auto& [id, r] : robots) {
-      r->drain(/*lockstep=*/false);
-      if (!r->node.started()) continue;
-      const core::TimeNs epoch = r->node.epoch();
-      r->node.advance_realtime(app::steady_now() - epoch, [epoch] { return app::steady_now() - epoch; });
-    }
+    // What is due goes out before anything is taken in: a robot's release does not wait
+    // for the other robots' drains (measured: about 0.7 us each, so robot 16 of 16 went
+    // out 10 us later than robot 1). A sample that arrives already due goes out in the
+    // second pass, right after its drain, as before.
+    release_due(robots);
+    for (auto& [id, r] : robots) r->drain(/*lockstep=*/false);
+    release_due(robots);
   }
 }
 
