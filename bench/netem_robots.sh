@@ -17,6 +17,9 @@
 # of N k/N of a period after the first (independent robots), instead of all at one
 # instant (aligned, the default: every release instant holds one write per robot and link).
 # DDMR_BENCH_NETEM_ARGS: further options for every netem process (e.g. "--loop-boost 0").
+# DDMR_BENCH_PROBE=DIR runs the timer probe (bench_timer_floor: SCHED_FIFO 80, a thread
+# per CPU) beside each N, into DIR/n<N>.json (log DIR/n<N>.log): what the host's timer did
+# on the netem's CPU while that N ran, the floor measured at the same time.
 #   bench/netem_robots.sh [ROBOTS] [duration_s] [bound_us] [K]     (defaults 32 5 100 1)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -48,12 +51,28 @@ if [ "${DDMR_BENCH_PIN:-1}" != 0 ] && [ "$(nproc)" -ge 2 ]; then
   pool_pin=(--cpus "$(seq -s, 1 $(($(nproc) - 1)))")
 fi
 tmp="$(mktemp -d)"
-trap 'rm -rf "$tmp"' EXIT
 
 scenario() {  # K FILE
   sed -e "s|^output: .*|output: $tmp/r$1|" -e "s|^run:|run:\n  robot_id: $1|" \
     "$root/deploy/scenarios/paper-network.yaml" > "$2"
 }
+
+probe=""
+start_probe() {  # N
+  [ -n "${DDMR_BENCH_PROBE:-}" ] || return 0
+  mkdir -p "$DDMR_BENCH_PROBE"
+  "$build/bench/bench_timer_floor" --duration 1200 --priority 80 --threshold-us 500 > "$DDMR_BENCH_PROBE/n$1.json" \
+    2> "$DDMR_BENCH_PROBE/n$1.log" &
+  probe=$!
+}
+stop_probe() {
+  [ -n "$probe" ] || return 0
+  kill -TERM "$probe"
+  local pid="$probe"
+  probe=""
+  wait "$pid"
+}
+trap 'rm -rf "$tmp"; [ -z "$probe" ] || kill "$probe" 2> /dev/null' EXIT
 
 # The CPUs the netem processes run on ("any" when not pinned), for the report.
 echo "netem cpus: ${pool_pin[1]:-any}"
@@ -68,6 +87,7 @@ for n in "${counts[@]}"; do
     scenario "$k" "$tmp/r$k.yaml"
     files+=("$tmp/r$k.yaml")
   done
+  start_probe "$n"
   "$root/deploy/netem-pool.sh" "${pool_pin[@]}" "$processes" "${files[@]}" -- --domain "$domain" --duration "$duration" \
     "${rate_set[@]}" "${netem_args[@]}" --quiet > "$tmp/netem.log" 2>&1 &
   netem=$!
@@ -76,9 +96,11 @@ for n in "${counts[@]}"; do
     printf "%8d  failed: %s\n" "$n" "$(tail -n 1 "$tmp/load.log")"
     kill "$netem" 2> /dev/null
     wait "$netem" 2> /dev/null
+    stop_probe
     break
   }
-  wait "$netem" || { printf "%8d  netem failed: %s\n" "$n" "$(tail -n 1 "$tmp/netem.log")"; break; }
+  wait "$netem" || { printf "%8d  netem failed: %s\n" "$n" "$(tail -n 1 "$tmp/netem.log")"; stop_probe; break; }
+  stop_probe || { printf "%8d  timer probe failed: %s\n" "$n" "$(tail -n 1 "$DDMR_BENCH_PROBE/n$n.log")"; break; }
   if [ -n "${DDMR_BENCH_KEEP:-}" ]; then
     mkdir -p "$DDMR_BENCH_KEEP/n$n"
     for k in $(seq 1 "$n"); do cp "$tmp/r$k/netem_summary.json" "$DDMR_BENCH_KEEP/n$n/r$k.json"; done

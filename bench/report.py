@@ -147,18 +147,21 @@ def collect(out):
     for path in sorted(glob.glob(os.path.join(out, "netem_robots_k*.txt"))):
         k = int(re.search(r"_k(\d+)\.txt$", path).group(1))
         rows, best, cpus = netem_table(path)
-        r["netem"][k] = {"rows": rows, "largest_within_bound": best, "cpus": sorted(cpus) if cpus else None,
+        probes = os.path.join(out, "timer_floor_netem_k%d" % k)
+        r["netem"][k] = {"rows": with_timer_floor(rows, probes, cpus), "largest_within_bound": best,
+                         "cpus": sorted(cpus) if cpus else None,
                          "rss": rss_of(os.path.join(out, "rss", "netem_k%d" % k), "netem"),
-                         # The one-robot run's releases past their gate, and the probe beside the runs.
+                         # The one-robot run's releases past their gate, and the probe beside it.
                          "one_robot_past_gate": past_gate_of(read_json(os.path.join(out, "netem_k%d" % k, "n1",
                                                                                     "r1.json"))),
-                         "timer_probe": read_json(os.path.join(out, "timer_floor_netem_k%d.json" % k))}
+                         "timer_probe": read_json(os.path.join(probes, "n1.json"))}
     # 1, 4 and 16 robots on 100 Hz links, one netem, their phases aligned or spread.
     r["netem_100hz"] = {}
     for phases in ("aligned", "spread"):
         path = os.path.join(out, "netem_robots_100hz_%s.txt" % phases)
         if os.path.exists(path):
-            rows = netem_table(path)[0]
+            rows, _, cpus = netem_table(path)
+            with_timer_floor(rows, os.path.join(out, "timer_floor_netem_100hz_%s" % phases), cpus)
             for row in rows:
                 row["worst_p99_per_link_us"] = worst_p99_per_link(os.path.join(out, "netem_100hz_%s" % phases),
                                                                   row["robots"])
@@ -252,6 +255,23 @@ def worst_p99_per_link(keep_dir, robots):
     return worst
 
 
+def timer_p99_on(probe, cpus):
+    """The timer probe's worst p99 [us] over its threads on `cpus` (None: every CPU): how
+    late the host woke a SCHED_FIFO sleeper where the netem ran, while it ran."""
+    p99 = [t["p99_us"] for t in probe["threads"] if cpus is None or t["cpu"] in cpus]
+    if not p99:
+        fail("the timer probe ran no thread on the netem's CPUs %s" % sorted(cpus))
+    return max(p99)
+
+
+def with_timer_floor(rows, probe_dir, cpus):
+    """Each row's timer floor of the same minutes: the probe bench/netem_robots.sh ran beside
+    that N (DDMR_BENCH_PROBE: DIR/n<N>.json)."""
+    for row in rows:
+        row["timer_p99_us"] = timer_p99_on(read_json(os.path.join(probe_dir, "n%d.json" % row["robots"])), cpus)
+    return rows
+
+
 def past_gate_of(netem):
     """A netem_summary.json's releases past their gate (run time) and its run's epoch
     (steady clock), for judge_past_gate."""
@@ -334,6 +354,7 @@ def derive(r):
     for rate, n in runs:
         for row in n["rows"]:
             row["ratio_to_cyclictest"] = row["worst_p99_us"] / floor["p99_us"]
+            row["ratio_to_timer"] = row["worst_p99_us"] / row["timer_p99_us"]
             row["late_fraction"] = row["late"] / row["received"] if row["received"] else None
             row["within"] = row["worst_p99_us"] <= bound and row["past_gate"] == 0
             if row["within"]:
@@ -426,10 +447,13 @@ def markdown(r, d, plots):
 
     lines += ["### Targets", "", "| target | measured | |", "|---|---|---|"]
     one = r["netem"][min(r["netem"])]["rows"][0]
-    lines.append("| netem release error p99 ≤ 1.2× cyclictest p99 (1 robot) | %.1f µs = %.2f× of %d µs (SCHED_OTHER)%s | %s |" %
+    lines.append("| netem release error p99 ≤ 1.2× cyclictest p99 (1 robot) | %.1f µs = %.2f× of %d µs (SCHED_OTHER)%s; "
+                 "%.2f× of the host's timer on the netem's CPU during that run (the probe, SCHED_FIFO 80: p99 %.0f µs) "
+                 "| %s |" %
                  (one["worst_p99_us"], d["netem_1robot_ratio"], c["p99_us"],
                   "; %.2f× of the SCHED_FIFO floor's %d µs" % (d["netem_1robot_ratio_fifo"], r["cyclictest"]["fifo"]["p99_us"])
-                  if "netem_1robot_ratio_fifo" in d else "", yes(d["netem_target_met"])))
+                  if "netem_1robot_ratio_fifo" in d else "", one["ratio_to_timer"], one["timer_p99_us"],
+                  yes(d["netem_target_met"])))
     lines.append("| one DDS hop ≤ 1.5× raw Fast DDS (median; UDP as in real time) | HeadingSample %.2f×, Command %.2f× "
                  "(means %.2f×, %.2f×) | %s |" %
                  (d["hop_p50_to_raw"]["heading"], d["hop_p50_to_raw"]["command"], d["hop_mean_to_raw"]["heading"],
@@ -514,38 +538,45 @@ def markdown(r, d, plots):
               "after their gate (stamp + hold: late at the consumer whatever the transport) of samples that came "
               "in in time for a release at stamp + hold − lead (the netem's own lateness), and samples that came "
               "in from the load after stamp + hold (dropped: the load's lateness, not the netem's), with their "
-              "fraction of those received.", "",
-              "| robots | netem processes | worst p99 | median p99 | ratio | past the gate | came in late | late fraction | within bound | peak RSS per netem [MB] |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+              "fraction of those received. Beside each row ran the timer probe (SCHED_FIFO 80, a thread per "
+              "CPU): its p99 on the netem's CPUs is the host's timer floor of the same minutes, which moves "
+              "with the load the row puts on the host; the ratio to it is the worst p99 over it.", "",
+              "| robots | netem processes | worst p99 | median p99 | ratio | timer p99 meanwhile (ratio) | past the gate | came in late | late fraction | within bound | peak RSS per netem [MB] |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for k in sorted(r["netem"]):
         n = r["netem"][k]
         rss = n["rss"]["rss_mb"] if n["rss"] else float("nan")
         for row in n["rows"]:
-            lines.append("| %d | %d | %s | %s | %.2f | %d | %d | %s | %s | %s |" %
+            lines.append("| %d | %d | %s | %s | %.2f | %s (%.2f) | %d | %d | %s | %s | %s |" %
                          (row["robots"], k, f1(row["worst_p99_us"]), f1(row["median_p99_us"]),
-                          row["ratio_to_cyclictest"], row["past_gate"], row["late"],
+                          row["ratio_to_cyclictest"], f1(row["timer_p99_us"]), row["ratio_to_timer"],
+                          row["past_gate"], row["late"],
                           "%.2g" % row["late_fraction"] if row["late_fraction"] is not None else "-",
                           "yes" if row["within"] else "no", "%.0f (largest)" % rss))
     lines.append("")
     if r["netem_100hz"]:
+        first = next(iter(r["netem_100hz"].values()))["rows"][0]
+        per_link = first["received"] // (len(LINKS) * first["robots"])
         lines += ["The same with 100 Hz links, which the model-based holds make as exact as 1 kHz (release lead "
                   "and τ_down 10 ms, τ_up 0.29 s; `DDMR_BENCH_RATE=100 DDMR_BENCH_PHASES=P bench/netem_robots.sh "
-                  "1,4,16 D BOUND 1`), one netem: every robot sampling at the same instants (aligned: with 16, "
+                  "1,4,16 D BOUND 1`, each link's p99 over its %d samples), one netem: every robot sampling at "
+                  "the same instants (aligned: with 16, "
                   "48 writes at each release instant), and robot k of N k/N of a period after the first (spread), "
                   "as robots started independently are. The netem releases each robot's due samples in "
                   "the order uplink, loop-back, downlink, and in this split a robot's loop-back sample falls "
                   "due at the same instant as its next uplink one (τ_up is τ less one period), so it goes "
-                  "out one write later: the worst p99 per link shows what that costs.", "",
+                  "out one write later: the worst p99 per link shows what that costs." % per_link, "",
                   "| robots | phases | worst p99 | worst p99 uplink / loop-back / downlink | median p99 | ratio "
-                  "| past the gate | came in late | within bound |",
-                  "|---|---|---|---|---|---|---|---|---|"]
+                  "| timer p99 meanwhile (ratio) | past the gate | came in late | within bound |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
         for phases, n in sorted(r["netem_100hz"].items()):
             for row in n["rows"]:
                 per_link = row["worst_p99_per_link_us"]
-                lines.append("| %d | %s | %s | %s | %s | %.2f | %d | %d | %s |" %
+                lines.append("| %d | %s | %s | %s | %s | %.2f | %s (%.2f) | %d | %d | %s |" %
                              (row["robots"], phases, f1(row["worst_p99_us"]),
                               " / ".join(f1(per_link[name]) for name in LINKS),
-                              f1(row["median_p99_us"]), row["ratio_to_cyclictest"], row["past_gate"],
+                              f1(row["median_p99_us"]), row["ratio_to_cyclictest"], f1(row["timer_p99_us"]),
+                              row["ratio_to_timer"], row["past_gate"],
                               row["late"], "yes" if row["within"] else "no"))
         lines.append("")
 

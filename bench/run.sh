@@ -9,7 +9,7 @@
 #      a pool of netem processes sharing the robots (bench/netem_robots.sh); for 1, 4, 16
 #      robots on 100 Hz links too, their phases aligned and spread; and the
 #      fraction of samples late at the default release lead, with the timer probe
-#      (bench_timer_floor) beside them;
+#      (bench_timer_floor) beside each N: the host's timer at the same time;
 #   4. the main job in real time (paper-network): the robot's and operator's loop timing,
 #      the netem's release error, late commands, accuracy; the timer probe beside it too,
 #      against which each release past its gate is judged (in 3 and 4);
@@ -48,9 +48,9 @@ command -v cyclictest > /dev/null || { echo "run.sh: cyclictest is missing (depl
 [ -x /usr/bin/time ] || { echo "run.sh: /usr/bin/time is missing (apt-get install time)" >&2; exit 1; }
 
 if [ "$quick" -eq 1 ]; then
-  cyclic_s=5 probe_n=1500 netem_s=3 rt_s=4 lock_runs=1 lock_s=4 sim_reps=3 losses=(0)
+  cyclic_s=5 probe_n=1500 netem_s=3 low_rate_s=5 rt_s=4 lock_runs=1 lock_s=4 sim_reps=3 losses=(0)
 else
-  cyclic_s=15 probe_n=5000 netem_s=5 rt_s=4 lock_runs=3 lock_s=12 sim_reps=5 losses=(0 0.1)
+  cyclic_s=15 probe_n=5000 netem_s=5 low_rate_s=15 rt_s=4 lock_runs=3 lock_s=12 sim_reps=5 losses=(0 0.1)
 fi
 domain="${DDMR_BENCH_DOMAIN:-121}"
 rm -rf "$out"
@@ -100,10 +100,11 @@ else
   rm -f "$out/cyclictest_fifo.txt"
 fi
 
-# The timer probe, beside the netem runs and the main job: a thread per CPU on SCHED_FIFO
-# 80 (as cyclictest -p 80) that keeps every wake-up 500 us late or more with its time, so
-# that each release the netem made after its gate can be set beside what the host's timer
-# did meanwhile. Writes BASE.json (its result) and BASE.log.
+# The timer probe, beside the main job (and, started by bench/netem_robots.sh, beside each
+# netem run): a thread per CPU on SCHED_FIFO 80 (as cyclictest -p 80) that keeps every
+# wake-up 500 us late or more with its time, so that each release the netem made after its
+# gate can be set beside what the host's timer did meanwhile. Writes BASE.json (its
+# result) and BASE.log.
 start_timer_probe() {  # BASE
   floor_base="$1"
   "$build/bench/bench_timer_floor" --duration 1200 --priority 80 --threshold-us 500 > "$floor_base.json" \
@@ -140,25 +141,26 @@ for transport in udp shm; do
 done
 
 # 3. The netem alone: 1, 4 and 16 robots, one netem, then a pool sharing them, with the
-# timer probe beside them. The bound: 1.2x the host's cyclictest p99 (the target), in us.
+# timer probe beside each N (OUT/timer_floor_netem_*/n<N>.json). The bound: 1.2x the host's cyclictest p99 (the target), in us.
 cyclic_p99=$(/usr/bin/python3 "$root/bench/report.py" cyclictest-p99 "$out/cyclictest_other.txt")
 bound=$(awk -v p="$cyclic_p99" 'BEGIN { printf "%d", 1.2 * p }')
 for k in 1 "$pool"; do
   log "netem release error, 1, 4, 16 robots, $k netem process(es), ${netem_s} s each, bound $bound us"
-  start_timer_probe "$out/timer_floor_netem_k$k"
-  DDMR_BENCH_RSS="$out/rss" DDMR_BENCH_KEEP="$out/netem_k$k" bash "$root/bench/netem_robots.sh" 1,4,16 "$netem_s" \
-    "$bound" "$k" > "$out/netem_robots_k$k.txt" 2>&1 ||
-    { kill "$floor_pid"; echo "run.sh: netem_robots.sh failed: $(tail -n 1 "$out/netem_robots_k$k.txt")" >&2; exit 1; }
-  stop_timer_probe
+  DDMR_BENCH_RSS="$out/rss" DDMR_BENCH_KEEP="$out/netem_k$k" DDMR_BENCH_PROBE="$out/timer_floor_netem_k$k" \
+    bash "$root/bench/netem_robots.sh" 1,4,16 "$netem_s" "$bound" "$k" > "$out/netem_robots_k$k.txt" 2>&1 ||
+    { echo "run.sh: netem_robots.sh failed: $(tail -n 1 "$out/netem_robots_k$k.txt")" >&2; exit 1; }
   mkdir -p "$out/rss/netem_k$k"
   mv "$out"/rss/netem.* "$out/rss/netem_k$k/" 2> /dev/null || true
 done
 # 1, 4 and 16 robots with 100 Hz links (as exact as 1 kHz with the model-based holds), one netem:
 # all robots sampling at one instant, and their phases spread as independent robots' are.
+# As long as cyclictest runs (low_rate_s), so that each link's p99 is over 1500 samples rather
+# than 500 (the 5th-worst sample), and the runs see the host for as long as the floor did.
 for phases in aligned spread; do
-  log "netem release error, 1, 4, 16 robots at 100 Hz, phases $phases, one netem, ${netem_s} s, bound $bound us"
+  log "netem release error, 1, 4, 16 robots at 100 Hz, phases $phases, one netem, ${low_rate_s} s, bound $bound us"
   DDMR_BENCH_RATE=100 DDMR_BENCH_PHASES="$phases" DDMR_BENCH_KEEP="$out/netem_100hz_$phases" \
-    bash "$root/bench/netem_robots.sh" 1,4,16 "$netem_s" "$bound" 1 \
+    DDMR_BENCH_PROBE="$out/timer_floor_netem_100hz_$phases" \
+    bash "$root/bench/netem_robots.sh" 1,4,16 "$low_rate_s" "$bound" 1 \
     > "$out/netem_robots_100hz_$phases.txt" 2>&1 ||
     { echo "run.sh: netem_robots.sh (100 Hz, $phases) failed: $(tail -n 1 "$out/netem_robots_100hz_$phases.txt")" >&2; exit 1; }
 done

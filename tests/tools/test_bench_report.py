@@ -1,6 +1,7 @@
 """bench/report.py's lead verdict (judge_past_gate) on made-up runs: a release after its
 gate counts against the target unless the timer probe was held back by the lead or more
-across that release's interval. Run by ctest (bench_report_verdict) with /usr/bin/python3."""
+across that release's interval. Also the per-link worst p99 and the timer floor measured
+beside each netem run. Run by ctest (bench_report_verdict) with /usr/bin/python3."""
 import os
 import sys
 import unittest
@@ -110,6 +111,29 @@ class WorstP99PerLink(unittest.TestCase):
         d = self.keep(2, [(80, 100, 60)])
         with self.assertRaises(SystemExit):
             report.worst_p99_per_link(d, 2)
+
+
+class TimerFloorMeanwhile(unittest.TestCase):
+    PROBE = {"threads": [{"cpu": 0, "p99_us": 300.0}, {"cpu": 1, "p99_us": 90.0}, {"cpu": 2, "p99_us": 120.0}]}
+
+    def test_the_floor_is_the_worst_thread_on_the_netems_cpus(self):
+        self.assertEqual(report.timer_p99_on(self.PROBE, {1}), 90.0)
+        self.assertEqual(report.timer_p99_on(self.PROBE, {1, 2}), 120.0)
+        self.assertEqual(report.timer_p99_on(self.PROBE, None), 300.0)
+
+    def test_no_probe_thread_on_the_netems_cpus_is_an_error(self):
+        with self.assertRaises(SystemExit):
+            report.timer_p99_on(self.PROBE, {5})
+
+    def test_each_row_takes_the_probe_of_its_own_n(self):
+        import json
+        import tempfile
+        d = tempfile.mkdtemp()
+        for n, p99 in ((1, 80.0), (16, 140.0)):
+            with open(os.path.join(d, "n%d.json" % n), "w") as f:
+                json.dump({"threads": [{"cpu": 1, "p99_us": p99}]}, f)
+        rows = report.with_timer_floor([{"robots": 1}, {"robots": 16}], d, {1})
+        self.assertEqual([row["timer_p99_us"] for row in rows], [80.0, 140.0])
 
 
 if __name__ == "__main__":
