@@ -160,8 +160,7 @@ def collect(out):
     for phases in ("aligned", "spread"):
         path = os.path.join(out, "netem_robots_100hz_%s.txt" % phases)
         if os.path.exists(path):
-            rows, _, cpus = netem_table(path)
-            with_timer_floor(rows, os.path.join(out, "timer_floor_netem_100hz_%s" % phases), cpus)
+            rows = netem_table(path)[0]
             for row in rows:
                 row["worst_p99_per_link_us"] = worst_p99_per_link(os.path.join(out, "netem_100hz_%s" % phases),
                                                                   row["robots"])
@@ -354,7 +353,8 @@ def derive(r):
     for rate, n in runs:
         for row in n["rows"]:
             row["ratio_to_cyclictest"] = row["worst_p99_us"] / floor["p99_us"]
-            row["ratio_to_timer"] = row["worst_p99_us"] / row["timer_p99_us"]
+            if "timer_p99_us" in row:  # the 1 kHz runs, which ran the probe beside them
+                row["ratio_to_timer"] = row["worst_p99_us"] / row["timer_p99_us"]
             row["late_fraction"] = row["late"] / row["received"] if row["received"] else None
             row["within"] = row["worst_p99_us"] <= bound and row["past_gate"] == 0
             if row["within"]:
@@ -565,18 +565,19 @@ def markdown(r, d, plots):
                   "as robots started independently are. The netem releases each robot's due samples in "
                   "the order uplink, loop-back, downlink, and in this split a robot's loop-back sample falls "
                   "due at the same instant as its next uplink one (τ_up is τ less one period), so it goes "
-                  "out one write later: the worst p99 per link shows what that costs." % per_link, "",
+                  "out one write later: the worst p99 per link shows what that costs. No timer probe runs beside "
+                  "these: its wake-ups on the netem's CPU raised the 16-robot worst p99 several-fold (measured "
+                  "in \"Robots per netem\" above)." % per_link, "",
                   "| robots | phases | worst p99 | worst p99 uplink / loop-back / downlink | median p99 | ratio "
-                  "| timer p99 meanwhile (ratio) | past the gate | came in late | within bound |",
-                  "|---|---|---|---|---|---|---|---|---|---|"]
+                  "| past the gate | came in late | within bound |",
+                  "|---|---|---|---|---|---|---|---|---|"]
         for phases, n in sorted(r["netem_100hz"].items()):
             for row in n["rows"]:
                 per_link = row["worst_p99_per_link_us"]
-                lines.append("| %d | %s | %s | %s | %s | %.2f | %s (%.2f) | %d | %d | %s |" %
+                lines.append("| %d | %s | %s | %s | %s | %.2f | %d | %d | %s |" %
                              (row["robots"], phases, f1(row["worst_p99_us"]),
                               " / ".join(f1(per_link[name]) for name in LINKS),
-                              f1(row["median_p99_us"]), row["ratio_to_cyclictest"], f1(row["timer_p99_us"]),
-                              row["ratio_to_timer"], row["past_gate"],
+                              f1(row["median_p99_us"]), row["ratio_to_cyclictest"], row["past_gate"],
                               row["late"], "yes" if row["within"] else "no"))
         lines.append("")
 

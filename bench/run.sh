@@ -9,7 +9,7 @@
 #      a pool of netem processes sharing the robots (bench/netem_robots.sh); for 1, 4, 16
 #      robots on 100 Hz links too, their phases aligned and spread; and the
 #      fraction of samples late at the default release lead, with the timer probe
-#      (bench_timer_floor) beside each N: the host's timer at the same time;
+#      (bench_timer_floor) beside each N of the 1 kHz runs: the host's timer meanwhile;
 #   4. the main job in real time (paper-network): the robot's and operator's loop timing,
 #      the netem's release error, late commands, accuracy; the timer probe beside it too,
 #      against which each release past its gate is judged (in 3 and 4);
@@ -156,10 +156,11 @@ done
 # all robots sampling at one instant, and their phases spread as independent robots' are.
 # As long as cyclictest runs (low_rate_s), so that each link's p99 is over 1500 samples rather
 # than 500 (the 5th-worst sample), and the runs see the host for as long as the floor did.
+# No timer probe beside them: at 16 robots its wake-ups on the netem's CPU raised the worst
+# p99 from 117-139 us to 479-893 us (three alternated pairs), far more than at 1 kHz.
 for phases in aligned spread; do
   log "netem release error, 1, 4, 16 robots at 100 Hz, phases $phases, one netem, ${low_rate_s} s, bound $bound us"
   DDMR_BENCH_RATE=100 DDMR_BENCH_PHASES="$phases" DDMR_BENCH_KEEP="$out/netem_100hz_$phases" \
-    DDMR_BENCH_PROBE="$out/timer_floor_netem_100hz_$phases" \
     bash "$root/bench/netem_robots.sh" 1,4,16 "$low_rate_s" "$bound" 1 \
     > "$out/netem_robots_100hz_$phases.txt" 2>&1 ||
     { echo "run.sh: netem_robots.sh (100 Hz, $phases) failed: $(tail -n 1 "$out/netem_robots_100hz_$phases.txt")" >&2; exit 1; }
