@@ -701,6 +701,7 @@ TEST(NetemLinkParams, a_release_lead_above_hold_is_rejected_and_impairment_field
 
 TEST(NetemLinks, next_release_is_the_earliest_pending_release_of_the_three_links) {
   Scenario s;  // tau_up 0.3 s, tau_down 0, lead 2 ms
+  s.run.clock = ClockMode::kLockstep;
   NetemLinks links(s);
   EXPECT_FALSE(links.next_release().has_value());
   links.loopback().offer(0, HeadingSample{}, 0);  // held until 300 - 2 ms
@@ -710,6 +711,28 @@ TEST(NetemLinks, next_release_is_the_earliest_pending_release_of_the_three_links
   EXPECT_EQ(*links.next_release(), 288 * kMs);
   links.downlink().offer(5 * kMs, CommandMessage{}, 5 * kMs);  // hold 0: due at once
   EXPECT_EQ(*links.next_release(), 5 * kMs);
+}
+
+// The paper-network split: the uplink sample of one period, the loop-back sample tau_down
+// before it and the command of that instant all fall due at stamp + hold - lead = 300 ms.
+// In real time each goes out at an instant of its own, in the order uplink, loop-back,
+// downlink; in lockstep all at that one instant.
+TEST(NetemLinks, in_real_time_three_links_due_at_one_instant_go_out_a_stagger_apart) {
+  const auto due = [](ClockMode clock) {
+    Scenario s;
+    s.run.clock = clock;
+    s.links.tau_up = 0.295;
+    s.links.tau_down = 0.005;  // lead 2 ms
+    NetemLinks links(s);
+    links.uplink().offer(7 * kMs, HeadingSample{}, 7 * kMs);  // each arrives at its stamp
+    links.loopback().offer(2 * kMs, HeadingSample{}, 2 * kMs);
+    links.downlink().offer(297 * kMs, CommandMessage{}, 297 * kMs);
+    return std::vector<TimeNs>{links.uplink().next_release().value(), links.loopback().next_release().value(),
+                               links.downlink().next_release().value()};
+  };
+  EXPECT_EQ(due(ClockMode::kRealTime),
+            (std::vector<TimeNs>{300 * kMs - 2 * kLinkStagger, 300 * kMs - kLinkStagger, 300 * kMs}));
+  EXPECT_EQ(due(ClockMode::kLockstep), (std::vector<TimeNs>{300 * kMs, 300 * kMs, 300 * kMs}));
 }
 
 TEST(NetemServeSchedule, wakes_at_the_earliest_of_a_release_the_statistics_and_the_end) {

@@ -109,7 +109,8 @@ TEST(OperatorJoin, a_caught_up_operator_commands_as_one_that_ran_from_the_start)
   EXPECT_DOUBLE_EQ(a.command.w2_tilde, b.command.w2_tilde);
 }
 
-// ---- the real-time netem: release at stamp + hold - lead, and the late drop ---------
+// ---- the real-time netem: release at stamp + hold - lead (less its link's stagger), and
+// the late drop ---------------------------------------------------------------------
 
 class RealtimeNetem : public ::testing::Test {
  protected:
@@ -175,13 +176,14 @@ TEST_F(RealtimeNetem, a_release_that_leaves_after_its_gate_is_in_the_summary_wit
   EXPECT_EQ(s.epoch, 7 * kSecond);
 }
 
-TEST_F(RealtimeNetem, a_sample_on_time_is_released_at_stamp_plus_hold_minus_lead_and_not_a_ns_before) {
+TEST_F(RealtimeNetem, a_sample_on_time_is_released_at_stamp_plus_hold_minus_its_links_lead_and_not_a_ns_before) {
   start();
   const TimeNs stamp = 10 * kMs;
   netem.on_raw_heading(heading(stamp), stamp + kMs);
   netem.on_raw_command(CommandMessage{1, 1, stamp, CommandSample{0.5, 1.0, 0.0, 0.0, {}}}, stamp + kMs);
-  const TimeNs down_at = stamp + 50 * kMs - kLead, up_at = stamp + 300 * kMs - kLead,
-               loop_at = stamp + 350 * kMs - kLead;
+  // The uplink two staggers and the loop-back one before the lead's instant (kLinkStagger).
+  const TimeNs down_at = stamp + 50 * kMs - kLead, up_at = stamp + 300 * kMs - kLead - 2 * kLinkStagger,
+               loop_at = stamp + 350 * kMs - kLead - kLinkStagger;
   EXPECT_EQ(netem.next_wake(stamp + kMs), down_at);
 
   advance(down_at - 1);
@@ -213,7 +215,7 @@ TEST_F(RealtimeNetem, a_sample_received_after_stamp_plus_hold_is_late_and_never_
   EXPECT_EQ(netem.summary().uplink.late, 1u);
   EXPECT_EQ(netem.summary().loopback.late, 0u);
   advance(stamp + 300 * kMs + 1);
-  EXPECT_EQ(netem.next_wake(now), stamp + 350 * kMs - kLead) << "only the loop-back copy is pending";
+  EXPECT_EQ(netem.next_wake(now), stamp + 350 * kMs - kLead - kLinkStagger) << "only the loop-back copy is pending";
   advance(1900 * kMs);
   EXPECT_TRUE(ports.uplinks.empty());
   ASSERT_EQ(ports.loopbacks.size(), 1u);

@@ -18,15 +18,19 @@ std::uint64_t link_seed(std::uint64_t seed, std::uint64_t link) {
   return x ^ (x >> 31);
 }
 
-LinkParams link_params(const Scenario& s, const ImpairmentParams& impairment, TimeNs hold, std::uint64_t index) {
+// `earlier`: how long before the scenario's lead this link goes out (kLinkStagger's share).
+LinkParams link_params(const Scenario& s, const ImpairmentParams& impairment, TimeNs hold, std::uint64_t index,
+                       TimeNs earlier) {
   LinkParams p;
   p.hold = hold;
   // A lead longer than the hold would release before the sample exists.
-  p.release_lead = std::min(resolve_timing(s).release_lead, hold);
+  p.release_lead = std::min(resolve_timing(s).release_lead + earlier, hold);
   p.impairment = impairment;
   p.seed = link_seed(s.links.seed, index);
   return p;
 }
+
+TimeNs stagger(const Scenario& s) { return s.run.clock == ClockMode::kRealTime ? kLinkStagger : 0; }
 
 template <typename Payload>
 PlayoutBuffer<Payload> make_buffer(const LinkParams& p, const char* name) {
@@ -49,9 +53,10 @@ NetemLinks::NetemLinks(const Scenario& s, const RunTiming& timing)
     : uplink_hold_(timing.tau_up),
       loopback_hold_(timing.tau),
       downlink_hold_(timing.tau_down),
-      uplink_(make_buffer<HeadingSample>(link_params(s, s.links.uplink, uplink_hold_, 0), "uplink")),
-      loopback_(make_buffer<HeadingSample>(link_params(s, s.links.loopback, loopback_hold_, 1), "loopback")),
-      downlink_(make_buffer<CommandMessage>(link_params(s, s.links.downlink, downlink_hold_, 2), "downlink")) {}
+      uplink_(make_buffer<HeadingSample>(link_params(s, s.links.uplink, uplink_hold_, 0, 2 * stagger(s)), "uplink")),
+      loopback_(
+          make_buffer<HeadingSample>(link_params(s, s.links.loopback, loopback_hold_, 1, stagger(s)), "loopback")),
+      downlink_(make_buffer<CommandMessage>(link_params(s, s.links.downlink, downlink_hold_, 2, 0), "downlink")) {}
 
 std::string NetemLinks::describe(const ImpairmentParams& p, TimeNs hold) {
   char buffer[256];

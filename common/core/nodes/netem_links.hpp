@@ -15,6 +15,16 @@
 
 namespace ddmr::core {
 
+// In real time the netem sends a robot's due samples one write after another, and its
+// three links fall due at one instant every period: the uplink sample of one period with
+// the loop-back sample τ_down before it, and the command stamped at that same instant. The
+// last one written then waited for the others' writes (about 10 us each on a 2-core VM).
+// So in real time the uplink goes out two staggers and the loop-back one stagger before
+// the release lead's instant, the downlink at it, each at an instant of its own. The
+// consumers gate at stamp + hold all the same: only their margin for the transport grows.
+// (In lockstep a write takes no emulated time: no stagger there.)
+inline constexpr TimeNs kLinkStagger = 50'000;  // [ns]
+
 class NetemLinks {
  public:
   explicit NetemLinks(const Scenario& scenario);  // throws ConfigError naming links.<link>
