@@ -51,8 +51,9 @@ int netem_main(int argc, char** argv) {
         dds::Inbox inbox;
         const app::StopWatch wake_on_stop([&inbox] { inbox.notify(); });
         Robots robots;
+        netem::StatsPublisher stats;  // after the robots: it ends before their writers do
         for (const core::Scenario& s : scenarios) {
-          robots.emplace(s.run.robot_id, std::make_unique<netem::Served>(s, participant, inbox));
+          robots.emplace(s.run.robot_id, std::make_unique<netem::Served>(s, participant, inbox, stats));
         }
 
         // The delays first (a state topic: late joiners get them), then everyone's readers.
@@ -77,6 +78,11 @@ int netem_main(int argc, char** argv) {
         }
         if (foreign > 0) {
           fmt::print("netem: ignored {} samples whose robot_id is not their partition's robot\n", foreign);
+        }
+        stats.close();  // the final statistics written before the flush
+        if (stats.full_waits() > 0) {
+          spdlog::warn("netem: the loop waited {} times for the statistics' writer (its queue was full)",
+                       stats.full_waits());
         }
         const auto flush_by = std::chrono::steady_clock::now() + timeout;
         for (auto& [id, r] : robots) r->io.flush(flush_by);

@@ -17,6 +17,7 @@
 #include "dds/conversions.hpp"
 #include "dds/node_support.hpp"
 #include "dds/participant.hpp"
+#include "stats_publisher.hpp"
 
 namespace ddmr::netem {
 
@@ -62,7 +63,7 @@ struct Endpoints {
 
 class Ports final : public core::NetemPorts {
  public:
-  Ports(Endpoints& io, std::uint32_t robot_id) : io_(io), id_(robot_id) {}
+  Ports(Endpoints& io, std::uint32_t robot_id, StatsPublisher& stats) : io_(io), id_(robot_id), stats_(stats) {}
 
   void uplink(const core::HeadingMessage& m) override { io_.uplink.write(dds::to_wire(m)); }
   void loopback(const core::HeadingMessage& m) override { io_.loopback.write(dds::to_wire(m)); }
@@ -75,7 +76,7 @@ class Ports final : public core::NetemPorts {
   }
   void link_config(const core::LinkConfig& c) override { io_.link_config.write(dds::to_wire(c)); }
   void stats(core::LinkId link, core::TimeNs t, const core::LinkStats& s) override {
-    io_.stats.write(dds::to_wire(id_, link, t, s));
+    stats_.publish(io_.stats, dds::to_wire(id_, link, t, s));  // off the release path
   }
   void event(const core::Event& e) override { dds::publish_event(io_.events, id_, "netem", e); }
   // link: 0 uplink, 1 loopback, 2 downlink; fate: 0 delivered, 1 lost, 2 late, 3 duplicate
@@ -102,6 +103,7 @@ class Ports final : public core::NetemPorts {
  private:
   Endpoints& io_;
   std::uint32_t id_;
+  StatsPublisher& stats_;
   ::ddmr::Command downlink_wire_;
   std::unique_ptr<app::BackgroundCsv<4>> samples_;
 };
@@ -109,8 +111,8 @@ class Ports final : public core::NetemPorts {
 // One served robot: its endpoints, ports and core.
 class Served {
  public:
-  Served(const core::Scenario& s, dds::Participant& p, dds::Inbox& inbox)
-      : io(p, dds::robot_partition(s.run.robot_id), inbox), ports(io, s.run.robot_id), node(s, ports) {}
+  Served(const core::Scenario& s, dds::Participant& p, dds::Inbox& inbox, StatsPublisher& stats)
+      : io(p, dds::robot_partition(s.run.robot_id), inbox), ports(io, s.run.robot_id, stats), node(s, ports) {}
 
   // Everything received: in real time the run's announcement first (the first samples
   // may come with it; a robot's samples count only once its run started).

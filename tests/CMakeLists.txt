@@ -109,6 +109,7 @@ set_tests_properties(bench_timer_floor_output PROPERTIES LABELS tool TIMEOUT 60)
 add_executable(test_dds_layer dds/test_dds_layer.cpp)
 target_link_libraries(test_dds_layer PRIVATE ddmr_dds ddmr_app GTest::gtest_main)
 target_compile_definitions(test_dds_layer PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(test_dds_layer PRIVATE ${PROJECT_SOURCE_DIR}/netem)  # netem/stats_publisher.hpp
 gtest_discover_tests(test_dds_layer NO_PRETTY_VALUES PROPERTIES LABELS dds TIMEOUT 60 DISCOVERY_TIMEOUT 30)
 # What a DDS write allocates on the writing thread (a counting global operator new).
 add_executable(test_dds_write_allocations dds/test_dds_write_allocations.cpp)

@@ -33,6 +33,7 @@
 #include "dds/topics.hpp"
 #include "dds/wait.hpp"
 #include "dds/writer.hpp"
+#include "stats_publisher.hpp"
 #include "through_transports.hpp"
 
 namespace {
@@ -115,6 +116,44 @@ INSTANTIATE_TEST_SUITE_P(DdsLayer, StreamOverProfile,
                            const std::string profile = param.param;  // "ddmr_udp_loopback" -> "udp_loopback"
                            return profile.rfind("ddmr_", 0) == 0 ? profile.substr(5) : profile;
                          });
+
+// The netem's statistics go out from a thread of their own (netem/stats_publisher.hpp):
+// every sample the loop queued reaches the reader, in order, those queued just before
+// close() too, and a queue smaller than the burst loses nothing (the loop waits).
+TEST(StatsPublisher, writes_every_queued_sample_in_order_by_close) {
+  Participant netem(test_options("netem"));
+  Participant operator_side(test_options("operator"));
+  Inbox inbox;
+  Writer<ddmr::LinkStatsPubSubType> writer(netem, topic::kNetemStats);
+  Reader<ddmr::LinkStatsPubSubType> reader(operator_side, topic::kNetemStats, inbox);
+  ASSERT_TRUE(writer.wait_for_matched(1, 10s));
+  ASSERT_TRUE(reader.wait_for_matched(1, 10s));
+
+  constexpr std::uint64_t kCount = 300;
+  ddmr::netem::StatsPublisher publisher(64);
+  for (std::uint64_t i = 1; i <= kCount; ++i) {
+    ddmr::LinkStats s;
+    s.robot_id(3);
+    s.link(1);  // one instance, so that the reader's order is the write order
+    s.stamp_ns(static_cast<long long>(i));
+    s.received(i);
+    publisher.publish(writer, s);
+  }
+  publisher.close();
+  EXPECT_EQ(writer.refused(), 0u);
+
+  std::vector<ddmr::LinkStats> got, batch;
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (got.size() < kCount && inbox.wait_until(deadline, [&] { return reader.available() > 0; })) {
+    reader.take(batch);
+    got.insert(got.end(), batch.begin(), batch.end());
+  }
+  ASSERT_EQ(got.size(), kCount);
+  for (std::uint64_t i = 0; i < kCount; ++i) {
+    ASSERT_EQ(got[i].stamp_ns(), static_cast<long long>(i + 1)) << "out of order or lost at index " << i;
+    EXPECT_EQ(got[i].received(), i + 1);
+  }
+}
 
 TEST(DdsLayer, state_topic_reaches_a_reader_that_joins_after_the_write) {
   Participant netem(test_options("netem"));
