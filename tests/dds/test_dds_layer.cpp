@@ -60,6 +60,28 @@ ParticipantOptions test_options(const std::string& name) {
   return o;
 }
 
+// A writer and a reader of one topic, each on a participant of its own, matched; then
+// every sample the writer sent, once the reader has them all (or fewer after 10 s).
+template <class PubSubType>
+struct MatchedPair {
+  using Sample = typename PubSubType::type;
+  MatchedPair(const ddmr::dds::TopicSpec<PubSubType>& topic, const char* from, const char* to)
+      : sender(test_options(from)), receiver(test_options(to)), writer(sender, topic), reader(receiver, topic, inbox) {}
+  bool matched() { return writer.wait_for_matched(1, 10s) && reader.wait_for_matched(1, 10s); }
+  std::vector<Sample> all_received(std::uint64_t count) {
+    EXPECT_TRUE(writer.wait_for_acknowledgments(10s));
+    inbox.wait_for(10s, [&] { return reader.received() >= count; });
+    std::vector<Sample> got;
+    reader.take(got);
+    return got;
+  }
+
+  Participant sender, receiver;
+  Inbox inbox;
+  Writer<PubSubType> writer;
+  Reader<PubSubType> reader;
+};
+
 class StreamOverProfile : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(StreamOverProfile, delivers_1000_samples_at_2khz_in_order_without_loss) {
@@ -121,13 +143,8 @@ INSTANTIATE_TEST_SUITE_P(DdsLayer, StreamOverProfile,
 // every sample the loop queued reaches the reader, in order, those queued just before
 // close() too, and a queue smaller than the burst loses nothing (the loop waits).
 TEST(StatsPublisher, writes_every_queued_sample_in_order_by_close) {
-  Participant netem(test_options("netem"));
-  Participant operator_side(test_options("operator"));
-  Inbox inbox;
-  Writer<ddmr::LinkStatsPubSubType> writer(netem, topic::kNetemStats);
-  Reader<ddmr::LinkStatsPubSubType> reader(operator_side, topic::kNetemStats, inbox);
-  ASSERT_TRUE(writer.wait_for_matched(1, 10s));
-  ASSERT_TRUE(reader.wait_for_matched(1, 10s));
+  MatchedPair<ddmr::LinkStatsPubSubType> stats(topic::kNetemStats, "netem", "operator");
+  ASSERT_TRUE(stats.matched());
 
   constexpr std::uint64_t kCount = 300;
   ddmr::netem::StatsPublisher publisher(64);
@@ -137,17 +154,11 @@ TEST(StatsPublisher, writes_every_queued_sample_in_order_by_close) {
     s.link(1);  // one instance, so that the reader's order is the write order
     s.stamp_ns(static_cast<long long>(i));
     s.received(i);
-    publisher.publish(writer, s);
+    publisher.publish(stats.writer, s);
   }
   publisher.close();
-  EXPECT_EQ(writer.refused(), 0u);
-
-  std::vector<ddmr::LinkStats> got, batch;
-  const auto deadline = std::chrono::steady_clock::now() + 20s;
-  while (got.size() < kCount && inbox.wait_until(deadline, [&] { return reader.available() > 0; })) {
-    reader.take(batch);
-    got.insert(got.end(), batch.begin(), batch.end());
-  }
+  EXPECT_EQ(stats.writer.refused(), 0u);
+  const std::vector<ddmr::LinkStats> got = stats.all_received(kCount);
   ASSERT_EQ(got.size(), kCount);
   for (std::uint64_t i = 0; i < kCount; ++i) {
     ASSERT_EQ(got[i].stamp_ns(), static_cast<long long>(i + 1)) << "out of order or lost at index " << i;
@@ -192,13 +203,8 @@ TEST(DdsLayer, state_topic_reaches_a_reader_that_joins_after_the_write) {
 }
 
 TEST(DdsLayer, telemetry_topic_delivers_every_sample_of_a_burst) {
-  Participant robot(test_options("robot"));
-  Participant recorder(test_options("recorder"));
-  Inbox inbox;
-  Writer<ddmr::RobotTelemetryPubSubType> writer(robot, topic::kRobotTelemetry);
-  Reader<ddmr::RobotTelemetryPubSubType> reader(recorder, topic::kRobotTelemetry, inbox);
-  ASSERT_TRUE(writer.wait_for_matched(1, 10s));
-  ASSERT_TRUE(reader.wait_for_matched(1, 10s));
+  MatchedPair<ddmr::RobotTelemetryPubSubType> telemetry(topic::kRobotTelemetry, "robot", "recorder");
+  ASSERT_TRUE(telemetry.matched());
 
   // Batches of the IDL's largest size (16 rows), written back to back, no pacing.
   constexpr int kCount = 2000, kRows = 16;
@@ -211,12 +217,10 @@ TEST(DdsLayer, telemetry_topic_delivers_every_sample_of_a_burst) {
       row.mode(1);
       t.rows().push_back(row);
     }
-    ASSERT_TRUE(writer.write(t));
+    ASSERT_TRUE(telemetry.writer.write(t));
   }
-  EXPECT_TRUE(writer.wait_for_acknowledgments(10s));
-  ASSERT_TRUE(inbox.wait_for(10s, [&] { return reader.received() >= kCount; }));
-  std::vector<ddmr::RobotTelemetry> got;
-  ASSERT_EQ(reader.take(got), static_cast<std::size_t>(kCount));
+  const std::vector<ddmr::RobotTelemetry> got = telemetry.all_received(kCount);
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(kCount));
   std::int64_t next = 1;
   for (const auto& batch : got) {
     ASSERT_EQ(batch.rows().size(), static_cast<std::size_t>(kRows));
