@@ -141,7 +141,8 @@ for transport in udp shm; do
 done
 
 # 3. The netem alone: 1, 4 and 16 robots, one netem, then a pool sharing them, with the
-# timer probe beside each N (OUT/timer_floor_netem_*/n<N>.json). The bound: 1.2x the host's cyclictest p99 (the target), in us.
+# timer probe beside each N (OUT/timer_floor_netem_k<K>/n<N>.json). The bound: 1.2x the
+# host's cyclictest p99 (the target), in us.
 cyclic_p99=$(/usr/bin/python3 "$root/bench/report.py" cyclictest-p99 "$out/cyclictest_other.txt")
 bound=$(awk -v p="$cyclic_p99" 'BEGIN { printf "%d", 1.2 * p }')
 for k in 1 "$pool"; do
