@@ -16,7 +16,7 @@
 #include <ddmr.h>
 #include <spdlog/spdlog.h>
 
-#include "app/background_csv.hpp"
+#include "app/background_queue.hpp"
 #include "app/spsc_ring.hpp"
 #include "recorder.hpp"
 #include "sample_tap.hpp"
