@@ -254,10 +254,15 @@ def worst_p99_per_link(keep_dir, robots):
     return worst
 
 
+def probe_threads_on(probe, cpus):
+    """The timer probe's threads on `cpus` (None: every CPU's)."""
+    return [t for t in probe["threads"] if cpus is None or t["cpu"] in cpus]
+
+
 def timer_p99_on(probe, cpus):
     """The timer probe's worst p99 [us] over its threads on `cpus` (None: every CPU): how
     late the host woke a SCHED_FIFO sleeper where the netem ran, while it ran."""
-    p99 = [t["p99_us"] for t in probe["threads"] if cpus is None or t["cpu"] in cpus]
+    p99 = [t["p99_us"] for t in probe_threads_on(probe, cpus)]
     if not p99:
         fail("the timer probe ran no thread on the netem's CPUs %s" % sorted(cpus))
     return max(p99)
@@ -325,7 +330,7 @@ def judge_past_gate(releases, probe, own_only=False, cpus=None):
             "past_gate_unexcused": judged - excused, "probe_stalls_over_lead": len(stalls),
             "unexcused_stall_us": unexcused_stall_us, "unexcused_after_stall_us": after_stall_us,
             "probe_threshold_us": probe["threshold_us"],
-            "probe_max_us": max(t["max_us"] for t in probe["threads"] if counted(t["cpu"])),
+            "probe_max_us": max(t["max_us"] for t in probe_threads_on(probe, cpus)),
             "probe_scheduler": ", ".join(sorted({t["scheduler"] for t in probe["threads"]})),
             "late_target_met": judged == past_gate and judged - excused == 0}
 

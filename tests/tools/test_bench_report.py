@@ -2,8 +2,10 @@
 gate counts against the target unless the timer probe was held back by the lead or more
 across that release's interval. Also the per-link worst p99 and the timer floor measured
 beside each netem run. Run by ctest (bench_report_verdict) with /usr/bin/python3."""
+import json
 import os
 import sys
+import tempfile
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bench"))
@@ -93,8 +95,6 @@ class JudgePastGate(unittest.TestCase):
 class WorstP99PerLink(unittest.TestCase):
     def keep(self, robots, p99_us):
         """A DDMR_BENCH_KEEP folder for one N: robot k's links' p99 from p99_us[k-1] (up, loop, down)."""
-        import json
-        import tempfile
         d = tempfile.mkdtemp()
         os.makedirs(os.path.join(d, "n%d" % robots))
         for k, (up, loop, down) in enumerate(p99_us, start=1):
@@ -126,8 +126,6 @@ class TimerFloorMeanwhile(unittest.TestCase):
             report.timer_p99_on(self.PROBE, {5})
 
     def test_each_row_takes_the_probe_of_its_own_n(self):
-        import json
-        import tempfile
         d = tempfile.mkdtemp()
         for n, p99 in ((1, 80.0), (16, 140.0)):
             with open(os.path.join(d, "n%d.json" % n), "w") as f:
