@@ -41,6 +41,8 @@ void to_json(json& j, const PastGateRelease& r) {
            {"came_in_late", r.came_in_late}};
 }
 
+void to_json(json& j, const SlowRelease& r) { j = json{{"scheduled_ns", r.scheduled}, {"error_ns", r.error}}; }
+
 void to_json(json& j, const LoopTiming::Report& r) {
   j = json{{"period_ns", r.period}, {"samples", r.samples},     {"missed", r.missed},
            {"min_ns", r.min_ns},    {"mean_ns", r.mean_ns},     {"stddev_ns", r.stddev_ns},
@@ -98,6 +100,8 @@ void to_json(json& j, const NetemSummary& s) {
            {"downlink", s.downlink},
            {"past_gate",
             {{"uplink", s.uplink_past_gate}, {"loopback", s.loopback_past_gate}, {"downlink", s.downlink_past_gate}}},
+           {"slowest_releases",
+            {{"uplink", s.uplink_slowest}, {"loopback", s.loopback_slowest}, {"downlink", s.downlink_slowest}}},
            {"epoch_steady_ns", app::or_null(s.epoch)},
            {"clock_offset", s.clock_offset},
            {"joined_at", app::or_null(s.joined_at)},

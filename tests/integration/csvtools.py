@@ -305,6 +305,24 @@ def cmd_past_gate(netem_summary, kept):
     return 0 if ok else 1
 
 
+def cmd_slowest(netem_summary, kept):
+    """slowest netem_summary.json KEPT (real time): for each link, the slowest releases kept
+    are min(release_errors, KEPT), in scheduled order, and the slowest of them is the
+    link's release_error_max_ns; prints the largest error of each link [us]."""
+    with open(netem_summary) as f:
+        tree = json.load(f)
+    ok, largest = True, []
+    for link in ("uplink", "loopback", "downlink"):
+        stats, rows = tree[link], tree["slowest_releases"][link]
+        scheduled = [r["scheduled_ns"] for r in rows]
+        worst = max((r["error_ns"] for r in rows), default=None)
+        largest.append("%s %s us" % (link, "-" if worst is None else "%.0f" % (worst / 1e3)))
+        ok = ok and len(rows) == min(stats["release_errors"], int(kept)) and scheduled == sorted(scheduled)
+        ok = ok and (worst is None or worst == stats["release_error_max_ns"])
+    print(", ".join(largest) + ("" if ok else " (inconsistent)"))
+    return 0 if ok else 1
+
+
 def cmd_bernoulli(netem_summary, link, p):
     """bernoulli netem_summary.json LINK P: lost / received within 4 binomial sigmas of P."""
     s = netem_stats(netem_summary)[link]

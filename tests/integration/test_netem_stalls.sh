@@ -4,16 +4,16 @@
 # with the netem stopped (SIGSTOP) for 20 ms twelve times from just before the step of r
 # at 0.5 s on. Each stop delays the releases due meanwhile past their gate (stamp + hold;
 # the lead is 2 ms). The netem must count them and keep them with their times
-# (netem_summary.json: released_past_gate, past_gate); the robot and the operator must
-# bridge them with their model holds, so that the heading matches the model as in a run
-# without stops (1.5e-6 rad), and the watchdog (overdue_after 50 ms) must stay in closed
-# loop.
+# (netem_summary.json: released_past_gate, past_gate), and keep each link's slowest
+# releases with their instants (slowest_releases); the robot and the operator must bridge
+# them with their model holds, so that the heading matches the model as in a run without
+# stops (1.5e-6 rad), and the watchdog (overdue_after 50 ms) must stay in closed loop.
 #
 # What makes it fail, e.g.: a netem that does not count or keep a release after its gate
 # (released_past_gate 0 although it was stopped), kept releases out of time order or
-# without the run's epoch, polynomial heading holds (a netem stopped 30 ms 16 times gave
-# 1.9e-5 rad with the model downlink alone, 1.476e-6 with all three), a watchdog that
-# reacts to a 20 ms gap.
+# without the run's epoch, slowest releases that miss the slowest one, polynomial heading
+# holds (a netem stopped 30 ms 16 times gave 1.9e-5 rad with the model downlink alone,
+# 1.476e-6 with all three), a watchdog that reacts to a 20 ms gap.
 #   tests/integration/test_netem_stalls.sh BUILD_DIR DOMAIN_ID
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 source "$(dirname "${BASH_SOURCE[0]}")/faults.sh"
@@ -51,6 +51,8 @@ echo "  measured: released past their gate: uplink ${up:-?}, loop-back ${loop:-?
 check "the netem counted releases past their gate on the uplink and the loop-back after $stops stops (${up:-?}, ${loop:-?})" \
   test "${up:-0}" -gt 0 -a "${loop:-0}" -gt 0
 check "netem_summary.json: the first of them kept in time order, with the run's epoch" tool past_gate "$netem_summary" 256
+check "netem_summary.json: each link's 64 slowest releases kept in time order, the slowest of all among them" \
+  tool slowest "$netem_summary" 64
 
 # A host stall on top of a stop can make the gap longer than overdue_after (50 ms): then a
 # grace period is the watchdog's right answer, not a fault, and the bound does not apply.

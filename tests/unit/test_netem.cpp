@@ -3,6 +3,7 @@
 // they are deterministic and still fail if a rate or a law is wrong.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -347,6 +348,32 @@ TEST(NetemPlayoutBuffer, a_release_after_its_gate_is_counted_and_its_times_kept)
   ASSERT_EQ(b.past_gate().size(), Buffer::kPastGateKept);
   EXPECT_EQ(b.past_gate()[2].actual, 20 * kMs);
   EXPECT_EQ(b.stats().release_errors, Buffer::kPastGateKept + 14);
+}
+
+TEST(NetemPlayoutBuffer, keeps_the_slowest_releases_with_their_instants_in_scheduled_order) {
+  Buffer b(link(100 * kMs, 0, ImpairmentParams{}));
+  b.prepare_realtime(16);
+  EXPECT_TRUE(b.slowest_releases().empty());
+  // 1000 releases 1 ms apart; release k is (k * 7919) % 1000 us late: every error from 0
+  // to 999 us once, in an order unrelated to time.
+  constexpr TimeNs kReleases = 1000;
+  for (TimeNs k = 0; k < kReleases; ++k) {
+    b.record_release(Buffer::Released{0, 0, k * kMs}, k * kMs + (k * 7919 % kReleases) * kUs);
+  }
+  const std::vector<SlowRelease> kept = b.slowest_releases();
+  ASSERT_EQ(kept.size(), Buffer::kSlowestKept);
+  std::vector<TimeNs> errors;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    if (i > 0) {
+      EXPECT_LT(kept[i - 1].scheduled, kept[i].scheduled);
+    }
+    const TimeNs k = kept[i].scheduled / kMs;
+    EXPECT_EQ(kept[i].error, (k * 7919 % kReleases) * kUs);  // each with its own instant
+    errors.push_back(kept[i].error);
+  }
+  std::sort(errors.begin(), errors.end());
+  EXPECT_EQ(errors.front(), (kReleases - static_cast<TimeNs>(Buffer::kSlowestKept)) * kUs);  // the 64 largest
+  EXPECT_EQ(errors.back(), (kReleases - 1) * kUs);
 }
 
 TEST(NetemPlayoutBuffer, release_error_p99_is_the_overflow_bin_only_when_over_one_percent_is_there) {

@@ -188,16 +188,22 @@ TEST(SummaryJson, a_netem_summary_has_its_three_links_and_the_clock_offset) {
   s.foreign_samples = 9;
   s.unexpected_raw_commands = core::UnexpectedWriters{4, true};
   s.downlink_past_gate = {core::PastGateRelease{1'000'000, 3'000'000, 5'100'000, true}};
+  s.uplink_slowest = {core::SlowRelease{2'000'000, 310'000}, core::SlowRelease{12'000'000, 290'000}};
   s.epoch = 123'456'789;
   const json j = round_trip(s);
   EXPECT_EQ(keys(j), (std::set<std::string>{"robot_id", "clock", "uplink", "loopback", "downlink", "past_gate",
-                                            "epoch_steady_ns", "clock_offset", "joined_at", "foreign_samples",
+                                            "slowest_releases", "epoch_steady_ns", "clock_offset", "joined_at", "foreign_samples",
                                             "unexpected_raw_headings", "unexpected_raw_commands"}));
   EXPECT_EQ(j["past_gate"], (json{{"uplink", json::array()},
                                   {"loopback", json::array()},
                                   {"downlink",
                                    {{{"stamp_ns", 1'000'000}, {"scheduled_ns", 3'000'000}, {"actual_ns", 5'100'000},
                                      {"came_in_late", true}}}}}));
+  EXPECT_EQ(j["slowest_releases"], (json{{"uplink",
+                                          {{{"scheduled_ns", 2'000'000}, {"error_ns", 310'000}},
+                                           {{"scheduled_ns", 12'000'000}, {"error_ns", 290'000}}}},
+                                         {"loopback", json::array()},
+                                         {"downlink", json::array()}}));
   EXPECT_EQ(j["epoch_steady_ns"], 123'456'789);
   EXPECT_EQ(j["uplink"]["received"], 1000u);
   EXPECT_EQ(j["loopback"]["received"], 2000u);

@@ -237,6 +237,14 @@ struct PastGateRelease {
   bool came_in_late = false;  // scheduled at its arrival, after stamp + hold - lead
 };
 
+// One of a link's slowest releases (real time), in the netem's run time: kept so that
+// they can be set beside what the host did at those instants (bench/report.py looks
+// for a period of the host's clock they recur at).
+struct SlowRelease {
+  TimeNs scheduled = 0;  // [ns]
+  TimeNs error = 0;      // actual - scheduled [ns]
+};
+
 // Timestamp-and-hold behind the impairment. For every offered sample: the impairment
 // decides loss, copies and their delays; a copy's emulated arrival is
 // max(stamp + delay, received_at) (the real transport latency is part of the network
@@ -346,6 +354,7 @@ class PlayoutBuffer {
   // kPastGateKept such releases are kept (past_gate()); the count covers them all.
   void record_release(const Released& x, TimeNs actual) {
     release_errors_.add(actual - x.release_at);
+    keep_if_slowest(SlowRelease{x.release_at, actual - x.release_at});
     if (actual <= x.stamp + params_.hold) return;
     const bool came_in_late = x.release_at > x.stamp + params_.hold - params_.release_lead;
     ++stats_.released_past_gate;
@@ -356,6 +365,14 @@ class PlayoutBuffer {
   }
   static constexpr std::size_t kPastGateKept = 256;
   const std::vector<PastGateRelease>& past_gate() const { return past_gate_; }
+  // The kSlowestKept releases with the largest errors so far, in scheduled order. More
+  // than the 1 % above the p99 of a 100 Hz link over 60 s.
+  static constexpr std::size_t kSlowestKept = 64;
+  std::vector<SlowRelease> slowest_releases() const {
+    std::vector<SlowRelease> v = slowest_;
+    std::sort(v.begin(), v.end(), [](const SlowRelease& a, const SlowRelease& b) { return a.scheduled < b.scheduled; });
+    return v;
+  }
 
   // Real time, before the first offer: the release-error histogram, the kept late
   // releases, and room for `samples` pending samples (a link holds at most hold / period
@@ -364,6 +381,7 @@ class PlayoutBuffer {
   void prepare_realtime(std::size_t samples) {
     release_errors_.prepare();
     past_gate_.reserve(kPastGateKept);
+    slowest_.reserve(kSlowestKept);
     pending_.reserve(samples);
   }
 
@@ -428,6 +446,20 @@ class PlayoutBuffer {
     if (reordered) ++stats_.reordered;
   }
 
+  // A min-heap on the error, kSlowestKept at most: a release slower than the fastest
+  // kept one takes its place.
+  void keep_if_slowest(const SlowRelease& r) {
+    const auto faster = [](const SlowRelease& a, const SlowRelease& b) { return a.error > b.error; };
+    if (slowest_.size() < kSlowestKept) {
+      slowest_.push_back(r);
+      std::push_heap(slowest_.begin(), slowest_.end(), faster);
+    } else if (r.error > slowest_.front().error) {
+      std::pop_heap(slowest_.begin(), slowest_.end(), faster);
+      slowest_.back() = r;
+      std::push_heap(slowest_.begin(), slowest_.end(), faster);
+    }
+  }
+
   LinkParams params_;
   Impairment impairment_;
   struct Pending {
@@ -444,6 +476,7 @@ class PlayoutBuffer {
   LinkStats stats_;
   LatencyStats release_errors_;  // actual - scheduled release time
   std::vector<PastGateRelease> past_gate_;
+  std::vector<SlowRelease> slowest_;  // heap order (keep_if_slowest)
 };
 
 }  // namespace ddmr::core

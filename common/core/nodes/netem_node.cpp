@@ -178,6 +178,9 @@ NetemSummary NetemNode::summary() const {
   s.uplink_past_gate = links_.uplink().past_gate();
   s.loopback_past_gate = links_.loopback().past_gate();
   s.downlink_past_gate = links_.downlink().past_gate();
+  s.uplink_slowest = links_.uplink().slowest_releases();
+  s.loopback_slowest = links_.loopback().slowest_releases();
+  s.downlink_slowest = links_.downlink().slowest_releases();
   if (epoch_ && scenario_.run.clock == ClockMode::kRealTime) s.epoch = *epoch_;
   s.clock_offset = offset_;
   s.joined_at = joined_at_;

@@ -85,6 +85,8 @@ struct NetemSummary {
   LinkStats uplink, loopback, downlink;
   // Real time: the first releases of each link that left after their gate (run time).
   std::vector<PastGateRelease> uplink_past_gate, loopback_past_gate, downlink_past_gate;
+  // Real time: each link's slowest releases (run time), in scheduled order.
+  std::vector<SlowRelease> uplink_slowest, loopback_slowest, downlink_slowest;
   std::optional<TimeNs> epoch;            // real time: the run's start on this host's steady clock [ns]
   ClockOffset clock_offset;               // real time only (n = 0 in lockstep)
   std::optional<double> joined_at;        // [s] when the netem joined the run in progress
