@@ -147,6 +147,8 @@ def collect(out):
     for path in sorted(glob.glob(os.path.join(out, "netem_robots_k*.txt"))):
         k = int(re.search(r"_k(\d+)\.txt$", path).group(1))
         rows, best, cpus = netem_table(path)
+        for row in rows:
+            row["worst_link"] = worst_link_of(os.path.join(out, "netem_k%d" % k), row["robots"], 1_000_000)
         probes = os.path.join(out, "timer_floor_netem_k%d" % k)
         r["netem"][k] = {"rows": with_timer_floor(rows, probes, cpus), "largest_within_bound": best,
                          "cpus": sorted(cpus) if cpus else None,
@@ -164,6 +166,8 @@ def collect(out):
             for row in rows:
                 row["worst_p99_per_link_us"] = worst_p99_per_link(os.path.join(out, "netem_100hz_%s" % phases),
                                                                   row["robots"])
+                row["worst_link"] = worst_link_of(os.path.join(out, "netem_100hz_%s" % phases), row["robots"],
+                                                  10_000_000)
             r["netem_100hz"][phases] = {"rows": rows}
 
     rt = os.path.join(out, "realtime")
@@ -252,6 +256,81 @@ def worst_p99_per_link(keep_dir, robots):
         for name in LINKS:
             worst[name] = max(worst.get(name, 0.0), netem[name]["release_error_p99_ns"] / 1e3)
     return worst
+
+
+def worst_link_of(keep_dir, robots, period_ns):
+    """The link with the worst release-error p99 over the N robots of one row, and its
+    slowest releases at their instants on the host's steady clock [ns] (netem_summary.json
+    keeps each link's 64 slowest), for recurring_phase."""
+    worst = None
+    for k in range(1, robots + 1):
+        netem = read_json(os.path.join(keep_dir, "n%d" % robots, "r%d.json" % k))
+        for name in LINKS:
+            p99 = netem[name]["release_error_p99_ns"] / 1e3
+            if worst is None or p99 > worst["p99_us"]:
+                slowest = netem.get("slowest_releases", {}).get(name)
+                worst = {"robot": k, "link": name, "p99_us": p99, "period_ns": period_ns,
+                         "slowest": None if slowest is None else
+                         [(netem["epoch_steady_ns"] + x["scheduled_ns"], x["error_ns"]) for x in slowest]}
+    return worst
+
+
+# Periods [ms] at which a link's slow releases are looked for recurring: the host's own
+# periodic work (a 100 ms one here, measured in docs/performance.md) and the netem's (its
+# statistics every 1 s, the writers' liveliness every 250 ms).
+RECURRENCE_PERIODS_MS = (10, 20, 50, 100, 200, 250, 500, 1000)
+# The periods of the netem's own work (deploy/dds/profiles.xml and the statistics): a
+# recurrence at one of them may be the netem's, at any other it is not.
+NETEM_PERIODS_MS = {10: "the stream writers' heartbeat", 50: "the telemetry writers' heartbeat",
+                    250: "the writers' liveliness", 500: "the participants' announcements",
+                    1000: "the link statistics"}
+PHASE_WINDOW_NS = 500_000  # ± around the phase: a stall of a few 100 us, and the release's own jitter
+
+
+def recurring_phase(instants_ns, period_ns):
+    """Whether the instants recur at one phase of a longer period, and of which. For each
+    candidate P (RECURRENCE_PERIODS_MS, a multiple of the link's own period and longer):
+    the most instants within ± PHASE_WINDOW_NS of one phase of P. P qualifies when that
+    holds at least 5 of them, at least half, and at least 3 times the share chance puts
+    there (a link releases at P / period phases of P, so one phase holds period / P of its
+    releases). Instants at one phase of P are at one phase of every divisor of P too, so
+    the answer is the longest P that qualifies and keeps at least 3/4 of the share of each
+    qualifying divisor (at twice the true period the instants split between two phases).
+    Returns (P [ms], phase [ms]: the mean of those at it, count) or None."""
+    n = len(instants_ns)
+    if n < 5:
+        return None
+    found = {}  # P [ms] -> (share, phase [ns], count), the qualifying ones
+    for p_ms in RECURRENCE_PERIODS_MS:
+        p = p_ms * 1_000_000
+        if p <= period_ns or p % period_ns:
+            continue
+        phases = sorted(t % p for t in instants_ns)
+        best, at = 0, 0
+        for start in phases:
+            # Every phase within [start, start + 2 windows], the circle closed at P; the
+            # phase is their mean.
+            offsets = [(x - start) % p for x in phases if (x - start) % p <= 2 * PHASE_WINDOW_NS]
+            if len(offsets) > best:
+                best, at = len(offsets), (start + sum(offsets) / len(offsets)) % p
+        if best >= max(5, n / 2.0, 3.0 * n * period_ns / p):
+            found[p_ms] = (best / n, at, best)
+    for p_ms in sorted(found, reverse=True):
+        share = found[p_ms][0]
+        if all(share >= 0.75 * found[q][0] for q in found if q < p_ms and p_ms % q == 0):
+            return (p_ms, found[p_ms][1] / 1e6, found[p_ms][2])
+    return None
+
+
+def beyond_bound(row, bound_us):
+    """For a row beyond the bound: its worst link's releases past the bound, and whether
+    they recur at one phase of a longer period (recurring_phase)."""
+    w = row.get("worst_link")
+    if w is None or w["slowest"] is None:
+        return None
+    past = [t for t, error in w["slowest"] if error > bound_us * 1e3]
+    return {"robot": w["robot"], "link": w["link"], "p99_us": w["p99_us"], "past_bound": len(past),
+            "kept": len(w["slowest"]), "recurring": recurring_phase(past, w["period_ns"])}
 
 
 def probe_threads_on(probe, cpus):
@@ -364,6 +443,8 @@ def derive(r):
             row["within"] = row["worst_p99_us"] <= bound and row["past_gate"] == 0
             if row["within"]:
                 served[rate] = max(served[rate], row["robots"])
+            elif row["worst_p99_us"] > bound:
+                row["beyond_bound"] = beyond_bound(row, bound)
     d["robots_within_bound"] = served
     d["robots_target_met"] = max(served.values()) >= TARGETS["robots"]
     links = r["realtime"]["links"]
@@ -436,6 +517,40 @@ def unexcused_detail(j):
     if quiet:
         parts.append("%d with no probe wake-up %d µs late or more" % (quiet, j["probe_threshold_us"]))
     return ": " + ", ".join(parts) if parts else ""
+
+
+LINK_WORDS = {"uplink": "uplink", "loopback": "loop-back", "downlink": "downlink"}
+
+
+def beyond_bound_lines(r, d):
+    """A sentence per row beyond the bound: where its worst link's slow releases fell."""
+    rows = [("1 kHz, %d netem process%s" % (k, "es" if k > 1 else ""), row)
+            for k, n in sorted(r["netem"].items()) for row in n["rows"]]
+    rows += [("100 Hz, %s" % phases, row) for phases, n in sorted(r["netem_100hz"].items()) for row in n["rows"]]
+    lines = []
+    for label, row in rows:
+        b = row.get("beyond_bound")
+        if not b:
+            continue
+        text = "- %d robot%s (%s): the worst link, robot %d's %s (p99 %.0f µs), " % (
+            row["robots"], "s" if row["robots"] > 1 else "", label, b["robot"], LINK_WORDS[b["link"]], b["p99_us"])
+        if b["past_bound"] == b["kept"]:
+            text += "left all of its %d slowest releases past the bound, and possibly more" % b["kept"]
+        else:
+            text += "left %d of its %d slowest releases past the bound" % (b["past_bound"], b["kept"])
+        rec = b["recurring"]
+        if rec:
+            text += "; %d of them at one phase (%.2f ms ± %.1f) of a %d ms period of the host's steady clock, %s" % (
+                rec[2], rec[1], PHASE_WINDOW_NS / 1e6, rec[0],
+                "the period of %s" % NETEM_PERIODS_MS[rec[0]] if rec[0] in NETEM_PERIODS_MS
+                else "a period none of the netem's own work has")
+        elif b["past_bound"]:
+            text += ", at no common phase of a period up to %d ms" % RECURRENCE_PERIODS_MS[-1]
+        lines.append(text + ".")
+    if not lines:
+        return []
+    return ["Where the rows beyond the bound lost it (each link keeps its 64 slowest releases with their "
+            "instants; see \"A recurring stall of the host\" in docs/performance.md):", ""] + lines + [""]
 
 
 def markdown(r, d, plots):
@@ -584,6 +699,7 @@ def markdown(r, d, plots):
                               f1(row["median_p99_us"]), row["ratio_to_cyclictest"], row["past_gate"],
                               row["late"], "yes" if row["within"] else "no"))
         lines.append("")
+    lines += beyond_bound_lines(r, d)
 
     ls = r["lockstep"]
     lines += ["### Speed", "",

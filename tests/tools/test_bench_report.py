@@ -1,7 +1,8 @@
 """bench/report.py's lead verdict (judge_past_gate) on made-up runs: a release after its
 gate counts against the target unless the timer probe was held back by the lead or more
-across that release's interval. Also the per-link worst p99 and the timer floor measured
-beside each netem run. Run by ctest (bench_report_verdict) with /usr/bin/python3."""
+across that release's interval. Also the per-link worst p99, the timer floor measured
+beside each netem run, and where a row beyond the bound lost it (recurring_phase,
+beyond_bound). Run by ctest (bench_report_verdict) with /usr/bin/python3."""
 import json
 import os
 import sys
@@ -132,6 +133,76 @@ class TimerFloorMeanwhile(unittest.TestCase):
                 json.dump({"threads": [{"cpu": 1, "p99_us": p99}]}, f)
         rows = report.with_timer_floor([{"robots": 1}, {"robots": 16}], d, {1})
         self.assertEqual([row["timer_p99_us"] for row in rows], [80.0, 140.0])
+
+
+class RecurringPhase(unittest.TestCase):
+    """Slow releases of a 100 Hz link (period 10 ms) at steady-clock instants [ns]."""
+    PERIOD = 10 * MS
+
+    def test_releases_at_one_phase_of_100_ms_recur_there(self):
+        # 20 slow releases, each in a different 100 ms cycle, all 62.06 ms into it; 2 elsewhere.
+        instants = [c * 100 * MS + 62_060_000 for c in range(3, 23)] + [5_012 * MS, 7_032 * MS]
+        period, phase, count = report.recurring_phase(instants, self.PERIOD)
+        self.assertEqual(period, 100)
+        self.assertAlmostEqual(phase, 62.06, places=6)
+        self.assertEqual(count, 20)
+
+    def test_releases_at_every_phase_of_every_period_recur_nowhere(self):
+        # One slow release in each of 10 consecutive periods of the link: 10 phases of 100 ms,
+        # 5 of 50 ms; no period holds half of them at one phase (20 ms holds them at two).
+        instants = [k * self.PERIOD + 3 * MS for k in range(10)]
+        self.assertIsNone(report.recurring_phase(instants, self.PERIOD))
+
+    def test_a_period_that_chance_fills_is_not_taken(self):
+        # All at one phase of 20 ms, the link's own period doubled: half of a link's releases
+        # sit at each of its two phases, so that says nothing; the answer is the 100 ms below it.
+        instants = [c * 100 * MS + 40 * MS for c in range(12)]
+        self.assertEqual(report.recurring_phase(instants, self.PERIOD)[0], 100)
+
+    def test_too_few_say_nothing(self):
+        self.assertIsNone(report.recurring_phase([c * 100 * MS for c in range(4)], self.PERIOD))
+
+    def test_the_phase_circle_closes_at_the_period(self):
+        # 99.8 ms and 0.1 ms into their cycles are 0.3 ms apart, around 99.95 ms.
+        instants = [c * 100 * MS + (99_800_000 if c % 2 else 100_000) for c in range(10)]
+        period, phase, count = report.recurring_phase(instants, self.PERIOD)
+        self.assertEqual(count, 10)
+        self.assertAlmostEqual(phase % 100, 99.95, places=6)
+
+
+class BeyondBound(unittest.TestCase):
+    def keep(self, robots):
+        """Kept summaries whose robot 2's loop-back is the worst link, slow at 62 ms of each 100 ms."""
+        d = tempfile.mkdtemp()
+        os.makedirs(os.path.join(d, "n%d" % robots))
+        for k in range(1, robots + 1):
+            slow = [{"scheduled_ns": c * 100 * MS + 62 * MS, "error_ns": 260_000} for c in range(20)] if k == 2 else []
+            slow += [{"scheduled_ns": c * 10 * MS, "error_ns": 70_000} for c in range(30)]
+            summary = {"epoch_steady_ns": EPOCH, "slowest_releases": {"uplink": [], "loopback": slow, "downlink": []}}
+            for name in report.LINKS:
+                summary[name] = {"release_error_p99_ns": 262_000 if (k == 2 and name == "loopback") else 60_000}
+            with open(os.path.join(d, "n%d" % robots, "r%d.json" % k), "w") as f:
+                json.dump(summary, f)
+        return d
+
+    def test_the_worst_links_releases_past_the_bound_and_their_recurrence(self):
+        row = {"robots": 3, "worst_link": report.worst_link_of(self.keep(3), 3, 10 * MS)}
+        b = report.beyond_bound(row, 120.0)
+        self.assertEqual((b["robot"], b["link"], b["p99_us"]), (2, "loopback", 262.0))
+        self.assertEqual((b["past_bound"], b["kept"]), (20, 50))  # the 70 us ones are within the bound
+        self.assertEqual(b["recurring"][0], 100)
+        self.assertAlmostEqual(b["recurring"][1], (EPOCH + 62 * MS) % (100 * MS) / 1e6)
+
+    def test_summaries_without_the_slowest_releases_say_nothing(self):
+        d = self.keep(1)
+        path = os.path.join(d, "n1", "r1.json")
+        with open(path) as f:
+            summary = json.load(f)
+        del summary["slowest_releases"]
+        with open(path, "w") as f:
+            json.dump(summary, f)
+        row = {"robots": 1, "worst_link": report.worst_link_of(d, 1, 10 * MS)}
+        self.assertIsNone(report.beyond_bound(row, 50.0))
 
 
 if __name__ == "__main__":
