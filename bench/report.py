@@ -522,6 +522,21 @@ def unexcused_detail(j):
 LINK_WORDS = {"uplink": "uplink", "loopback": "loop-back", "downlink": "downlink"}
 
 
+def host_stalled_rows(r):
+    """"; ..." naming the rows of TARGETS["robots"] robots or more whose worst link lost the
+    bound at a recurrence none of the netem's own periods has (the host's), or ""."""
+    rows = [("%d robots at 1 kHz, %d netem process%s" % (row["robots"], k, "es" if k > 1 else ""), row)
+            for k, n in sorted(r["netem"].items()) for row in n["rows"]]
+    rows += [("%d robots at 100 Hz, %s" % (row["robots"], phases), row)
+             for phases, n in sorted(r["netem_100hz"].items()) for row in n["rows"]]
+    stalled = [label for label, row in rows if row["robots"] >= TARGETS["robots"] and row.get("beyond_bound")
+               and row["beyond_bound"]["recurring"] and row["beyond_bound"]["recurring"][0] not in NETEM_PERIODS_MS]
+    if not stalled:
+        return ""
+    return "; %s: the worst link lost it at a recurring stall of the host (below the robots-per-netem tables)" % (
+        ", ".join(stalled))
+
+
 def beyond_bound_lines(r, d):
     """A sentence per row beyond the bound: where its worst link's slow releases fell."""
     rows = [("1 kHz, %d netem process%s" % (k, "es" if k > 1 else ""), row)
@@ -603,9 +618,9 @@ def markdown(r, d, plots):
     lines.append("| in process ≥ 200× real time | %.0f× | %s |" % (r["inprocess"]["median_x"],
                                                                    yes(d["inprocess_target_met"])))
     lines.append("| ≥ 16 robots within the release bound (p99 ≤ %.0f µs, none released past its gate) | "
-                 "%d with 1 kHz links, %d with 100 Hz links | %s |" %
+                 "%d with 1 kHz links, %d with 100 Hz links%s | %s |" %
                  (d["netem_bound_us"], d["robots_within_bound"]["1 kHz"], d["robots_within_bound"]["100 Hz"],
-                  yes(d["robots_target_met"])))
+                  host_stalled_rows(r), yes(d["robots_target_met"])))
     lines.append("")
 
     lines += ["### Latency against the floors", "",

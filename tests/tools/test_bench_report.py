@@ -205,5 +205,21 @@ class BeyondBound(unittest.TestCase):
         self.assertIsNone(report.beyond_bound(row, 50.0))
 
 
+class HostStalledRows(unittest.TestCase):
+    def result(self, recurring):
+        beyond = {"recurring": recurring}
+        return {"netem": {1: {"rows": [{"robots": 16, "beyond_bound": {"recurring": None}}]}},
+                "netem_100hz": {"spread": {"rows": [{"robots": 4}, {"robots": 16, "beyond_bound": beyond}]}}}
+
+    def test_a_recurrence_at_a_period_of_the_hosts_names_the_row(self):
+        self.assertIn("16 robots at 100 Hz, spread", report.host_stalled_rows(self.result((100, 61.0, 17))))
+
+    def test_one_at_a_period_of_the_netems_own_does_not(self):
+        self.assertEqual(report.host_stalled_rows(self.result((1000, 61.0, 17))), "")
+
+    def test_no_recurrence_does_not(self):
+        self.assertEqual(report.host_stalled_rows(self.result(None)), "")
+
+
 if __name__ == "__main__":
     unittest.main()
