@@ -522,14 +522,19 @@ def unexcused_detail(j):
 LINK_WORDS = {"uplink": "uplink", "loopback": "loop-back", "downlink": "downlink"}
 
 
+def netem_rows(r):
+    """Every robots-per-netem row with its run: (links' rate, "K netem process(es)" or the
+    phases, row)."""
+    rows = [("1 kHz", "%d netem process%s" % (k, "es" if k > 1 else ""), row)
+            for k, n in sorted(r["netem"].items()) for row in n["rows"]]
+    return rows + [("100 Hz", phases, row) for phases, n in sorted(r["netem_100hz"].items()) for row in n["rows"]]
+
+
 def host_stalled_rows(r):
     """"; ..." naming the rows of TARGETS["robots"] robots or more whose worst link lost the
     bound at a recurrence none of the netem's own periods has (the host's), or ""."""
-    rows = [("%d robots at 1 kHz, %d netem process%s" % (row["robots"], k, "es" if k > 1 else ""), row)
-            for k, n in sorted(r["netem"].items()) for row in n["rows"]]
-    rows += [("%d robots at 100 Hz, %s" % (row["robots"], phases), row)
-             for phases, n in sorted(r["netem_100hz"].items()) for row in n["rows"]]
-    stalled = [label for label, row in rows if row["robots"] >= TARGETS["robots"] and row.get("beyond_bound")
+    stalled = ["%d robots at %s, %s" % (row["robots"], rate, run) for rate, run, row in netem_rows(r)
+               if row["robots"] >= TARGETS["robots"] and row.get("beyond_bound")
                and row["beyond_bound"]["recurring"] and row["beyond_bound"]["recurring"][0] not in NETEM_PERIODS_MS]
     if not stalled:
         return ""
@@ -537,18 +542,15 @@ def host_stalled_rows(r):
         ", ".join(stalled))
 
 
-def beyond_bound_lines(r, d):
+def beyond_bound_lines(r):
     """A sentence per row beyond the bound: where its worst link's slow releases fell."""
-    rows = [("1 kHz, %d netem process%s" % (k, "es" if k > 1 else ""), row)
-            for k, n in sorted(r["netem"].items()) for row in n["rows"]]
-    rows += [("100 Hz, %s" % phases, row) for phases, n in sorted(r["netem_100hz"].items()) for row in n["rows"]]
     lines = []
-    for label, row in rows:
+    for rate, run, row in netem_rows(r):
         b = row.get("beyond_bound")
         if not b:
             continue
-        text = "- %d robot%s (%s): the worst link, robot %d's %s (p99 %.0f µs), " % (
-            row["robots"], "s" if row["robots"] > 1 else "", label, b["robot"], LINK_WORDS[b["link"]], b["p99_us"])
+        text = "- %d robot%s (%s, %s): the worst link, robot %d's %s (p99 %.0f µs), " % (
+            row["robots"], "s" if row["robots"] > 1 else "", rate, run, b["robot"], LINK_WORDS[b["link"]], b["p99_us"])
         if b["past_bound"] == b["kept"]:
             text += "left all of its %d slowest releases past the bound, and possibly more" % b["kept"]
         else:
@@ -714,7 +716,7 @@ def markdown(r, d, plots):
                               f1(row["median_p99_us"]), row["ratio_to_cyclictest"], row["past_gate"],
                               row["late"], "yes" if row["within"] else "no"))
         lines.append("")
-    lines += beyond_bound_lines(r, d)
+    lines += beyond_bound_lines(r)
 
     ls = r["lockstep"]
     lines += ["### Speed", "",
