@@ -192,8 +192,8 @@ TEST(SummaryJson, a_netem_summary_has_its_three_links_and_the_clock_offset) {
   s.epoch = 123'456'789;
   const json j = round_trip(s);
   EXPECT_EQ(keys(j), (std::set<std::string>{"robot_id", "clock", "uplink", "loopback", "downlink", "past_gate",
-                                            "slowest_releases", "epoch_steady_ns", "clock_offset", "joined_at", "foreign_samples",
-                                            "unexpected_raw_headings", "unexpected_raw_commands"}));
+                                            "slowest_releases", "epoch_steady_ns", "clock_offset", "joined_at",
+                                            "foreign_samples", "unexpected_raw_headings", "unexpected_raw_commands"}));
   EXPECT_EQ(j["past_gate"], (json{{"uplink", json::array()},
                                   {"loopback", json::array()},
                                   {"downlink",
