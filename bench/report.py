@@ -148,7 +148,8 @@ def collect(out):
         k = int(re.search(r"_k(\d+)\.txt$", path).group(1))
         rows, best, cpus = netem_table(path)
         for row in rows:
-            row["worst_link"] = worst_link_of(os.path.join(out, "netem_k%d" % k), row["robots"], 1_000_000)
+            row["worst_link"] = worst_link_of(kept_summaries(os.path.join(out, "netem_k%d" % k), row["robots"]),
+                                              1_000_000)
         probes = os.path.join(out, "timer_floor_netem_k%d" % k)
         r["netem"][k] = {"rows": with_timer_floor(rows, probes, cpus), "largest_within_bound": best,
                          "cpus": sorted(cpus) if cpus else None,
@@ -164,10 +165,9 @@ def collect(out):
         if os.path.exists(path):
             rows = netem_table(path)[0]
             for row in rows:
-                row["worst_p99_per_link_us"] = worst_p99_per_link(os.path.join(out, "netem_100hz_%s" % phases),
-                                                                  row["robots"])
-                row["worst_link"] = worst_link_of(os.path.join(out, "netem_100hz_%s" % phases), row["robots"],
-                                                  10_000_000)
+                summaries = kept_summaries(os.path.join(out, "netem_100hz_%s" % phases), row["robots"])
+                row["worst_p99_per_link_us"] = worst_p99_per_link(summaries)
+                row["worst_link"] = worst_link_of(summaries, 10_000_000)
             r["netem_100hz"][phases] = {"rows": rows}
 
     rt = os.path.join(out, "realtime")
@@ -247,24 +247,27 @@ def scenario_rates(path):
     return rates
 
 
-def worst_p99_per_link(keep_dir, robots):
-    """The worst release-error p99 [us] of each link over the N robots of one row, from the
-    summaries bench/netem_robots.sh kept (DDMR_BENCH_KEEP: DIR/n<N>/r<k>.json)."""
+def kept_summaries(keep_dir, robots):
+    """The netem_summary.json of each of the N robots of one row, robot 1 first, as
+    bench/netem_robots.sh kept them (DDMR_BENCH_KEEP: DIR/n<N>/r<k>.json)."""
+    return [read_json(os.path.join(keep_dir, "n%d" % robots, "r%d.json" % k)) for k in range(1, robots + 1)]
+
+
+def worst_p99_per_link(summaries):
+    """The worst release-error p99 [us] of each link over the robots of one row."""
     worst = {}
-    for k in range(1, robots + 1):
-        netem = read_json(os.path.join(keep_dir, "n%d" % robots, "r%d.json" % k))
+    for netem in summaries:
         for name in LINKS:
             worst[name] = max(worst.get(name, 0.0), netem[name]["release_error_p99_ns"] / 1e3)
     return worst
 
 
-def worst_link_of(keep_dir, robots, period_ns):
-    """The link with the worst release-error p99 over the N robots of one row, and its
-    slowest releases at their instants on the host's steady clock [ns] (netem_summary.json
-    keeps each link's 64 slowest), for recurring_phase."""
+def worst_link_of(summaries, period_ns):
+    """The link with the worst release-error p99 over the robots of one row (robot k: the
+    k-th summary), and its slowest releases at their instants on the host's steady clock
+    [ns] (netem_summary.json keeps each link's 64 slowest), for recurring_phase."""
     worst = None
-    for k in range(1, robots + 1):
-        netem = read_json(os.path.join(keep_dir, "n%d" % robots, "r%d.json" % k))
+    for k, netem in enumerate(summaries, start=1):
         for name in LINKS:
             p99 = netem[name]["release_error_p99_ns"] / 1e3
             if worst is None or p99 > worst["p99_us"]:
@@ -276,8 +279,7 @@ def worst_link_of(keep_dir, robots, period_ns):
 
 
 # Periods [ms] at which a link's slow releases are looked for recurring: the host's own
-# periodic work (a 100 ms one here, measured in docs/performance.md) and the netem's (its
-# statistics every 1 s, the writers' liveliness every 250 ms).
+# periodic work (a 100 ms one here, measured in docs/performance.md) and the netem's.
 RECURRENCE_PERIODS_MS = (10, 20, 50, 100, 200, 250, 500, 1000)
 # The periods of the netem's own work (deploy/dds/profiles.xml and the statistics): a
 # recurrence at one of them may be the netem's, at any other it is not.

@@ -106,12 +106,13 @@ class WorstP99PerLink(unittest.TestCase):
 
     def test_each_link_takes_its_worst_robot(self):
         d = self.keep(3, [(80, 100, 60), (90, 95, 70), (70, 110, 65)])
-        self.assertEqual(report.worst_p99_per_link(d, 3), {"uplink": 90.0, "loopback": 110.0, "downlink": 70.0})
+        self.assertEqual(report.worst_p99_per_link(report.kept_summaries(d, 3)),
+                         {"uplink": 90.0, "loopback": 110.0, "downlink": 70.0})
 
     def test_a_robot_missing_from_the_kept_summaries_is_an_error(self):
         d = self.keep(2, [(80, 100, 60)])
         with self.assertRaises(SystemExit):
-            report.worst_p99_per_link(d, 2)
+            report.kept_summaries(d, 2)
 
 
 class TimerFloorMeanwhile(unittest.TestCase):
@@ -186,7 +187,7 @@ class BeyondBound(unittest.TestCase):
         return d
 
     def test_the_worst_links_releases_past_the_bound_and_their_recurrence(self):
-        row = {"robots": 3, "worst_link": report.worst_link_of(self.keep(3), 3, 10 * MS)}
+        row = {"robots": 3, "worst_link": report.worst_link_of(report.kept_summaries(self.keep(3), 3), 10 * MS)}
         b = report.beyond_bound(row, 120.0)
         self.assertEqual((b["robot"], b["link"], b["p99_us"]), (2, "loopback", 262.0))
         self.assertEqual((b["past_bound"], b["kept"]), (20, 50))  # the 70 us ones are within the bound
@@ -201,7 +202,7 @@ class BeyondBound(unittest.TestCase):
         del summary["slowest_releases"]
         with open(path, "w") as f:
             json.dump(summary, f)
-        row = {"robots": 1, "worst_link": report.worst_link_of(d, 1, 10 * MS)}
+        row = {"robots": 1, "worst_link": report.worst_link_of(report.kept_summaries(d, 1), 10 * MS)}
         self.assertIsNone(report.beyond_bound(row, 50.0))
 
 
