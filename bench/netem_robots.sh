@@ -57,22 +57,13 @@ scenario() {  # K FILE
     "$root/deploy/scenarios/paper-network.yaml" > "$2"
 }
 
-probe=""
+source "$root/bench/timer_probe.sh"
 start_probe() {  # N
   [ -n "${DDMR_BENCH_PROBE:-}" ] || return 0
   mkdir -p "$DDMR_BENCH_PROBE"
-  "$build/bench/bench_timer_floor" --duration 1200 --priority 80 --threshold-us 500 > "$DDMR_BENCH_PROBE/n$1.json" \
-    2> "$DDMR_BENCH_PROBE/n$1.log" &
-  probe=$!
+  timer_probe_start "$DDMR_BENCH_PROBE/n$1"
 }
-stop_probe() {
-  [ -n "$probe" ] || return 0
-  kill -TERM "$probe"
-  local pid="$probe"
-  probe=""
-  wait "$pid"
-}
-trap 'rm -rf "$tmp"; [ -z "$probe" ] || kill "$probe" 2> /dev/null' EXIT
+trap 'rm -rf "$tmp"; timer_probe_kill' EXIT
 
 # The CPUs the netem processes run on ("any" when not pinned), for the report.
 echo "netem cpus: ${pool_pin[1]:-any}"
@@ -96,11 +87,11 @@ for n in "${counts[@]}"; do
     printf "%8d  failed: %s\n" "$n" "$(tail -n 1 "$tmp/load.log")"
     kill "$netem" 2> /dev/null
     wait "$netem" 2> /dev/null
-    stop_probe
+    timer_probe_stop
     break
   }
-  wait "$netem" || { printf "%8d  netem failed: %s\n" "$n" "$(tail -n 1 "$tmp/netem.log")"; stop_probe; break; }
-  stop_probe || { printf "%8d  timer probe failed: %s\n" "$n" "$(tail -n 1 "$DDMR_BENCH_PROBE/n$n.log")"; break; }
+  wait "$netem" || { printf "%8d  netem failed: %s\n" "$n" "$(tail -n 1 "$tmp/netem.log")"; timer_probe_stop; break; }
+  timer_probe_stop || { printf "%8d  timer probe failed: %s\n" "$n" "$(tail -n 1 "$DDMR_BENCH_PROBE/n$n.log")"; break; }
   if [ -n "${DDMR_BENCH_KEEP:-}" ]; then
     mkdir -p "$DDMR_BENCH_KEEP/n$n"
     for k in $(seq 1 "$n"); do cp "$tmp/r$k/netem_summary.json" "$DDMR_BENCH_KEEP/n$n/r$k.json"; done

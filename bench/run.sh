@@ -100,21 +100,9 @@ else
   rm -f "$out/cyclictest_fifo.txt"
 fi
 
-# The timer probe, beside the main job (and, started by bench/netem_robots.sh, beside each
-# netem run): a thread per CPU on SCHED_FIFO 80 (as cyclictest -p 80) that keeps every
-# wake-up 500 us late or more with its time, so that each release the netem made after its
-# gate can be set beside what the host's timer did meanwhile. Writes BASE.json (its
-# result) and BASE.log.
-start_timer_probe() {  # BASE
-  floor_base="$1"
-  "$build/bench/bench_timer_floor" --duration 1200 --priority 80 --threshold-us 500 > "$floor_base.json" \
-    2> "$floor_base.log" &
-  floor_pid=$!
-}
-stop_timer_probe() {
-  kill -TERM "$floor_pid"
-  wait "$floor_pid" || { echo "run.sh: bench_timer_floor failed: $(tail -n 1 "$floor_base.log")" >&2; exit 1; }
-}
+# The timer probe (bench/timer_probe.sh) beside the main job; bench/netem_robots.sh
+# starts it beside each netem run.
+source "$root/bench/timer_probe.sh"
 
 # 2. One DDS hop, raw and through common/dds, for both sample types; the lockstep
 # transport (shared memory) for the heading. Each prints its CPU over the
@@ -169,11 +157,11 @@ done
 
 # 4. The main job in real time, with the timer probe beside it.
 log "main job (paper-network), real time, ${rt_s} s, timer probe beside it"
-start_timer_probe "$out/timer_floor"
+timer_probe_start "$out/timer_floor"
 DDMR_BENCH_RSS="$out/rss" "$root/deploy/launch.sh" --scenario "$root/deploy/scenarios/paper-network.yaml" \
   --domain "$domain" --duration "$rt_s" --output "$out/realtime" --timeout 120 > "$out/realtime.log" 2>&1 ||
-  { kill "$floor_pid"; echo "run.sh: the main job failed: $(tail -n 3 "$out/realtime.log")" >&2; exit 1; }
-stop_timer_probe
+  { timer_probe_kill; echo "run.sh: the main job failed: $(tail -n 3 "$out/realtime.log")" >&2; exit 1; }
+timer_probe_stop || { echo "run.sh: bench_timer_floor failed: $(tail -n 1 "$out/timer_floor.log")" >&2; exit 1; }
 mkdir -p "$out/rss/realtime"
 mv "$out"/rss/{robot,netem,operator,sim}.* "$out/rss/realtime/" 2> /dev/null || true
 
