@@ -1,7 +1,9 @@
 // The real-time loop's thread: app::raise_loop_thread (the loop above the rest of its
 // SCHED_FIFO process), the overrun guard's action app::leave_fifo (every thread of a
 // SCHED_FIFO process back on the normal scheduler), and app::run_realtime raising its
-// thread and reporting a loop that has fallen behind for good, once. The SCHED_FIFO cases
+// thread and reporting a loop that has fallen behind for good, once; and its wake-up,
+// app::sleep_then_spin_until (asleep until `spin` before the deadline, then on the CPU
+// to it, never out before it). The SCHED_FIFO cases
 // need it permitted (root or ulimit -r >= 21) and are skipped where it is not.
 #include <gtest/gtest.h>
 #include <linux/capability.h>
@@ -13,6 +15,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <ctime>
 #include <string>
 #include <thread>
 #include <vector>
@@ -151,6 +154,38 @@ TEST(LeaveFifo, leaves_a_process_on_the_normal_scheduler_alone) {
   ASSERT_EQ(sched_getscheduler(0), SCHED_OTHER);
   EXPECT_EQ(leave_fifo(), 0);
   EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
+}
+
+// CPU time of the calling thread [ns].
+core::TimeNs thread_cpu_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<core::TimeNs>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+}
+
+// The CPU time [ns] of `rounds` waits for a deadline `interval` ahead, `spin` of each on
+// the CPU; every wait must end at or after its deadline.
+core::TimeNs cpu_of_waits(core::TimeNs interval, core::TimeNs spin, int rounds) {
+  const core::TimeNs before = thread_cpu_ns();
+  for (int i = 0; i < rounds; ++i) {
+    const core::TimeNs deadline = steady_now() + interval;
+    sleep_then_spin_until(deadline, spin);
+    EXPECT_GE(steady_now(), deadline) << "out before its deadline, round " << i;
+  }
+  return thread_cpu_ns() - before;
+}
+
+TEST(SleepThenSpin, sleeps_to_spin_before_the_deadline_then_spins_to_it) {
+  // 20 waits of 10 ms with a 4 ms spin: 80 ms on the CPU if nothing preempts the spins,
+  // 200 ms if it never slept. The bounds leave room for a loaded host (a spin preempted,
+  // a sleep that woke late and left less to spin).
+  constexpr core::TimeNs kInterval = 10'000'000, kSpin = 4'000'000;
+  constexpr int kRounds = 20;
+  const core::TimeNs spinning = cpu_of_waits(kInterval, kSpin, kRounds);
+  EXPECT_GT(spinning, kRounds * kSpin / 4) << "it did not spin its last " << kSpin << " ns";
+  EXPECT_LT(spinning, kRounds * kInterval * 6 / 10) << "it did not sleep first";
+  // Without a spin it sleeps to the deadline: the wake-ups alone cost the CPU.
+  EXPECT_LT(cpu_of_waits(kInterval, 0, kRounds), kRounds * kInterval / 10);
 }
 
 // A 1 kHz node whose steps take `work` of steady-clock time each.
